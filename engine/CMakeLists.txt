@@ -1,0 +1,5 @@
+file(GLOB VSL_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(vsl_engine STATIC ${VSL_ENGINE_SOURCES})
+target_include_directories(vsl_engine PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vsl_engine PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_compile_options(vsl_engine PRIVATE -O3)

@@ -1,0 +1,110 @@
+#pragma once
+// A scene: spheres in a periodic deformable cell with the contact law of Sibille et al. (2021).
+// One step runs a fixed sequence (after LAMMPS' Verlet::run): controller -> neighbour check ->
+// contact forces -> integration -> cell update.
+#include "engine/cell.hpp"
+#include "engine/contact_list.hpp"
+#include "engine/contact_params.hpp"
+#include "engine/controller.hpp"
+#include "engine/particles.hpp"
+#include "engine/rng.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vsl {
+
+/// Cumulative energy terms since the start of the scene (J). Elastic and kinetic energies are
+/// state functions and are measured, not accumulated.
+struct EnergyLedger {
+    double boundary_work = 0; ///< work of the cell on the sample (stress power, incl. kinetic)
+    double damping = 0;       ///< dissipated by local damping
+    double sliding = 0;       ///< dissipated by Coulomb sliding (Eq. 3 / Eq. 12)
+    double rolling = 0;       ///< dissipated by rolling plasticity (Eq. 8)
+    double broken = 0;        ///< elastic energy lost when contacts open or adhesive bonds break
+};
+
+/// What the last force computation saw, kept for measurements and the controller.
+struct StepSums {
+    Mat3 stress_sum = Mat3::Zero(); ///< sum over contacts of f (on j) (x) branch, N m
+    double max_overlap_ratio = 0;   ///< max over contacts of overlap / min(R1, R2)
+};
+
+class Scene {
+  public:
+    Scene() = default;
+    /// Builds a scene from a cell and spheres (positions inside the cell). Throws
+    /// std::invalid_argument naming the field when the inputs are invalid.
+    Scene(const Cell& cell, std::vector<Vec3> positions, std::vector<double> radii,
+          const ContactParams& contact, const IntegratorParams& integrator);
+
+    // ---- the step sequence ----
+    void step();
+    void run(std::int64_t steps) {
+        for (std::int64_t k = 0; k < steps; ++k) step();
+    }
+    // Stages, public so that tests can drive kinematics by hand.
+    void apply_controller();
+    void update_neighbours(bool force = false);
+    void compute_forces();
+    void integrate();
+
+    // ---- settings that may change during a run ----
+    void set_contact_params(const ContactParams& p);
+    void set_integrator_params(const IntegratorParams& p);
+    void set_track_energy(bool on) { track_energy_ = on; }
+    const ContactParams& contact_params() const { return contact_; }
+    const IntegratorParams& integrator_params() const { return integrator_; }
+    bool track_energy() const { return track_energy_; }
+
+    // ---- time step ----
+    /// Critical step of the explicit scheme for translation and rotation (see time_step.cpp).
+    double critical_time_step() const;
+    double dt() const { return dt_; }
+    void refresh_time_step();
+
+    // ---- state, public for measurements, jobs and checkpoints ----
+    Particles particles;
+    Cell cell;
+    ContactList contacts;
+    CellController controller;
+    EnergyLedger energy;
+    Rng rng;
+    double time = 0;
+    std::int64_t step_count = 0;
+    std::int64_t rebuild_count = 0;
+
+    const StepSums& sums() const { return sums_; }
+    /// Contact (Love-Weber) stress tensor of the last force computation, Pa, compression-positive.
+    Mat3 stress() const { return sums_.stress_sum / cell.volume(); }
+    /// Affine stiffness C_ab = d sigma_aa / d eps_bb (controller's estimate), Pa.
+    Mat3 affine_stiffness() const;
+    double skin() const { return skin_; }
+    double max_radius() const { return r_max_; }
+
+    /// Serialisation hooks (checkpoint.cpp) need the private derived state.
+    friend struct SceneAccess;
+
+  private:
+    void select_kernel();
+    void check_inputs() const;
+
+    ContactParams contact_;
+    IntegratorParams integrator_;
+    bool track_energy_ = false;
+    double dt_ = 0;
+    double skin_ = 0;
+    double r_max_ = 0;
+    Mat3 h_at_build_ = Mat3::Identity();
+    double max_drift_ = 0; ///< largest fluctuating displacement since the last rebuild
+    StepSums sums_;
+    Mat3 stiffness_cache_ = Mat3::Zero();
+    std::int64_t stiffness_step_ = -1;
+    using Kernel = void (*)(Scene&);
+    Kernel kernel_ = nullptr;
+    template <bool, bool, bool, bool>
+    friend void compute_forces_kernel(Scene&);
+};
+
+} // namespace vsl
