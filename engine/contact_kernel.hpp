@@ -11,12 +11,6 @@
 
 namespace vsl {
 
-/// Per-block partial results of the contact pass (combined in block order: deterministic).
-struct ContactBlockSums {
-    Mat3 stress = Mat3::Zero();
-    double max_overlap = 0, sliding = 0, rolling = 0, broken = 0;
-};
-
 namespace detail {
 
 /// Carries a history vector (tangential force or rolling moment) to the new contact frame:
@@ -53,7 +47,7 @@ void compute_forces_kernel(Scene& s) {
     const double inv_sigma_ref = 1.0 / cp.sigma_c_ref, eta_r = cp.eta_r;
     const double sigma_a = cp.sigma_adhesion;
 
-    static thread_local std::vector<ContactBlockSums> blocks;
+    auto& blocks = s.contact_blocks_;
     blocks.assign(block_count(C.size()), ContactBlockSums{});
 
     for_blocks(C.size(), s.integrator_.threads, [&](std::size_t b, std::size_t begin,

@@ -146,15 +146,12 @@ void Scene::integrate() {
     const Mat3 L = cell.vel_grad;
     const double dt = dt_, damp = integrator_.damping;
     const bool energy_on = track_energy_;
-    struct BlockSums {
-        double max_drift2 = 0, damping = 0, kinetic_work = 0;
-    };
-    static thread_local std::vector<BlockSums> blocks;
-    blocks.assign(block_count(P.size()), BlockSums{});
+    auto& blocks = particle_blocks_;
+    blocks.assign(block_count(P.size()), ParticleBlockSums{});
 
     for_blocks(P.size(), integrator_.threads, [&](std::size_t b, std::size_t begin,
                                                    std::size_t end) {
-        BlockSums acc;
+        ParticleBlockSums acc;
         for (std::size_t p = begin; p < end; ++p) {
             // Gather in a fixed order: bit-identical sums whatever the thread count.
             Vec3 f = Vec3::Zero(), t = Vec3::Zero();

@@ -23,12 +23,23 @@ struct EnergyLedger {
     double sliding = 0;       ///< dissipated by Coulomb sliding (Eq. 3 / Eq. 12)
     double rolling = 0;       ///< dissipated by rolling plasticity (Eq. 8)
     double broken = 0;        ///< elastic energy lost when contacts open or adhesive bonds break
+    double initial_elastic = 0; ///< stored energies when the budget was started
+    double initial_kinetic = 0;
 };
 
 /// What the last force computation saw, kept for measurements and the controller.
 struct StepSums {
     Mat3 stress_sum = Mat3::Zero(); ///< sum over contacts of f (on j) (x) branch, N m
     double max_overlap_ratio = 0;   ///< max over contacts of overlap / min(R1, R2)
+};
+
+/// Per-block partial results of the contact and particle passes, combined in block order.
+struct ContactBlockSums {
+    Mat3 stress = Mat3::Zero();
+    double max_overlap = 0, sliding = 0, rolling = 0, broken = 0;
+};
+struct ParticleBlockSums {
+    double max_drift2 = 0, damping = 0, kinetic_work = 0;
 };
 
 class Scene {
@@ -101,6 +112,8 @@ class Scene {
     StepSums sums_;
     Mat3 stiffness_cache_ = Mat3::Zero();
     std::int64_t stiffness_step_ = -1;
+    std::vector<ContactBlockSums> contact_blocks_;
+    std::vector<ParticleBlockSums> particle_blocks_;
     using Kernel = void (*)(Scene&);
     Kernel kernel_ = nullptr;
     template <bool, bool, bool, bool>

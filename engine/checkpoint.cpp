@@ -1,0 +1,128 @@
+#include "engine/checkpoint.hpp"
+
+#include "engine/byte_stream.hpp"
+
+namespace vsl {
+
+namespace {
+constexpr std::uint64_t magic = 0x31544b43'4c5356ULL; // "VSLCKT1"
+}
+
+struct SceneAccess {
+    static void save(const Scene& s, ByteWriter& w) {
+        w.put(magic);
+        w.put(s.contact_);
+        w.put(s.integrator_);
+        w.put(s.track_energy_);
+        w.put(s.dt_);
+        w.put(s.skin_);
+        w.put(s.r_max_);
+        w.put(s.h_at_build_);
+        w.put(s.max_drift_);
+        w.put(s.sums_);
+        w.put(s.stiffness_cache_);
+        w.put(s.stiffness_step_);
+        w.put(s.cell);
+        w.put(s.controller);
+        w.put(s.energy);
+        w.put(s.rng.state());
+        w.put(s.time);
+        w.put(s.step_count);
+        w.put(s.rebuild_count);
+        const Particles& p = s.particles;
+        for (const auto* v : {&p.pos, &p.vel, &p.angvel, &p.force, &p.torque, &p.drift})
+            w.put_vector(*v);
+        for (const auto* v : {&p.radius, &p.inv_mass, &p.inv_inertia}) w.put_vector(*v);
+        const ContactList& c = s.contacts;
+        w.put_vector(c.i);
+        w.put_vector(c.j);
+        w.put_vector(c.shift);
+        w.put_vector(c.touching);
+        w.put_vector(c.ft);
+        w.put_vector(c.mr);
+        w.put_vector(c.force);
+        w.put_vector(c.torque_i);
+        w.put_vector(c.torque_j);
+    }
+
+    static Scene load(ByteReader& r) {
+        if (r.get<std::uint64_t>() != magic)
+            throw std::runtime_error("not a vsl engine checkpoint (bad magic or version)");
+        Scene s;
+        s.contact_ = r.get<ContactParams>();
+        s.integrator_ = r.get<IntegratorParams>();
+        s.track_energy_ = r.get<bool>();
+        s.dt_ = r.get<double>();
+        s.skin_ = r.get<double>();
+        s.r_max_ = r.get<double>();
+        s.h_at_build_ = r.get<Mat3>();
+        s.max_drift_ = r.get<double>();
+        s.sums_ = r.get<StepSums>();
+        s.stiffness_cache_ = r.get<Mat3>();
+        s.stiffness_step_ = r.get<std::int64_t>();
+        s.cell = r.get<Cell>();
+        s.controller = r.get<CellController>();
+        s.energy = r.get<EnergyLedger>();
+        s.rng.set_state(r.get<std::array<std::uint64_t, 4>>());
+        s.time = r.get<double>();
+        s.step_count = r.get<std::int64_t>();
+        s.rebuild_count = r.get<std::int64_t>();
+        Particles& p = s.particles;
+        for (auto* v : {&p.pos, &p.vel, &p.angvel, &p.force, &p.torque, &p.drift})
+            *v = r.get_vector<Vec3>();
+        for (auto* v : {&p.radius, &p.inv_mass, &p.inv_inertia}) *v = r.get_vector<double>();
+        ContactList& c = s.contacts;
+        c.i = r.get_vector<Index>();
+        c.j = r.get_vector<Index>();
+        c.shift = r.get_vector<std::uint8_t>();
+        c.touching = r.get_vector<std::uint8_t>();
+        c.ft = r.get_vector<Vec3>();
+        c.mr = r.get_vector<Vec3>();
+        c.force = r.get_vector<Vec3>();
+        c.torque_i = r.get_vector<Vec3>();
+        c.torque_j = r.get_vector<Vec3>();
+        if (!r.at_end()) throw std::runtime_error("checkpoint has trailing bytes");
+        const std::size_t n = p.radius.size();
+        for (auto sz : {p.pos.size(), p.vel.size(), p.angvel.size(), p.inv_mass.size()})
+            if (sz != n) throw std::runtime_error("checkpoint particle arrays disagree");
+        for (auto sz : {c.j.size(), c.shift.size(), c.touching.size(), c.ft.size(), c.force.size()})
+            if (sz != c.i.size()) throw std::runtime_error("checkpoint contact arrays disagree");
+        for (std::size_t k = 0; k < c.i.size(); ++k)
+            if (c.i[k] < 0 || c.j[k] < 0 || static_cast<std::size_t>(c.i[k]) >= n ||
+                static_cast<std::size_t>(c.j[k]) >= n || c.shift[k] > 26)
+                throw std::runtime_error("checkpoint contact index out of range");
+        c.build_adjacency(n);
+        s.select_kernel();
+        return s;
+    }
+};
+
+std::string save_checkpoint(const Scene& s) {
+    ByteWriter w;
+    SceneAccess::save(s, w);
+    return w.take();
+}
+
+Scene load_checkpoint(const std::string& bytes) {
+    ByteReader r(bytes);
+    return SceneAccess::load(r);
+}
+
+std::uint64_t state_hash(const Scene& s) {
+    std::uint64_t h = 1469598103934665603ULL;
+    auto mix = [&](const void* data, std::size_t n) {
+        const auto* b = static_cast<const unsigned char*>(data);
+        for (std::size_t k = 0; k < n; ++k) h = (h ^ b[k]) * 1099511628211ULL;
+    };
+    const auto& p = s.particles;
+    mix(p.pos.data(), p.pos.size() * sizeof(Vec3));
+    mix(p.vel.data(), p.vel.size() * sizeof(Vec3));
+    mix(p.angvel.data(), p.angvel.size() * sizeof(Vec3));
+    mix(s.contacts.ft.data(), s.contacts.ft.size() * sizeof(Vec3));
+    mix(s.contacts.mr.data(), s.contacts.mr.size() * sizeof(Vec3));
+    mix(s.cell.h.data(), sizeof(double) * 9);
+    mix(&s.time, sizeof(double));
+    return h;
+}
+
+} // namespace vsl

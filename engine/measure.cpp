@@ -1,0 +1,116 @@
+#include "engine/measure.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vsl {
+
+double solid_volume(const Scene& s) {
+    double v = 0;
+    for (double r : s.particles.radius) v += 4.0 / 3.0 * pi * r * r * r;
+    return v;
+}
+
+double porosity(const Scene& s) { return 1.0 - solid_volume(s) / s.cell.volume(); }
+
+Connectivity connectivity(const Scene& s) {
+    std::vector<int> count(s.particles.size(), 0);
+    Connectivity c;
+    for (std::size_t k = 0; k < s.contacts.size(); ++k) {
+        if (!s.contacts.touching[k]) continue;
+        ++c.contacts;
+        ++count[s.contacts.i[k]];
+        ++count[s.contacts.j[k]];
+    }
+    const double n = static_cast<double>(s.particles.size());
+    const double n0 = static_cast<double>(std::count(count.begin(), count.end(), 0));
+    const double n1 = static_cast<double>(std::count(count.begin(), count.end(), 1));
+    c.z = 2.0 * static_cast<double>(c.contacts) / n;
+    const double active = n - n0 - n1;
+    c.z_m = active > 0 ? (2.0 * static_cast<double>(c.contacts) - n1) / active : 0.0;
+    return c;
+}
+
+double unbalanced_force_ratio(const Scene& s) {
+    double sum_net = 0, sum_contact = 0;
+    std::size_t nc = 0;
+    for (const auto& f : s.particles.force) sum_net += f.norm();
+    for (std::size_t k = 0; k < s.contacts.size(); ++k)
+        if (s.contacts.touching[k]) {
+            sum_contact += s.contacts.force[k].norm();
+            ++nc;
+        }
+    if (nc == 0 || sum_contact == 0) return 0.0;
+    return (sum_net / static_cast<double>(s.particles.size())) /
+           (sum_contact / static_cast<double>(nc));
+}
+
+double kinetic_energy(const Scene& s) {
+    const auto& P = s.particles;
+    double e = 0;
+    for (std::size_t k = 0; k < P.size(); ++k)
+        e += 0.5 * (P.vel[k].squaredNorm() / P.inv_mass[k] +
+                    P.angvel[k].squaredNorm() / P.inv_inertia[k]);
+    return e;
+}
+
+double elastic_energy(const Scene& s) {
+    const auto& P = s.particles;
+    const auto& C = s.contacts;
+    const auto& cp = s.contact_params();
+    const auto shifts = s.cell.shift_vectors();
+    const bool rolling = cp.rolling();
+    double e = 0;
+    for (std::size_t k = 0; k < C.size(); ++k) {
+        if (!C.touching[k]) continue;
+        const Index i = C.i[k], j = C.j[k];
+        const double ri = P.radius[i], rj = P.radius[j];
+        const double delta = ri + rj - (P.pos[j] - P.pos[i] + shifts[C.shift[k]]).norm();
+        const double kn = cp.young_c * 2 * ri * rj / (ri + rj);
+        const double kt = cp.alpha_t * kn;
+        e += 0.5 * kn * delta * delta + 0.5 * C.ft[k].squaredNorm() / kt;
+        if (rolling) e += 0.5 * C.mr[k].squaredNorm() / (cp.alpha_r * ri * rj * kt);
+    }
+    return e;
+}
+
+double mean_stress(const Scene& s) { return s.stress().trace() / 3.0; }
+
+double deviator_stress(const Scene& s) {
+    const Mat3 sig = s.stress();
+    return sig(0, 0) - 0.5 * (sig(1, 1) + sig(2, 2));
+}
+
+double inertial_number(const Scene& s, double strain_rate) {
+    double d = 0;
+    for (double r : s.particles.radius) d += 2 * r;
+    d /= static_cast<double>(s.particles.size());
+    const double p = mean_stress(s);
+    if (!(p > 0)) return 0.0;
+    return std::abs(strain_rate) * d *
+           std::sqrt(s.integrator_params().density * s.integrator_params().density_scale / p);
+}
+
+void start_energy_budget(Scene& s) {
+    s.energy = EnergyLedger{};
+    s.energy.initial_elastic = elastic_energy(s);
+    s.energy.initial_kinetic = kinetic_energy(s);
+}
+
+EnergyBudget energy_budget(const Scene& s) {
+    EnergyBudget b;
+    const auto& l = s.energy;
+    b.boundary_work = l.boundary_work;
+    b.elastic = elastic_energy(s);
+    b.kinetic = kinetic_energy(s);
+    b.elastic_change = b.elastic - l.initial_elastic;
+    b.kinetic_change = b.kinetic - l.initial_kinetic;
+    b.dissipated = l.damping + l.sliding + l.rolling + l.broken;
+    const double scale =
+        std::max({std::abs(b.boundary_work), b.dissipated, std::abs(b.elastic_change), 1e-300});
+    b.relative_error =
+        (b.boundary_work - b.elastic_change - b.kinetic_change - b.dissipated) / scale;
+    return b;
+}
+
+} // namespace vsl

@@ -1,0 +1,47 @@
+#pragma once
+// Measurements on a scene: stress and strain invariants, packing state, connectivity,
+// equilibrium indicators and the energy budget. Read-only; called between steps.
+#include "engine/scene.hpp"
+
+namespace vsl {
+
+struct Connectivity {
+    std::size_t contacts = 0;  ///< touching contacts
+    double z = 0;              ///< coordination number 2 C / N
+    double z_m = 0;            ///< mechanical coordination (Thornton 2000): rattlers (0 or 1
+                               ///< contact) left out, (2 C - N1) / (N - N0 - N1)
+};
+
+struct EnergyBudget {
+    double boundary_work = 0;   ///< J, since start_energy_budget
+    double elastic = 0;         ///< J, now
+    double kinetic = 0;         ///< J, now (fluctuating translation + rotation)
+    double elastic_change = 0;  ///< J, since start
+    double kinetic_change = 0;  ///< J, since start
+    double dissipated = 0;      ///< J: damping + sliding + rolling + broken contacts
+    /// (work - stored change - dissipated) / max(|work|, dissipated, tiny): 0 when balanced.
+    double relative_error = 0;
+};
+
+double solid_volume(const Scene& s);
+double porosity(const Scene& s);
+inline double void_ratio(const Scene& s) {
+    const double n = porosity(s);
+    return n / (1 - n);
+}
+Connectivity connectivity(const Scene& s);
+/// Mean |net force| on particles over mean |contact force| (0 at perfect equilibrium).
+double unbalanced_force_ratio(const Scene& s);
+double kinetic_energy(const Scene& s);
+double elastic_energy(const Scene& s);
+/// Mean pressure p = tr(sigma)/3 and deviator q = s1 - (s2 + s3)/2 in the axes (1 = x).
+double mean_stress(const Scene& s);
+double deviator_stress(const Scene& s);
+/// I = strain_rate * d_mean * sqrt(density / p), the inertial number of the loading.
+double inertial_number(const Scene& s, double strain_rate);
+
+/// Starts the energy budget now (zeroes the ledger and records the stored energies).
+void start_energy_budget(Scene& s);
+EnergyBudget energy_budget(const Scene& s);
+
+} // namespace vsl

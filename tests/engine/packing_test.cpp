@@ -1,0 +1,124 @@
+// Many-particle checks: energy budget, determinism across thread counts, checkpoints, I/O.
+#include "helpers.hpp"
+
+#include "engine/checkpoint.hpp"
+#include "engine/packing_io.hpp"
+
+#include <catch2/catch.hpp>
+#include <map>
+
+using namespace vsl;
+using namespace vsl::test;
+
+namespace {
+/// A cloud compressed quickly (density-scaled) until its contacts carry load, cached per size:
+/// the starting state of the tests below.
+const std::string& loaded_packing(std::size_t n) {
+    static std::map<std::size_t, std::string> cache;
+    auto it = cache.find(n);
+    if (it != cache.end()) return it->second;
+    IntegratorParams ip;
+    ip.density_scale = 100;
+    Scene s = cloud_scene(n, 0.62, ContactParams{}, ip);
+    set_isotropic_rate(s, 100.0);
+    while (connectivity(s).z < 4.0 && s.step_count < 100000) s.run(50);
+    return cache[n] = save_checkpoint(s);
+}
+
+Scene loaded_scene(std::size_t n, int threads, bool energy = false) {
+    Scene s = load_checkpoint(loaded_packing(n));
+    IntegratorParams ip = s.integrator_params();
+    ip.threads = threads;
+    s.set_integrator_params(ip);
+    s.set_track_energy(energy);
+    set_isotropic_rate(s, 5.0);
+    return s;
+}
+} // namespace
+
+TEST_CASE("the energy balance of a short damped compression closes", "[engine][energy]") {
+    // Stated tolerance: 2 % of the boundary work, full model (Eq. 4 + rolling), damping 0.2.
+    Scene s = loaded_scene(300, 1, true);
+    REQUIRE(connectivity(s).z >= 4.0);
+    start_energy_budget(s);
+    s.run(3000);
+    const EnergyBudget b = energy_budget(s);
+    INFO("work " << b.boundary_work << " elastic change " << b.elastic_change << " kinetic change "
+                 << b.kinetic_change << " dissipated " << b.dissipated << " error "
+                 << b.relative_error);
+    CHECK(b.boundary_work > 0);
+    CHECK(b.dissipated > 0.005 * b.boundary_work); // sliding and damping act
+    CHECK(s.energy.sliding > 0);
+    CHECK(s.energy.damping > 0);
+    CHECK(std::abs(b.relative_error) < 0.02);
+}
+
+TEST_CASE("1 and 2 threads give bit-identical states after 1000 steps", "[engine][determinism]") {
+    // Enough spheres for several blocks of particles and contacts, so both threads work.
+    Scene one = loaded_scene(2000, 1), two = loaded_scene(2000, 2);
+    one.run(1000);
+    two.run(1000);
+    REQUIRE(one.contacts.size() > 2 * 1024);
+    CHECK(connectivity(one).contacts > 0);
+    CHECK(state_hash(one) == state_hash(two));
+    CHECK(one.stress() == two.stress());
+}
+
+TEST_CASE("checkpoint then restore continues bit-identically", "[engine][checkpoint]") {
+    Scene a = loaded_scene(300, 1, true);
+    a.run(700);
+    const std::int64_t at = a.step_count;
+    const std::string snap = save_checkpoint(a);
+    a.run(800);
+    Scene b = load_checkpoint(snap);
+    REQUIRE(b.step_count == at);
+    b.run(800);
+    CHECK(state_hash(a) == state_hash(b));
+    CHECK(a.energy.damping == b.energy.damping);
+    CHECK(a.rebuild_count == b.rebuild_count);
+    CHECK(a.stress() == b.stress());
+    SECTION("a corrupted checkpoint is refused") {
+        CHECK_THROWS(load_checkpoint(snap.substr(0, snap.size() / 2)));
+        CHECK_THROWS(load_checkpoint("not a checkpoint at all"));
+    }
+}
+
+TEST_CASE("packing text format round-trips exactly and rejects bad input", "[engine][io]") {
+    Rng rng(3);
+    Packing p = random_cloud(50, SizeDistribution::hostun_rf(), 0.8, rng);
+    const Packing q = parse_packing(format_packing(p, "test"));
+    REQUIRE(q.radii.size() == 50);
+    CHECK(q.h == p.h);
+    CHECK(q.positions == p.positions);
+    CHECK(q.radii == p.radii);
+    CHECK_THROWS_WITH(parse_packing("1 0 0 0 1 0 0 0 1\n0 0 0\n"),
+                      Catch::Contains("line 2") && Catch::Contains("4 numbers"));
+    CHECK_THROWS_WITH(parse_packing("# c\n1 0 0 0 1 0\n"), Catch::Contains("9 numbers"));
+    CHECK_THROWS_WITH(parse_packing("1 0 0 0 1 0 0 0 1\n0 0 0 -1\n"), Catch::Contains("radius"));
+}
+
+TEST_CASE("Hostun RF grading and sampling", "[engine][psd]") {
+    const auto psd = SizeDistribution::hostun_rf();
+    CHECK(psd.diameter_at(0.5) == Approx(0.35e-3));
+    CHECK(psd.uniformity_coefficient() == Approx(1.8).epsilon(1e-3));
+    Rng rng(11);
+    const auto radii = psd.sample_radii(20000, rng);
+    // The sampled mass distribution reproduces D50 (mass-weighted median).
+    std::vector<double> d;
+    for (double r : radii) d.push_back(2 * r);
+    std::sort(d.begin(), d.end());
+    double total = 0, acc = 0, d50 = 0;
+    for (double x : d) total += x * x * x;
+    for (double x : d) {
+        acc += x * x * x;
+        if (acc >= 0.5 * total) {
+            d50 = x;
+            break;
+        }
+    }
+    CHECK(d50 == Approx(0.35e-3).epsilon(0.03));
+    CHECK(d.front() >= 0.125e-3);
+    CHECK(d.back() <= 0.63e-3);
+    CHECK_THROWS_WITH(SizeDistribution({{1e-3, 0.0}, {0.5e-3, 1.0}}),
+                      Catch::Contains("psd[1].diameter"));
+}
