@@ -23,8 +23,7 @@ std::array<Vec3, 27> Cell::shift_vectors() const {
     std::array<Vec3, 27> s;
     for (int kx = -1; kx <= 1; ++kx)
         for (int ky = -1; ky <= 1; ++ky)
-            for (int kz = -1; kz <= 1; ++kz)
-                s[shift_index(kx, ky, kz)] = h * Vec3(kx, ky, kz);
+            for (int kz = -1; kz <= 1; ++kz) s[shift_index(kx, ky, kz)] = h * Vec3(kx, ky, kz);
     return s;
 }
 

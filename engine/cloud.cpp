@@ -40,8 +40,8 @@ Packing random_cloud(std::size_t n, const SizeDistribution& psd, double porosity
             for (int da = -reach; da <= reach && free; ++da)
                 for (int db = -reach; db <= reach && free; ++db)
                     for (int dc = -reach; dc <= reach && free; ++dc) {
-                        const auto& list = nb >= 3 ? bins[bin_index(a + da, b + db, c + dc)]
-                                                   : bins[0];
+                        const auto& list =
+                            nb >= 3 ? bins[bin_index(a + da, b + db, c + dc)] : bins[0];
                         for (Index q : list) {
                             Vec3 d = p.positions[q] - x;
                             for (int k = 0; k < 3; ++k) d[k] -= side * std::round(d[k] / side);

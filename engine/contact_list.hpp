@@ -11,12 +11,12 @@ namespace vsl {
 
 struct ContactList {
     std::vector<Index> i, j;
-    std::vector<std::uint8_t> shift;     ///< image of j: Cell::shift_index of k in {-1,0,1}^3
-    std::vector<std::uint8_t> touching;  ///< 1 while the contact exists (overlap, or adhesive)
-    std::vector<Vec3> ft;                ///< tangential force on i, history of Eq. 2
-    std::vector<Vec3> mr;                ///< rolling moment on i, history of Eq. 7 (if rolling)
+    std::vector<std::uint8_t> shift;    ///< image of j: Cell::shift_index of k in {-1,0,1}^3
+    std::vector<std::uint8_t> touching; ///< 1 while the contact exists (overlap, or adhesive)
+    std::vector<Vec3> ft;               ///< tangential force on i, history of Eq. 2
+    std::vector<Vec3> mr;               ///< rolling moment on i, history of Eq. 7 (if rolling)
     // This step's outputs, read back by the per-particle gather.
-    std::vector<Vec3> force;             ///< total contact force on i (j gets the opposite)
+    std::vector<Vec3> force; ///< total contact force on i (j gets the opposite)
     std::vector<Vec3> torque_i, torque_j;
     // CSR adjacency: entries adj[adj_start[p] .. adj_start[p+1]) are 2*c + (p is j of c).
     std::vector<Index> adj_start, adj;

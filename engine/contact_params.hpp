@@ -7,13 +7,13 @@
 namespace vsl {
 
 struct ContactParams {
-    double young_c = 500e6;   ///< Ec, Pa (Eq. 9, Table 1)
-    double alpha_t = 0.30;    ///< kt / kn (Eq. 9)
-    double alpha_r = 5.00;    ///< kr = alpha_r R1 R2 kt (Eq. 9); 0 turns rolling off
-    double mu_min = 0.35;     ///< Eq. 4
-    double mu_max = 1.22;     ///< Eq. 4; mu = mu_max at nil contact stress
-    double sigma_c_ref = 167e3; ///< sigma_c^R, Pa (Eq. 4): 100 kPa / (1 - 0.4)
-    double eta_r = 0.25;      ///< rolling friction coefficient (Eq. 8); 0 turns rolling off
+    double young_c = 500e6;      ///< Ec, Pa (Eq. 9, Table 1)
+    double alpha_t = 0.30;       ///< kt / kn (Eq. 9)
+    double alpha_r = 5.00;       ///< kr = alpha_r R1 R2 kt (Eq. 9); 0 turns rolling off
+    double mu_min = 0.35;        ///< Eq. 4
+    double mu_max = 1.22;        ///< Eq. 4; mu = mu_max at nil contact stress
+    double sigma_c_ref = 167e3;  ///< sigma_c^R, Pa (Eq. 4): 100 kPa / (1 - 0.4)
+    double eta_r = 0.25;         ///< rolling friction coefficient (Eq. 8); 0 turns rolling off
     double sigma_adhesion = 0.0; ///< sigma_A, Pa (Eq. 10); 0 turns adhesion off
     /// When set, mu = constant_mu for every contact instead of Eq. 4 (sample preparation phases,
     /// or a calibration with constant friction).
@@ -32,13 +32,13 @@ struct ContactParams {
 
 /// Per-scene settings of the integrator and the neighbour search.
 struct IntegratorParams {
-    double density = 2650.0;     ///< grain density, kg/m^3
-    double damping = 0.2;        ///< Cundall local non-viscous damping coefficient, in [0, 1)
-    double density_scale = 1.0;  ///< multiplies masses and inertias (quasi-static speed-up), >= 1
-    double dt_safety = 0.5;      ///< time step = dt_safety * critical estimate, in (0, 1]
-    double fixed_dt = 0.0;       ///< if > 0, used instead of the estimate
-    double skin_factor = 0.3;    ///< Verlet skin as a fraction of the mean radius
-    int threads = 1;             ///< OpenMP threads; results do not depend on it
+    double density = 2650.0;    ///< grain density, kg/m^3
+    double damping = 0.2;       ///< Cundall local non-viscous damping coefficient, in [0, 1)
+    double density_scale = 1.0; ///< multiplies masses and inertias (quasi-static speed-up), >= 1
+    double dt_safety = 0.5;     ///< time step = dt_safety * critical estimate, in (0, 1]
+    double fixed_dt = 0.0;      ///< if > 0, used instead of the estimate
+    double skin_factor = 0.3;   ///< Verlet skin as a fraction of the mean radius
+    int threads = 1;            ///< OpenMP threads; results do not depend on it
 
     std::vector<std::string> validate() const;
 };

@@ -27,8 +27,7 @@ std::vector<std::string> CellController::validate() const {
     return p;
 }
 
-Vec3 CellController::rates(const Vec3& sigma, const Mat3& stiffness, double time,
-                           double dt) const {
+Vec3 CellController::rates(const Vec3& sigma, const Mat3& stiffness, double time, double dt) const {
     // Primary rates p: known for strain-rate axes, unknown (u) for stress axes; follow axes are
     // eps_dot = E p with E's follow rows holding the coefficients.
     Mat3 e = Mat3::Identity();
@@ -56,8 +55,8 @@ Vec3 CellController::rates(const Vec3& sigma, const Mat3& stiffness, double time
         }
         Eigen::VectorXd u;
         const Eigen::FullPivLU<Eigen::MatrixXd> lu(m);
-        const bool solvable = lu.rank() == ns && std::abs(m.determinant()) >
-                                                    1e-12 * std::pow(m.norm() + 1e-300, ns);
+        const bool solvable =
+            lu.rank() == ns && std::abs(m.determinant()) > 1e-12 * std::pow(m.norm() + 1e-300, ns);
         if (solvable) {
             u = lu.solve(rhs);
         } else {

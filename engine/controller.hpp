@@ -18,11 +18,11 @@ enum class AxisMode : std::uint8_t {
 
 struct AxisControl {
     AxisMode mode = AxisMode::strain_rate;
-    double strain_rate = 0.0;   ///< 1/s (strain_rate mode)
+    double strain_rate = 0.0;    ///< 1/s (strain_rate mode)
     Vec3 weights = Vec3::Zero(); ///< stress mode: the controlled combination of principal stresses
-    double target = 0.0;        ///< Pa, value of the combination at time target_time
-    double target_rate = 0.0;   ///< Pa/s: the target moves linearly in time (stress-rate paths)
-    double target_time = 0.0;   ///< s, time at which `target` holds
+    double target = 0.0;         ///< Pa, value of the combination at time target_time
+    double target_rate = 0.0;    ///< Pa/s: the target moves linearly in time (stress-rate paths)
+    double target_time = 0.0;    ///< s, time at which `target` holds
     Vec3 follow = Vec3::Zero();  ///< follow mode: rate = follow . (rates of the non-follow axes)
 
     static AxisControl rate(double r) { return {AxisMode::strain_rate, r}; }
@@ -63,7 +63,7 @@ struct CellController {
     /// Fraction of the stress error the servo aims to remove per step, measured against the
     /// affine stiffness (an upper bound of the real one, so the true correction is smaller).
     double gain = 0.02;
-    int stiffness_every = 10;     ///< steps between refreshes of the affine stiffness estimate
+    int stiffness_every = 10; ///< steps between refreshes of the affine stiffness estimate
 
     /// Every problem with the description (field names as in job specs).
     std::vector<std::string> validate() const;

@@ -11,7 +11,9 @@ double solid_volume(const Scene& s) {
     return v;
 }
 
-double porosity(const Scene& s) { return 1.0 - solid_volume(s) / s.cell.volume(); }
+double porosity(const Scene& s) {
+    return 1.0 - solid_volume(s) / s.cell.volume();
+}
 
 Connectivity connectivity(const Scene& s) {
     std::vector<int> count(s.particles.size(), 0);
@@ -74,7 +76,9 @@ double elastic_energy(const Scene& s) {
     return e;
 }
 
-double mean_stress(const Scene& s) { return s.stress().trace() / 3.0; }
+double mean_stress(const Scene& s) {
+    return s.stress().trace() / 3.0;
+}
 
 double deviator_stress(const Scene& s) {
     const Mat3 sig = s.stress();

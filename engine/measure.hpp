@@ -6,19 +6,19 @@
 namespace vsl {
 
 struct Connectivity {
-    std::size_t contacts = 0;  ///< touching contacts
-    double z = 0;              ///< coordination number 2 C / N
-    double z_m = 0;            ///< mechanical coordination (Thornton 2000): rattlers (0 or 1
-                               ///< contact) left out, (2 C - N1) / (N - N0 - N1)
+    std::size_t contacts = 0; ///< touching contacts
+    double z = 0;             ///< coordination number 2 C / N
+    double z_m = 0;           ///< mechanical coordination (Thornton 2000): rattlers (0 or 1
+                              ///< contact) left out, (2 C - N1) / (N - N0 - N1)
 };
 
 struct EnergyBudget {
-    double boundary_work = 0;   ///< J, since start_energy_budget
-    double elastic = 0;         ///< J, now
-    double kinetic = 0;         ///< J, now (fluctuating translation + rotation)
-    double elastic_change = 0;  ///< J, since start
-    double kinetic_change = 0;  ///< J, since start
-    double dissipated = 0;      ///< J: damping + sliding + rolling + broken contacts
+    double boundary_work = 0;  ///< J, since start_energy_budget
+    double elastic = 0;        ///< J, now
+    double kinetic = 0;        ///< J, now (fluctuating translation + rotation)
+    double elastic_change = 0; ///< J, since start
+    double kinetic_change = 0; ///< J, since start
+    double dissipated = 0;     ///< J: damping + sliding + rolling + broken contacts
     /// (work - stored change - dissipated) / max(|work|, dissipated, tiny): 0 when balanced.
     double relative_error = 0;
 };

@@ -82,8 +82,8 @@ void Scene::update_neighbours(bool force) {
                     const int k0 = c0 < 0 ? -1 : (c0 >= nb[0] ? 1 : 0);
                     const int k1 = c1 < 0 ? -1 : (c1 >= nb[1] ? 1 : 0);
                     const int k2 = c2 < 0 ? -1 : (c2 >= nb[2] ? 1 : 0);
-                    const int bin = ((c0 - k0 * nb[0]) * nb[1] + (c1 - k1 * nb[1])) * nb[2] +
-                                    (c2 - k2 * nb[2]);
+                    const int bin =
+                        ((c0 - k0 * nb[0]) * nb[1] + (c1 - k1 * nb[1])) * nb[2] + (c2 - k2 * nb[2]);
                     const Vec3 k(k0, k1, k2);
                     for (Index q = bin_start[bin]; q < bin_start[bin + 1]; ++q) {
                         const Index j = bin_items[q];
@@ -91,9 +91,8 @@ void Scene::update_neighbours(bool force) {
                         const Vec3 d = h * (s[j] + k - s[i]);
                         const double reach = P.radius[i] + P.radius[j] + skin_;
                         if (d.squaredNorm() < reach * reach)
-                            cand.push_back({pair_key(i, j),
-                                            static_cast<std::uint8_t>(
-                                                Cell::shift_index(k0, k1, k2))});
+                            cand.push_back({pair_key(i, j), static_cast<std::uint8_t>(
+                                                                Cell::shift_index(k0, k1, k2))});
                     }
                 }
     }

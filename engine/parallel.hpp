@@ -10,7 +10,9 @@ namespace vsl {
 
 constexpr std::size_t block_size = 1024;
 
-inline std::size_t block_count(std::size_t n) { return (n + block_size - 1) / block_size; }
+inline std::size_t block_count(std::size_t n) {
+    return (n + block_size - 1) / block_size;
+}
 
 /// Calls body(block, begin, end) for every block, in parallel; body writes to block-indexed slots.
 template <class Body>

@@ -8,12 +8,12 @@ namespace vsl {
 
 struct Particles {
     // Hot state, advanced every step.
-    std::vector<Vec3> pos;      ///< m, Cartesian (wrapped into the cell at each neighbour rebuild)
-    std::vector<Vec3> vel;      ///< fluctuating velocity (total minus L x), m/s
-    std::vector<Vec3> angvel;   ///< rad/s
-    std::vector<Vec3> force;    ///< net contact force of the last step, N
-    std::vector<Vec3> torque;   ///< net contact torque of the last step, N m
-    std::vector<Vec3> drift;    ///< fluctuating displacement since the last neighbour rebuild
+    std::vector<Vec3> pos;    ///< m, Cartesian (wrapped into the cell at each neighbour rebuild)
+    std::vector<Vec3> vel;    ///< fluctuating velocity (total minus L x), m/s
+    std::vector<Vec3> angvel; ///< rad/s
+    std::vector<Vec3> force;  ///< net contact force of the last step, N
+    std::vector<Vec3> torque; ///< net contact torque of the last step, N m
+    std::vector<Vec3> drift;  ///< fluctuating displacement since the last neighbour rebuild
     // Constant per particle (recomputed when density or its scaling changes).
     std::vector<double> radius;
     std::vector<double> inv_mass;

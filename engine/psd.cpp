@@ -43,7 +43,8 @@ SizeDistribution::SizeDistribution(std::vector<GradingPoint> curve) : curve_(std
         if (it == curve_.end()) return 1.0;
         const auto& a = *(it - 1);
         const auto& b = *it;
-        const double t = (ld - std::log(a.diameter)) / (std::log(b.diameter) - std::log(a.diameter));
+        const double t =
+            (ld - std::log(a.diameter)) / (std::log(b.diameter) - std::log(a.diameter));
         return a.mass_passing + t * (b.mass_passing - a.mass_passing);
     };
     for (int k = 1; k <= table_size; ++k) {

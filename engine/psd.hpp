@@ -9,8 +9,8 @@
 namespace vsl {
 
 struct GradingPoint {
-    double diameter;       ///< m
-    double mass_passing;   ///< cumulative mass fraction in [0, 1]
+    double diameter;     ///< m
+    double mass_passing; ///< cumulative mass fraction in [0, 1]
 };
 
 class SizeDistribution {
@@ -38,8 +38,8 @@ class SizeDistribution {
 
   private:
     std::vector<GradingPoint> curve_;
-    std::vector<double> log_d_;         // fine table of log(d)
-    std::vector<double> number_cdf_;    // cumulative number fraction on that table
+    std::vector<double> log_d_;      // fine table of log(d)
+    std::vector<double> number_cdf_; // cumulative number fraction on that table
 };
 
 } // namespace vsl

@@ -39,7 +39,8 @@ Scene::Scene(const Cell& c, std::vector<Vec3> positions, std::vector<double> rad
     if (positions.size() != radii.size())
         throw std::invalid_argument("positions and radii must have the same length");
     if (positions.empty()) throw std::invalid_argument("a scene needs at least one sphere");
-    if (!(cell.volume() > 0)) throw std::invalid_argument("cell: H must have a positive determinant");
+    if (!(cell.volume() > 0))
+        throw std::invalid_argument("cell: H must have a positive determinant");
     particles.resize(radii.size());
     particles.pos = std::move(positions);
     particles.radius = std::move(radii);
@@ -115,8 +116,7 @@ void Scene::apply_controller() {
         stiffness_step_ = step_count;
     }
     const Mat3 sigma = stress();
-    const Vec3 rates =
-        controller.rates(sigma.diagonal(), stiffness_cache_, time, dt_);
+    const Vec3 rates = controller.rates(sigma.diagonal(), stiffness_cache_, time, dt_);
     for (int a = 0; a < 3; ++a) cell.vel_grad(a, a) = -rates[a];
 }
 
@@ -149,47 +149,49 @@ void Scene::integrate() {
     auto& blocks = particle_blocks_;
     blocks.assign(block_count(P.size()), ParticleBlockSums{});
 
-    for_blocks(P.size(), integrator_.threads, [&](std::size_t b, std::size_t begin,
-                                                   std::size_t end) {
-        ParticleBlockSums acc;
-        for (std::size_t p = begin; p < end; ++p) {
-            // Gather in a fixed order: bit-identical sums whatever the thread count.
-            Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-            for (Index k = C.adj_start[p]; k < C.adj_start[p + 1]; ++k) {
-                const Index e = C.adj[k], c = e >> 1;
-                if (e & 1) {
-                    f -= C.force[c];
-                    t += C.torque_j[c];
-                } else {
-                    f += C.force[c];
-                    t += C.torque_i[c];
+    for_blocks(
+        P.size(), integrator_.threads, [&](std::size_t b, std::size_t begin, std::size_t end) {
+            ParticleBlockSums acc;
+            for (std::size_t p = begin; p < end; ++p) {
+                // Gather in a fixed order: bit-identical sums whatever the thread count.
+                Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+                for (Index k = C.adj_start[p]; k < C.adj_start[p + 1]; ++k) {
+                    const Index e = C.adj[k], c = e >> 1;
+                    if (e & 1) {
+                        f -= C.force[c];
+                        t += C.torque_j[c];
+                    } else {
+                        f += C.force[c];
+                        t += C.torque_i[c];
+                    }
                 }
+                P.force[p] = f;
+                P.torque[p] = t;
+                Vec3& v = P.vel[p];
+                Vec3& w = P.angvel[p];
+                // Cundall's local non-viscous damping on the fluctuating motion: each component of
+                // the force is reduced when it accelerates the particle and raised when it brakes
+                // it.
+                Vec3 fd = f, td = t;
+                for (int a = 0; a < 3; ++a) {
+                    fd[a] -= damp * std::abs(f[a]) * static_cast<double>((v[a] > 0) - (v[a] < 0));
+                    td[a] -= damp * std::abs(t[a]) * static_cast<double>((w[a] > 0) - (w[a] < 0));
+                }
+                if (energy_on) {
+                    acc.damping +=
+                        damp * dt *
+                        (f.cwiseAbs().dot(v.cwiseAbs()) + t.cwiseAbs().dot(w.cwiseAbs()));
+                    acc.kinetic_work -= dt * v.dot(L * v) / P.inv_mass[p];
+                }
+                // Fluctuating velocity in the deforming cell: dv/dt = F/m - L v.
+                v += dt * (P.inv_mass[p] * fd - L * v);
+                w += dt * P.inv_inertia[p] * td;
+                P.pos[p] += dt * (v + L * P.pos[p]);
+                P.drift[p] += dt * v;
+                acc.max_drift2 = std::max(acc.max_drift2, P.drift[p].squaredNorm());
             }
-            P.force[p] = f;
-            P.torque[p] = t;
-            Vec3& v = P.vel[p];
-            Vec3& w = P.angvel[p];
-            // Cundall's local non-viscous damping on the fluctuating motion: each component of
-            // the force is reduced when it accelerates the particle and raised when it brakes it.
-            Vec3 fd = f, td = t;
-            for (int a = 0; a < 3; ++a) {
-                fd[a] -= damp * std::abs(f[a]) * static_cast<double>((v[a] > 0) - (v[a] < 0));
-                td[a] -= damp * std::abs(t[a]) * static_cast<double>((w[a] > 0) - (w[a] < 0));
-            }
-            if (energy_on) {
-                acc.damping += damp * dt *
-                               (f.cwiseAbs().dot(v.cwiseAbs()) + t.cwiseAbs().dot(w.cwiseAbs()));
-                acc.kinetic_work -= dt * v.dot(L * v) / P.inv_mass[p];
-            }
-            // Fluctuating velocity in the deforming cell: dv/dt = F/m - L v.
-            v += dt * (P.inv_mass[p] * fd - L * v);
-            w += dt * P.inv_inertia[p] * td;
-            P.pos[p] += dt * (v + L * P.pos[p]);
-            P.drift[p] += dt * v;
-            acc.max_drift2 = std::max(acc.max_drift2, P.drift[p].squaredNorm());
-        }
-        blocks[b] = acc;
-    });
+            blocks[b] = acc;
+        });
 
     double max_drift2 = 0;
     for (const auto& b : blocks) {

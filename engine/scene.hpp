@@ -18,11 +18,11 @@ namespace vsl {
 /// Cumulative energy terms since the start of the scene (J). Elastic and kinetic energies are
 /// state functions and are measured, not accumulated.
 struct EnergyLedger {
-    double boundary_work = 0; ///< work of the cell on the sample (stress power, incl. kinetic)
-    double damping = 0;       ///< dissipated by local damping
-    double sliding = 0;       ///< dissipated by Coulomb sliding (Eq. 3 / Eq. 12)
-    double rolling = 0;       ///< dissipated by rolling plasticity (Eq. 8)
-    double broken = 0;        ///< elastic energy lost when contacts open or adhesive bonds break
+    double boundary_work = 0;   ///< work of the cell on the sample (stress power, incl. kinetic)
+    double damping = 0;         ///< dissipated by local damping
+    double sliding = 0;         ///< dissipated by Coulomb sliding (Eq. 3 / Eq. 12)
+    double rolling = 0;         ///< dissipated by rolling plasticity (Eq. 8)
+    double broken = 0;          ///< elastic energy lost when contacts open or adhesive bonds break
     double initial_elastic = 0; ///< stored energies when the budget was started
     double initial_kinetic = 0;
 };

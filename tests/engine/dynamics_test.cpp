@@ -124,10 +124,10 @@ struct Amplitude {
 Amplitude vibrate(double dt_factor, bool rotational) {
     ContactParams cp;
     cp.use_constant_mu = true;
-    cp.constant_mu = 100;      // no sliding
-    cp.eta_r = 100;            // no rolling plasticity
+    cp.constant_mu = 100; // no sliding
+    cp.eta_r = 100;       // no rolling plasticity
     cp.alpha_r = rotational ? 5.0 : 0.0;
-    cp.sigma_adhesion = 1e12;  // a bilateral spring: the pair cannot separate
+    cp.sigma_adhesion = 1e12; // a bilateral spring: the pair cannot separate
     IntegratorParams ip;
     ip.damping = 0;
     Scene s = two_spheres(r, r, 2 * r - 1e-7, cp, ip);
