@@ -1,0 +1,146 @@
+#include "db/connection.hpp"
+
+#include "db/error.hpp"
+
+#include <spdlog/spdlog.h>
+#include <sqlite3.h>
+
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+namespace vsl::db {
+
+namespace detail {
+/// Idle prepared statements of one connection, by SQL text.
+class StatementCache {
+  public:
+    std::optional<Statement> take(const std::string& sql) {
+        auto it = idle_.find(sql);
+        if (it == idle_.end() || it->second.empty()) return std::nullopt;
+        Statement st = std::move(it->second.back());
+        it->second.pop_back();
+        return st;
+    }
+    void give_back(Statement st) {
+        auto& pool = idle_[st.sql()];
+        pool.push_back(std::move(st));
+    }
+
+  private:
+    std::unordered_map<std::string, std::vector<Statement>> idle_;
+};
+} // namespace detail
+
+CachedStatement::CachedStatement(std::weak_ptr<detail::StatementCache> cache, Statement statement)
+    : cache_(std::move(cache)), statement_(std::move(statement)) {}
+
+CachedStatement::~CachedStatement() {
+    if (statement_.handle() == nullptr) return; // moved from
+    statement_.reset();
+    statement_.clear_bindings();
+    if (auto cache = cache_.lock()) cache->give_back(std::move(statement_));
+}
+
+Connection::Connection(const std::string& path, const ConnectionOptions& options)
+    : path_(path), cache_(std::make_shared<detail::StatementCache>()) {
+    // NOMUTEX: SQLite's own locking is not needed, as a connection is used by one thread.
+    const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
+    const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
+    if (rc != SQLITE_OK) {
+        const std::string message =
+            db_ != nullptr ? sqlite3_errmsg(db_) : std::string(sqlite3_errstr(rc));
+        close();
+        throw Error(rc, "cannot open '" + path + "': " + message);
+    }
+    try {
+        sqlite3_extended_result_codes(db_, 1);
+        sqlite3_busy_timeout(db_, static_cast<int>(options.busy_timeout.count()));
+        exec("PRAGMA foreign_keys = ON");
+        {
+            Statement mode(db_, "PRAGMA journal_mode = WAL");
+            const std::string got = mode.step() ? mode.column_text(0) : std::string();
+            if (got != "wal" && path != ":memory:" && !path.empty()) {
+                spdlog::warn("vsl::db: '{}' could not switch to WAL (journal_mode={})", path, got);
+            }
+        }
+        exec("PRAGMA synchronous = NORMAL");
+    } catch (...) {
+        close();
+        throw;
+    }
+}
+
+Connection::~Connection() {
+    close();
+}
+
+Connection::Connection(Connection&& other) noexcept
+    : db_(std::exchange(other.db_, nullptr)), path_(std::move(other.path_)),
+      cache_(std::move(other.cache_)) {}
+
+Connection& Connection::operator=(Connection&& other) noexcept {
+    if (this != &other) {
+        close();
+        db_ = std::exchange(other.db_, nullptr);
+        path_ = std::move(other.path_);
+        cache_ = std::move(other.cache_);
+    }
+    return *this;
+}
+
+void Connection::close() noexcept {
+    cache_.reset(); // finalizes idle cached statements
+    if (db_ != nullptr) {
+        // close_v2 defers the close until statements still alive elsewhere are finalized.
+        sqlite3_close_v2(db_);
+        db_ = nullptr;
+    }
+}
+
+void Connection::exec(std::string_view sql) {
+    std::string script(sql);
+    const char* next = script.c_str();
+    while (*next != '\0') {
+        sqlite3_stmt* raw = nullptr;
+        const char* tail = nullptr;
+        const int rc = sqlite3_prepare_v2(db_, next, -1, &raw, &tail);
+        if (rc != SQLITE_OK) detail::throw_error(db_, rc, std::string_view(next));
+        const std::string_view text(next, static_cast<std::size_t>(tail - next));
+        next = tail;
+        if (raw == nullptr) continue; // whitespace or comment only
+        int step_rc = SQLITE_ROW;
+        while (step_rc == SQLITE_ROW) step_rc = sqlite3_step(raw);
+        if (step_rc != SQLITE_DONE) {
+            Error error(sqlite3_extended_errcode(db_), sqlite3_errmsg(db_), std::string(text));
+            sqlite3_finalize(raw);
+            throw error;
+        }
+        sqlite3_finalize(raw);
+    }
+}
+
+Statement Connection::prepare(std::string_view sql) {
+    return Statement(db_, sql);
+}
+
+CachedStatement Connection::cached(std::string_view sql) {
+    std::string key(sql);
+    if (auto st = cache_->take(key)) return CachedStatement(cache_, std::move(*st));
+    return CachedStatement(cache_, Statement(db_, key));
+}
+
+std::int64_t Connection::last_insert_rowid() const {
+    return sqlite3_last_insert_rowid(db_);
+}
+
+std::int64_t Connection::changes() const {
+    return sqlite3_changes64(db_);
+}
+
+bool Connection::in_transaction() const {
+    return sqlite3_get_autocommit(db_) == 0;
+}
+
+} // namespace vsl::db

@@ -1,0 +1,155 @@
+#include "db/migrations.hpp"
+
+#include "db/connection.hpp"
+#include "db/error.hpp"
+#include "db/transaction.hpp"
+
+#include <sqlite3.h>
+
+#include <string>
+
+namespace vsl::db {
+
+namespace {
+
+// Timestamps are Unix epoch milliseconds (UTC). JSON columns hold canonical JSON text.
+constexpr std::string_view kJobsSchema = R"sql(
+CREATE TABLE campaigns (
+    id          INTEGER PRIMARY KEY,
+    kind        TEXT    NOT NULL,
+    spec        TEXT    NOT NULL CHECK (json_valid(spec)),
+    state       TEXT    NOT NULL DEFAULT 'open',
+    created_ms  INTEGER NOT NULL,
+    updated_ms  INTEGER NOT NULL,
+    summary     TEXT    CHECK (summary IS NULL OR json_valid(summary))
+);
+
+CREATE TABLE jobs (
+    id               INTEGER PRIMARY KEY,
+    kind             TEXT    NOT NULL,
+    spec             TEXT    NOT NULL CHECK (json_valid(spec)),
+    state            TEXT    NOT NULL DEFAULT 'queued'
+                     CHECK (state IN ('queued', 'running', 'done', 'failed', 'cancelled')),
+    progress         REAL    NOT NULL DEFAULT 0 CHECK (progress >= 0 AND progress <= 1),
+    eta_s            REAL,
+    stage            TEXT    NOT NULL DEFAULT '',
+    priority         INTEGER NOT NULL DEFAULT 0,
+    attempts         INTEGER NOT NULL DEFAULT 0,
+    worker           TEXT,
+    campaign_id      INTEGER REFERENCES campaigns (id) ON DELETE SET NULL,
+    created_ms       INTEGER NOT NULL,
+    started_ms       INTEGER,
+    finished_ms      INTEGER,
+    updated_ms       INTEGER NOT NULL,
+    error            TEXT,
+    cancel_requested INTEGER NOT NULL DEFAULT 0 CHECK (cancel_requested IN (0, 1))
+);
+CREATE INDEX jobs_queue ON jobs (state, priority DESC, created_ms, id);
+CREATE INDEX jobs_campaign ON jobs (campaign_id, id);
+CREATE INDEX jobs_running_worker ON jobs (worker) WHERE state = 'running';
+
+-- Kept apart from jobs so that progress updates do not rewrite a large blob.
+CREATE TABLE checkpoints (
+    job_id     INTEGER PRIMARY KEY REFERENCES jobs (id) ON DELETE CASCADE,
+    data       BLOB    NOT NULL,
+    updated_ms INTEGER NOT NULL
+);
+
+-- The result summary of a job (one per job).
+CREATE TABLE summaries (
+    job_id     INTEGER PRIMARY KEY REFERENCES jobs (id) ON DELETE CASCADE,
+    summary    TEXT    NOT NULL CHECK (json_valid(summary)),
+    updated_ms INTEGER NOT NULL
+);
+
+CREATE TABLE samples (
+    id         INTEGER PRIMARY KEY,
+    job_id     INTEGER REFERENCES jobs (id) ON DELETE SET NULL,
+    name       TEXT    NOT NULL,
+    created_ms INTEGER NOT NULL,
+    metadata   TEXT    NOT NULL DEFAULT '{}' CHECK (json_valid(metadata)),
+    packing    BLOB
+);
+CREATE INDEX samples_job ON samples (job_id);
+)sql";
+
+constexpr std::string_view kDataSchema = R"sql(
+-- A named table of float64 columns produced by a job. Each column is stored in chunks of
+-- chunk_rows values (the last chunk may be shorter), each a little-endian float64 BLOB.
+CREATE TABLE series (
+    id         INTEGER PRIMARY KEY,
+    job_id     INTEGER NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+    name       TEXT    NOT NULL,
+    columns    TEXT    NOT NULL CHECK (json_valid(columns)),
+    row_count  INTEGER NOT NULL DEFAULT 0 CHECK (row_count >= 0),
+    chunk_rows INTEGER NOT NULL CHECK (chunk_rows > 0),
+    UNIQUE (job_id, name)
+);
+
+CREATE TABLE series_chunks (
+    series_id INTEGER NOT NULL REFERENCES series (id) ON DELETE CASCADE,
+    col       INTEGER NOT NULL,
+    chunk     INTEGER NOT NULL,
+    data      BLOB    NOT NULL,
+    PRIMARY KEY (series_id, col, chunk)
+);
+
+-- Laboratory reference data (measured curves) to compare with; one BLOB per column.
+CREATE TABLE reference_sets (
+    id         INTEGER PRIMARY KEY,
+    name       TEXT    NOT NULL UNIQUE,
+    columns    TEXT    NOT NULL CHECK (json_valid(columns)),
+    units      TEXT    NOT NULL DEFAULT '{}' CHECK (json_valid(units)),
+    row_count  INTEGER NOT NULL CHECK (row_count >= 0),
+    created_ms INTEGER NOT NULL
+);
+
+CREATE TABLE reference_columns (
+    reference_id INTEGER NOT NULL REFERENCES reference_sets (id) ON DELETE CASCADE,
+    col          INTEGER NOT NULL,
+    data         BLOB    NOT NULL,
+    PRIMARY KEY (reference_id, col)
+);
+)sql";
+
+constexpr Migration kMigrations[] = {
+    {1, "jobs, campaigns, checkpoints, summaries, samples", kJobsSchema},
+    {2, "series and reference data", kDataSchema},
+};
+
+} // namespace
+
+std::span<const Migration> migrations() {
+    return kMigrations;
+}
+
+int schema_version(Connection& connection) {
+    Statement st = connection.prepare("PRAGMA user_version");
+    return st.step() ? static_cast<int>(st.column_int64(0)) : 0;
+}
+
+int migrate(Connection& connection, std::span<const Migration> steps) {
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        if (steps[i].version != static_cast<int>(i) + 1) {
+            throw Error(SQLITE_MISUSE, "migration versions must be 1, 2, 3 ...");
+        }
+    }
+    const int latest = static_cast<int>(steps.size());
+    if (schema_version(connection) == latest) return latest; // common case: no write lock
+    Transaction tx(connection);
+    const int current = schema_version(connection);
+    if (current > latest) {
+        throw Error(SQLITE_MISUSE, "database '" + connection.path() + "' has schema version " +
+                                       std::to_string(current) + ", newer than this program's " +
+                                       std::to_string(latest));
+    }
+    for (const Migration& step : steps.subspan(static_cast<std::size_t>(current))) {
+        connection.exec(step.script);
+        // PRAGMA takes no parameters; the version is a program constant, not a value.
+        connection.exec("PRAGMA user_version = " + std::to_string(step.version));
+    }
+    tx.commit();
+    return latest > current ? latest : current;
+}
+
+} // namespace vsl::db

@@ -1,0 +1,141 @@
+#pragma once
+// vsl::db::Store: the typed API of the SQLite store. It stores and fetches; it knows no physics.
+
+#include "db/connection.hpp"
+#include "db/records.hpp"
+#include "db/transaction.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace vsl::db {
+
+/// One thread's handle on the store (wraps one Connection; see its threading note: one Store
+/// per thread, any number of Stores per file). Opening migrates the schema to the latest
+/// version.
+///
+/// Every write function is atomic. They all nest: to write several things all-or-nothing, open
+/// `auto tx = store.transaction();`, call them, then `tx.commit()`; an exception before the
+/// commit leaves the database as it was.
+///
+/// Errors: vsl::db::Error for SQLite failures (busy past the timeout, constraint violations
+/// such as an unknown job id); std::invalid_argument for malformed arguments (invalid JSON,
+/// columns of unequal length, unknown column names).
+class Store {
+  public:
+    explicit Store(const std::string& path, const ConnectionOptions& options = {});
+    explicit Store(Connection connection);
+
+    Connection& connection() noexcept { return connection_; }
+    /// An IMMEDIATE transaction (a savepoint if one is open) on this store's connection.
+    Transaction transaction() { return Transaction(connection_); }
+    int schema_version();
+    /// PRAGMA integrity_check: "ok" for a sound database, otherwise the problems found.
+    std::string integrity_check();
+
+    // ---- jobs -----------------------------------------------------------------------------
+    /// Queues a job (state queued); its spec is stored as canonical JSON. Returns its id.
+    std::int64_t insert_job(const NewJob& job);
+    std::optional<JobRow> get_job(std::int64_t id);
+    std::vector<JobRow> list_jobs(const JobFilter& filter = {});
+    /// Number of jobs matching the filter (offset and limit ignored).
+    std::int64_t count_jobs(const JobFilter& filter = {});
+
+    /// Atomically takes the next queued job (highest priority, then oldest, then lowest id;
+    /// jobs with a cancel request are skipped): sets it running with this worker, started_ms
+    /// now and attempts + 1. std::nullopt when none is queued. Safe from many processes.
+    std::optional<JobRow> claim_next_job(const std::string& worker);
+    /// For a running job; false (nothing written) when the job is not running.
+    bool update_progress(std::int64_t id, double fraction, std::optional<double> eta_s,
+                         const std::string& stage);
+    /// running -> done with progress 1, storing the summary. False (nothing written) when the
+    /// job is not running (e.g. it was requeued or cancelled meanwhile).
+    bool finish_job(std::int64_t id, const std::string& summary_json);
+    /// Same, also writing the series and the sample, all in one transaction.
+    bool finish_job(std::int64_t id, const JobResult& result);
+    /// queued or running -> failed with the message. False when already finished.
+    bool fail_job(std::int64_t id, const std::string& error);
+    /// A queued job is cancelled at once; a running one gets cancel_requested set, for its
+    /// worker to see (cancel_requested()) and stop with cancel_job(). Returns the state after
+    /// the request, std::nullopt when the job is missing or already finished.
+    std::optional<JobState> request_cancel(std::int64_t id);
+    bool cancel_requested(std::int64_t id);
+    /// queued or running -> cancelled. False when already finished.
+    bool cancel_job(std::int64_t id);
+    /// Sends the running jobs of a dead worker back to the queue (worker cleared; progress,
+    /// stage, attempts, started_ms and the checkpoint kept, so the next claim can resume); one
+    /// with a cancel request is cancelled instead. Returns the ids of the jobs changed,
+    /// ascending.
+    std::vector<std::int64_t> requeue_running_jobs_of(const std::string& worker);
+    /// Same for every running job whose worker is not in `live_workers`.
+    std::vector<std::int64_t> requeue_orphans(const std::vector<std::string>& live_workers);
+    /// Stores (replaces) the job's checkpoint. False when the job does not exist.
+    bool save_checkpoint(std::int64_t id, std::span<const std::uint8_t> data);
+    std::optional<Blob> load_checkpoint(std::int64_t id);
+
+    // ---- summaries (one JSON document per job) ---------------------------------------------
+    void put_summary(std::int64_t job_id, const std::string& summary_json);
+    std::optional<std::string> get_summary(std::int64_t job_id);
+
+    // ---- samples ---------------------------------------------------------------------------
+    std::int64_t insert_sample(const NewSample& sample);
+    std::optional<SampleRow> get_sample(std::int64_t id);
+    /// Ids of the samples a job made, ascending.
+    std::vector<std::int64_t> samples_of_job(std::int64_t job_id);
+
+    // ---- series (named float64 tables of a job, stored column by column in chunks) ----------
+    static constexpr std::size_t npos = std::numeric_limits<std::size_t>::max();
+    /// Rows per stored chunk of a column.
+    static constexpr std::int64_t series_chunk_rows = 8192;
+
+    /// Creates or replaces series `name` of the job. `data` is column-major, one vector per
+    /// column name, all of equal length.
+    void write_series(std::int64_t job_id, const std::string& name,
+                      const std::vector<std::string>& columns, const Columns& data);
+    /// Adds rows at the end of the series (created if missing); `columns` must equal the
+    /// stored ones, in order.
+    void append_series(std::int64_t job_id, const std::string& name,
+                       const std::vector<std::string>& columns, const Columns& data);
+    /// Rows begin, begin + stride, ... below min(end, rows) of the given columns (all when
+    /// empty), in the order given. std::nullopt when the job has no such series.
+    std::optional<SeriesData> read_series(std::int64_t job_id, const std::string& name,
+                                          const std::vector<std::string>& columns = {},
+                                          std::size_t begin = 0, std::size_t end = npos,
+                                          std::size_t stride = 1);
+    /// The job's series, by name.
+    std::vector<SeriesInfo> series_info(std::int64_t job_id);
+
+    // ---- campaigns -------------------------------------------------------------------------
+    std::int64_t insert_campaign(const NewCampaign& campaign);
+    std::optional<CampaignRow> get_campaign(std::int64_t id);
+    /// By id ascending; list a campaign's jobs with list_jobs({.campaign_id = id}).
+    std::vector<CampaignRow> list_campaigns(std::int64_t offset = 0, std::int64_t limit = -1);
+    bool set_campaign_state(std::int64_t id, const std::string& state);
+    bool set_campaign_summary(std::int64_t id, const std::string& summary_json);
+    /// Deletes the campaign; its jobs stay, with campaign_id cleared.
+    bool delete_campaign(std::int64_t id);
+
+    // ---- reference data (measured curves) --------------------------------------------------
+    std::int64_t insert_reference(const NewReference& reference);
+    std::optional<ReferenceRow> get_reference(std::int64_t id);
+    std::optional<ReferenceRow> find_reference(const std::string& name);
+    /// All references (without their data), by name.
+    std::vector<ReferenceInfo> list_references();
+    bool delete_reference(std::int64_t id);
+
+  private:
+    std::int64_t create_series(std::int64_t job_id, const std::string& name,
+                               const std::vector<std::string>& columns);
+    void append_rows(std::int64_t series_id, std::int64_t chunk_rows, std::int64_t old_rows,
+                     const Columns& data);
+    std::optional<ReferenceRow> read_reference(std::optional<ReferenceInfo> info);
+
+    Connection connection_;
+};
+
+} // namespace vsl::db
