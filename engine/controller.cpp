@@ -27,7 +27,7 @@ std::vector<std::string> CellController::validate() const {
     return p;
 }
 
-Vec3 CellController::rates(const Vec3& sigma, const Mat3& stiffness, double time, double dt) const {
+Vec3 CellController::rates(const Vec3& sigma, const Mat3& stiffness, double time, double dt) {
     // Primary rates p: known for strain-rate axes, unknown (u) for stress axes; follow axes are
     // eps_dot = E p with E's follow rows holding the coefficients.
     Mat3 e = Mat3::Identity();
@@ -48,9 +48,11 @@ Vec3 CellController::rates(const Vec3& sigma, const Mat3& stiffness, double time
         Eigen::MatrixXd m(ns, ns);
         Eigen::VectorXd rhs(ns);
         for (int r = 0; r < ns; ++r) {
-            const auto& ax = axes[stress_axes[r]];
+            auto& ax = axes[stress_axes[r]];
             const double err = ax.target_at(time) - ax.weights.dot(sigma);
-            rhs[r] = gain * err / dt + ax.target_rate - ax.weights.dot(ce * known);
+            ax.integral += err;
+            rhs[r] = gain * (err + integral_gain * ax.integral) / dt + ax.target_rate -
+                     ax.weights.dot(ce * known);
             for (int c = 0; c < ns; ++c) m(r, c) = ax.weights.dot(ce.col(stress_axes[c]));
         }
         Eigen::VectorXd u;

@@ -24,6 +24,7 @@ struct AxisControl {
     double target_rate = 0.0;    ///< Pa/s: the target moves linearly in time (stress-rate paths)
     double target_time = 0.0;    ///< s, time at which `target` holds
     Vec3 follow = Vec3::Zero();  ///< follow mode: rate = follow . (rates of the non-follow axes)
+    double integral = 0.0;       ///< stress mode: accumulated error (Pa x steps), integral action
 
     static AxisControl rate(double r) { return {AxisMode::strain_rate, r}; }
     static AxisControl stress_on_axis(int axis, double target_pa, double rate_pa_s = 0,
@@ -63,6 +64,9 @@ struct CellController {
     /// Fraction of the stress error the servo aims to remove per step, measured against the
     /// affine stiffness (an upper bound of the real one, so the true correction is smaller).
     double gain = 0.02;
+    /// Integral action per step relative to gain: removes the steady error a proportional servo
+    /// leaves while the sample dilates or contracts plastically at a steady rate.
+    double integral_gain = 0.01;
     int stiffness_every = 10; ///< steps between refreshes of the affine stiffness estimate
 
     /// Every problem with the description (field names as in job specs).
@@ -70,7 +74,8 @@ struct CellController {
 
     /// Principal strain rates (compression-positive) for the current stresses and the affine
     /// stiffness matrix C (dsigma_aa = C_ab deps_b).
-    Vec3 rates(const Vec3& principal_stress, const Mat3& stiffness, double time, double dt) const;
+    /// Updates the servos' integral terms.
+    Vec3 rates(const Vec3& principal_stress, const Mat3& stiffness, double time, double dt);
 };
 
 } // namespace vsl

@@ -1,0 +1,54 @@
+#pragma once
+// What a running job exchanges with whoever runs it (CLI, worker process, Slurm task): hooks for
+// progress, cancellation, checkpoints and sample look-up, and the output it produces.
+#include "jobs/series.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace vsl::jobs {
+
+struct Progress {
+    double fraction = 0; ///< 0..1
+    double eta_s = -1;   ///< estimated seconds left, -1 when unknown
+    std::string stage;
+};
+
+struct JobHooks {
+    std::function<void(const Progress&)> progress;
+    std::function<bool()> cancelled;
+    /// Receives a job checkpoint (opaque bytes) every Numerics::checkpoint_every_s.
+    std::function<void(const std::string&)> checkpoint;
+    /// Returns a stored sample; throws std::out_of_range if unknown.
+    std::function<struct SampleOutput(std::int64_t)> load_sample;
+};
+
+/// A sample: an engine checkpoint of a consolidated packing plus what describes it.
+struct SampleOutput {
+    std::string state;   ///< engine checkpoint bytes
+    nlohmann::json meta; ///< n0, e0, z0, zm0, p0_kPa, spheres, d50_mm, contact ...
+};
+
+struct JobOutput {
+    nlohmann::json summary;
+    std::vector<Series> series;
+    std::optional<SampleOutput> sample;
+};
+
+/// A job stopped on purpose (cancel) — not a failure of the job.
+struct Cancelled : std::runtime_error {
+    Cancelled() : std::runtime_error("cancelled") {}
+};
+
+/// A job that cannot complete; the message says why and what to change.
+struct JobError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+} // namespace vsl::jobs

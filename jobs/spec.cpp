@@ -1,0 +1,358 @@
+#include "jobs/spec.hpp"
+
+#include <cmath>
+
+namespace vsl::jobs {
+
+namespace {
+
+constexpr double kPa = 1e3;
+constexpr double inf = 1e300;
+
+ContactParams read_contact(SpecReader r) {
+    ContactParams c;
+    c.young_c = r.number("Ec_MPa", c.young_c / 1e6, 0, 1e7, true) * 1e6;
+    c.alpha_t = r.number("alpha_t", c.alpha_t, 0, 10, true);
+    c.alpha_r = r.number("alpha_r", c.alpha_r, 0, 1000);
+    c.mu_min = r.number("mu_min", c.mu_min, 0, 100);
+    c.mu_max = r.number("mu_max", c.mu_max, 0, 100);
+    c.sigma_c_ref = r.number("sigma_c_ref_kPa", c.sigma_c_ref / kPa, 0, 1e9, true) * kPa;
+    c.eta_r = r.number("eta_r", c.eta_r, 0, 100);
+    if (r.has("constant_mu")) {
+        c.use_constant_mu = true;
+        c.constant_mu = r.number("constant_mu", 0.5, 0, 100);
+    }
+    if (c.mu_min > c.mu_max) r.problem("mu_min", "must be <= mu_max");
+    r.finish();
+    return c;
+}
+
+Numerics read_numerics(SpecReader r) {
+    Numerics n;
+    n.inertial_number = r.number("inertial_number", n.inertial_number, 0, 1, true);
+    n.strain_rate = r.number("strain_rate", n.strain_rate, 0, 1e6);
+    n.damping = r.number("damping", n.damping, 0, 1, false, true);
+    n.dt_safety = r.number("dt_safety", n.dt_safety, 0, 1, true);
+    n.density_scale = r.number("density_scale", n.density_scale, 1, 1e12);
+    n.skin_factor = r.number("skin_factor", n.skin_factor, 0, 2, true);
+    n.threads = static_cast<int>(r.integer("threads", n.threads, 1, 256));
+    n.records = static_cast<int>(r.integer("records", n.records, 10, 1000000));
+    n.checkpoint_every_s = r.number("checkpoint_every_s", n.checkpoint_every_s, 0.01, 1e6);
+    r.finish();
+    return n;
+}
+
+Equilibrium read_equilibrium(SpecReader r) {
+    Equilibrium e;
+    e.unbalanced = r.number("unbalanced", e.unbalanced, 0, 1, true);
+    e.stress_tolerance = r.number("stress_tolerance", e.stress_tolerance, 0, 1, true);
+    e.max_steps = r.integer("max_steps", e.max_steps, 1, 10000000000LL);
+    r.finish();
+    return e;
+}
+
+std::vector<GradingPoint> read_psd(SpecReader& r, const std::string& key) {
+    std::vector<GradingPoint> psd;
+    const auto& v = r.raw(key);
+    if (v.is_null()) return psd;
+    if (!v.is_array()) {
+        r.problem(key, "must be a list of [diameter_mm, mass_passing] pairs");
+        return psd;
+    }
+    for (std::size_t k = 0; k < v.size(); ++k) {
+        if (!v[k].is_array() || v[k].size() != 2 || !v[k][0].is_number() || !v[k][1].is_number()) {
+            r.problem(key + "[" + std::to_string(k) + "]", "must be [diameter_mm, mass_passing]");
+            return {};
+        }
+        psd.push_back({v[k][0].get<double>() * 1e-3, v[k][1].get<double>()});
+    }
+    try {
+        SizeDistribution check(psd);
+    } catch (const std::exception& e) {
+        r.problem(key, e.what());
+        return {};
+    }
+    return psd;
+}
+
+GenerationSpec read_generation(SpecReader r) {
+    GenerationSpec g;
+    g.spheres = r.integer("spheres", g.spheres, 1, max_spheres);
+    g.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, (1LL << 62)));
+    g.psd = read_psd(r, "psd");
+    g.target_porosity = r.number("target_porosity", g.target_porosity, 0, 1, true, true);
+    g.adhesion = r.number("adhesion_kPa", 0, 0, 1e9) * kPa;
+    g.p0 = r.number("p0_kPa", g.p0 / kPa, 0, 1e6, true) * kPa;
+    g.cloud_porosity = r.number("cloud_porosity", g.cloud_porosity, 0.6, 1, false, true);
+    g.contact = read_contact(r.object("contact"));
+    g.numerics = read_numerics(r.object("numerics"));
+    g.equilibrium = read_equilibrium(r.object("equilibrium"));
+    if (g.target_porosity >= g.cloud_porosity)
+        r.problem("target_porosity",
+                  "must be below cloud_porosity (" + std::to_string(g.cloud_porosity) + ")");
+    r.finish();
+    return g;
+}
+
+SampleRef read_sample(SpecReader r) {
+    SampleRef s;
+    const int given = int(r.has("id")) + int(r.has("generate")) + int(r.has("packing"));
+    if (given != 1) {
+        r.problem("", "give exactly one of: id, generate, packing");
+    }
+    if (r.has("id")) {
+        s.source = SampleSource::id;
+        s.id = r.integer("id", 0, 1, (1LL << 62));
+    } else if (r.has("packing")) {
+        s.source = SampleSource::packing;
+        s.packing = r.optional_string("packing").value_or("");
+        s.generate = read_generation(r.object("consolidation"));
+    } else {
+        s.source = SampleSource::generate;
+        s.generate = read_generation(r.object("generate"));
+    }
+    r.finish();
+    return s;
+}
+
+TestKind test_kind(const std::string& k) {
+    if (k == "drained") return TestKind::drained;
+    if (k == "undrained") return TestKind::undrained;
+    if (k == "q_constant") return TestKind::q_constant;
+    if (k == "cyclic_undrained") return TestKind::cyclic_undrained;
+    if (k == "proportional") return TestKind::proportional;
+    return TestKind::circular;
+}
+
+TestSpec read_test(SpecReader& r, TestKind kind) {
+    TestSpec t;
+    t.kind = kind;
+    if (!r.has("sample"))
+        r.problem("sample",
+                  "is required: {\"id\": N}, {\"generate\": {...}} or {\"packing\": \"...\"}");
+    t.sample = read_sample(r.object("sample"));
+    if (r.has("p0_kPa")) t.p0 = r.number("p0_kPa", 300, 0, 1e6, true) * kPa;
+    if (r.has("contact")) t.contact = read_contact(r.object("contact"));
+    t.numerics = read_numerics(r.object("numerics"));
+    t.equilibrium = read_equilibrium(r.object("equilibrium"));
+    switch (kind) {
+    case TestKind::drained:
+    case TestKind::undrained:
+        t.axial_strain_max = r.number("axial_strain_max", t.axial_strain_max, 0, 1, true);
+        break;
+    case TestKind::q_constant:
+        t.axial_strain_max = r.number("axial_strain_max", t.axial_strain_max, 0, 1, true);
+        t.q_target = r.required_number("q_kPa", 0, 1e6, true) * kPa;
+        t.stress_rate = r.number("stress_rate_kPa_s", 0, -1e12, 0, false, false) * kPa;
+        t.collapse_strain_rate_factor =
+            r.number("collapse_strain_rate_factor", t.collapse_strain_rate_factor, 1, 1e6, true);
+        break;
+    case TestKind::cyclic_undrained:
+        t.q_cyc = r.required_number("q_cyc_kPa", 0, 1e6, true) * kPa;
+        t.max_cycles = r.integer("max_cycles", t.max_cycles, 1, 1000000);
+        t.liquefaction_p_ratio =
+            r.number("liquefaction_p_ratio", t.liquefaction_p_ratio, 0, 1, true, true);
+        t.liquefaction_double_amplitude =
+            r.number("liquefaction_double_amplitude", 0, 0, 1, false, false);
+        t.instability_strain = r.number("instability_strain", t.instability_strain, 0, 1, true);
+        t.q_rate = r.number("q_rate_kPa_s", 0, 0, 1e12) * kPa;
+        break;
+    case TestKind::proportional: {
+        t.b = r.number("b", 0, 0, 1);
+        const auto& v = r.raw("strain_turning_points");
+        if (v.is_null()) {
+            t.strain_turning_points = {0.06, 0.022, 0.06, 0.022, 0.06};
+        } else if (!v.is_array() || v.empty()) {
+            r.problem("strain_turning_points",
+                      "must be a non-empty list of eps1 values in (-1, 1)");
+        } else {
+            for (std::size_t k = 0; k < v.size(); ++k) {
+                if (!v[k].is_number() || std::abs(v[k].get<double>()) >= 1) {
+                    r.problem("strain_turning_points[" + std::to_string(k) + "]",
+                              "must be a number in (-1, 1)");
+                    continue;
+                }
+                t.strain_turning_points.push_back(v[k].get<double>());
+            }
+        }
+        break;
+    }
+    case TestKind::circular:
+        t.i2_sigma = r.required_number("I2_kPa", 0, 1e6, true) * kPa;
+        t.lode_start_deg = r.number("lode_start_deg", t.lode_start_deg, -3600, 3600);
+        t.lode_end_deg = r.number("lode_end_deg", t.lode_end_deg, -3600, 3600);
+        t.lode_rate = r.number("lode_rate_deg_s", 0, 0, 1e12);
+        if (t.lode_end_deg <= t.lode_start_deg)
+            r.problem("lode_end_deg", "must be larger than lode_start_deg");
+        break;
+    }
+    return t;
+}
+
+} // namespace
+
+std::vector<std::string> job_kinds() {
+    return {"generate",         "drained",      "undrained", "q_constant",
+            "cyclic_undrained", "proportional", "circular"};
+}
+
+std::string to_string(TestKind k) {
+    switch (k) {
+    case TestKind::drained:
+        return "drained";
+    case TestKind::undrained:
+        return "undrained";
+    case TestKind::q_constant:
+        return "q_constant";
+    case TestKind::cyclic_undrained:
+        return "cyclic_undrained";
+    case TestKind::proportional:
+        return "proportional";
+    case TestKind::circular:
+        return "circular";
+    }
+    return "?";
+}
+
+JobSpec parse_spec(const nlohmann::json& j, std::vector<Problem>& problems) {
+    JobSpec s;
+    SpecReader r(j, "", problems);
+    if (!r.has("kind")) {
+        r.problem("kind", "is required: one of generate, drained, undrained, q_constant, "
+                          "cyclic_undrained, proportional, circular");
+        r.raw("kind");
+        r.finish();
+        return s;
+    }
+    s.kind = r.choice("kind", "", job_kinds());
+    s.name = r.optional_string("name");
+    r.raw("campaign_id"); // set by the service for campaign members
+    if (s.kind == "generate") {
+        // A generation spec is the job itself: its fields sit beside "kind".
+        nlohmann::json body = j;
+        body.erase("kind");
+        body.erase("name");
+        body.erase("campaign_id");
+        std::vector<Problem> sub;
+        s.generation = read_generation(SpecReader(body, "", sub));
+        for (auto& p : sub) problems.push_back(p);
+        return s;
+    }
+    if (s.kind.empty()) {
+        return s;
+    }
+    s.test = read_test(r, test_kind(s.kind));
+    r.finish();
+    return s;
+}
+
+namespace {
+
+nlohmann::json contact_json(const ContactParams& c) {
+    nlohmann::json j = {{"Ec_MPa", c.young_c / 1e6}, {"alpha_t", c.alpha_t},
+                        {"alpha_r", c.alpha_r},      {"mu_min", c.mu_min},
+                        {"mu_max", c.mu_max},        {"sigma_c_ref_kPa", c.sigma_c_ref / kPa},
+                        {"eta_r", c.eta_r}};
+    if (c.use_constant_mu) j["constant_mu"] = c.constant_mu;
+    return j;
+}
+
+nlohmann::json numerics_json(const Numerics& n) {
+    return {{"inertial_number", n.inertial_number},
+            {"strain_rate", n.strain_rate},
+            {"damping", n.damping},
+            {"dt_safety", n.dt_safety},
+            {"density_scale", n.density_scale},
+            {"skin_factor", n.skin_factor},
+            {"threads", n.threads},
+            {"records", n.records},
+            {"checkpoint_every_s", n.checkpoint_every_s}};
+}
+
+nlohmann::json equilibrium_json(const Equilibrium& e) {
+    return {{"unbalanced", e.unbalanced},
+            {"stress_tolerance", e.stress_tolerance},
+            {"max_steps", e.max_steps}};
+}
+
+nlohmann::json generation_json(const GenerationSpec& g) {
+    nlohmann::json j = {{"spheres", g.spheres},
+                        {"seed", g.seed},
+                        {"target_porosity", g.target_porosity},
+                        {"adhesion_kPa", g.adhesion / kPa},
+                        {"p0_kPa", g.p0 / kPa},
+                        {"cloud_porosity", g.cloud_porosity},
+                        {"contact", contact_json(g.contact)},
+                        {"numerics", numerics_json(g.numerics)},
+                        {"equilibrium", equilibrium_json(g.equilibrium)}};
+    if (!g.psd.empty()) {
+        j["psd"] = nlohmann::json::array();
+        for (const auto& p : g.psd) j["psd"].push_back({p.diameter * 1e3, p.mass_passing});
+    }
+    return j;
+}
+
+} // namespace
+
+nlohmann::json canonical_spec(const JobSpec& s) {
+    nlohmann::json j;
+    if (s.generation) {
+        j = generation_json(*s.generation);
+        j["kind"] = "generate";
+    } else if (s.test) {
+        const TestSpec& t = *s.test;
+        j["kind"] = to_string(t.kind);
+        nlohmann::json sample;
+        switch (t.sample.source) {
+        case SampleSource::id:
+            sample = {{"id", t.sample.id}};
+            break;
+        case SampleSource::generate:
+            sample = {{"generate", generation_json(t.sample.generate)}};
+            break;
+        case SampleSource::packing:
+            sample = {{"packing", t.sample.packing},
+                      {"consolidation", generation_json(t.sample.generate)}};
+            break;
+        }
+        j["sample"] = sample;
+        if (t.p0) j["p0_kPa"] = *t.p0 / kPa;
+        if (t.contact) j["contact"] = contact_json(*t.contact);
+        j["numerics"] = numerics_json(t.numerics);
+        j["equilibrium"] = equilibrium_json(t.equilibrium);
+        switch (t.kind) {
+        case TestKind::drained:
+        case TestKind::undrained:
+            j["axial_strain_max"] = t.axial_strain_max;
+            break;
+        case TestKind::q_constant:
+            j["axial_strain_max"] = t.axial_strain_max;
+            j["q_kPa"] = t.q_target / kPa;
+            j["stress_rate_kPa_s"] = t.stress_rate / kPa;
+            j["collapse_strain_rate_factor"] = t.collapse_strain_rate_factor;
+            break;
+        case TestKind::cyclic_undrained:
+            j["q_cyc_kPa"] = t.q_cyc / kPa;
+            j["max_cycles"] = t.max_cycles;
+            j["liquefaction_p_ratio"] = t.liquefaction_p_ratio;
+            j["liquefaction_double_amplitude"] = t.liquefaction_double_amplitude;
+            j["instability_strain"] = t.instability_strain;
+            j["q_rate_kPa_s"] = t.q_rate / kPa;
+            break;
+        case TestKind::proportional:
+            j["b"] = t.b;
+            j["strain_turning_points"] = t.strain_turning_points;
+            break;
+        case TestKind::circular:
+            j["I2_kPa"] = t.i2_sigma / kPa;
+            j["lode_start_deg"] = t.lode_start_deg;
+            j["lode_end_deg"] = t.lode_end_deg;
+            j["lode_rate_deg_s"] = t.lode_rate;
+            break;
+        }
+    }
+    if (s.name) j["name"] = *s.name;
+    return j;
+}
+
+} // namespace vsl::jobs

@@ -1,0 +1,112 @@
+#pragma once
+// Job specs: typed, validated descriptions of every job kind. Stresses are kPa in JSON and Pa
+// here; everything else is SI. validate_spec() returns every problem at once, before queuing.
+#include "engine/contact_params.hpp"
+#include "engine/psd.hpp"
+#include "jobs/spec_reader.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vsl::jobs {
+
+inline constexpr long long max_spheres = 200000;
+
+/// Loading-rate and integrator settings shared by every job kind.
+struct Numerics {
+    double inertial_number = 1e-3; ///< target inertial number of the loading (sets strain rates)
+    double strain_rate = 0;        ///< if > 0, 1/s, used instead of inertial_number
+    double damping = 0.2;
+    double dt_safety = 0.5;
+    double density_scale = 1.0;
+    double skin_factor = 0.3;
+    int threads = 1;
+    int records = 400;              ///< rows of the main series over the test
+    double checkpoint_every_s = 30; ///< wall-clock seconds between job checkpoints
+};
+
+/// Section 4.1's stability criteria for "equilibrium".
+struct Equilibrium {
+    double unbalanced = 0.01;       ///< unbalanced force ratio below this
+    double stress_tolerance = 0.01; ///< |p - p0| / p0 below this (stress-controlled axes too)
+    long long max_steps = 5000000;
+};
+
+struct GenerationSpec {
+    long long spheres = 1000;
+    std::uint64_t seed = 1;
+    std::vector<GradingPoint> psd; ///< empty: Hostun RF
+    double target_porosity = 0.37; ///< n_t of step 1
+    double adhesion = 0;           ///< sigma_A of steps 1-2, Pa
+    double p0 = 300e3;             ///< Pa
+    double cloud_porosity = 0.7;   ///< starting cloud
+    ContactParams contact;         ///< nominal (step 3 on); steps 1-2 use mu = 0 and sigma_A
+    Numerics numerics;
+    Equilibrium equilibrium;
+};
+
+enum class SampleSource { id, generate, packing };
+
+struct SampleRef {
+    SampleSource source = SampleSource::generate;
+    std::int64_t id = 0;
+    GenerationSpec generate;
+    std::string packing; ///< packing text (imported, then consolidated to p0)
+};
+
+enum class TestKind { drained, undrained, q_constant, cyclic_undrained, proportional, circular };
+
+struct TestSpec {
+    TestKind kind = TestKind::drained;
+    SampleRef sample;
+    std::optional<double> p0;             ///< Pa; default: the sample's p0
+    std::optional<ContactParams> contact; ///< default: the sample's nominal contact law
+    Numerics numerics;
+    Equilibrium equilibrium;
+    // drained / undrained / q_constant preliminary compression
+    double axial_strain_max = 0.2;
+    // q_constant (Eq. 18)
+    double q_target = 0;                     ///< Pa
+    double stress_rate = 0;                  ///< c < 0, Pa/s; 0: derived from the loading rate
+    double collapse_strain_rate_factor = 20; ///< collapse when eps1 rate exceeds this x reference
+    // cyclic_undrained
+    double q_cyc = 0; ///< Pa
+    long long max_cycles = 100;
+    double liquefaction_p_ratio = 0.05;
+    double liquefaction_double_amplitude = 0; ///< if > 0, also stop at this DA axial strain
+    double instability_strain = 0.005;        ///< |eps1| marking the onset of instability
+    double q_rate = 0;                        ///< Pa/s; 0: derived from the loading rate
+    // proportional (Eqs. 13-15)
+    double b = 0;
+    std::vector<double> strain_turning_points; ///< eps1 targets in sequence
+    // circular (Eqs. 16-17)
+    double i2_sigma = 0; ///< Pa
+    double lode_start_deg = -120, lode_end_deg = 600;
+    double lode_rate = 0; ///< deg/s; 0: derived from the loading rate
+};
+
+struct JobSpec {
+    std::string kind; ///< "generate", "drained", ...
+    std::optional<GenerationSpec> generation;
+    std::optional<TestSpec> test;
+    std::optional<std::string> name;
+};
+
+/// Parses and validates; problems is filled with every issue (empty: valid).
+JobSpec parse_spec(const nlohmann::json& j, std::vector<Problem>& problems);
+inline std::vector<Problem> validate_spec(const nlohmann::json& j) {
+    std::vector<Problem> p;
+    parse_spec(j, p);
+    return p;
+}
+/// The spec with every default filled in (what is stored and what runs).
+nlohmann::json canonical_spec(const JobSpec& s);
+
+std::vector<std::string> job_kinds();
+std::string to_string(TestKind k);
+
+} // namespace vsl::jobs
