@@ -63,7 +63,7 @@ struct CellController {
     double max_strain_rate = 1.0; ///< cap on |rate| of servo-controlled axes, 1/s
     /// Fraction of the stress error the servo aims to remove per step, measured against the
     /// affine stiffness (an upper bound of the real one, so the true correction is smaller).
-    double gain = 0.02;
+    double gain = 0.05;
     /// Integral action per step relative to gain: removes the steady error a proportional servo
     /// leaves while the sample dilates or contracts plastically at a steady rate.
     double integral_gain = 0.01;

@@ -159,6 +159,12 @@ class Runner {
 
     // ---------------------------------------------------------------- generation (4.1)
 
+    void add_generation_series() {
+        st_.series.emplace_back("generation",
+                                std::vector<std::string>{"step", "time", "n", "p_kPa", "z", "zm",
+                                                         "sigma_A_kPa", "unbalanced"});
+    }
+
     void make_cloud(const GenerationSpec& g) {
         Rng rng(g.seed);
         const SizeDistribution psd =
@@ -188,9 +194,7 @@ class Runner {
         st_.v["n_start"] = porosity(scene());
         scene().controller.enabled = true;
         for (auto& a : scene().controller.axes) a = AxisControl::rate(rate);
-        st_.series.emplace_back("generation",
-                                std::vector<std::string>{"step", "time", "n", "p_kPa", "z", "zm",
-                                                         "sigma_A_kPa", "unbalanced"});
+        add_generation_series();
         st_.phase = gen_step1;
     }
 
@@ -373,6 +377,7 @@ class Runner {
                 throw JobError(std::string("sample.packing: ") + e.what());
             }
             st_.v["rate"] = reference_rate(g.numerics, scene(), g.p0);
+            add_generation_series();
             start_step3(g); // imported packings are consolidated to p0 like step 3
             return;
         }
@@ -466,7 +471,8 @@ class Runner {
             // Preliminary compression at constant p toward the start Lode angle (Eq. 17).
             const double i2_rate = t.i2_sigma * rate / 0.01;
             st_.v["i2_rate"] = i2_rate;
-            st_.v["lode_rate"] = t.lode_rate > 0 ? t.lode_rate : 360.0 * rate / 0.05; // deg/s
+            // Default: one turn in the time of 10 % strain at the reference rate.
+            st_.v["lode_rate"] = t.lode_rate > 0 ? t.lode_rate : 360.0 * rate / 0.1;
             st_.v["i2_now"] = 0;
             set_circular_targets(0, i2_rate, t.lode_start_deg, 0);
             break;
@@ -608,7 +614,12 @@ class Runner {
             st_.v["epsv_min"] = sp.eps_v;
             store_peak(sp);
         }
-        const bool collapsed = eps1_rate > t.collapse_strain_rate_factor * st_.v["rate"];
+        // Collapse (Fig. 12): past the dilation peak the axial strain runs away while q is held;
+        // either the axial strain rate exceeds collapse_strain_rate_factor x the reference rate,
+        // or eps1 has grown by collapse_strain since the dilation peak.
+        const double eps1_peak = st_.summary["dilation_peak"]["eps1"].get<double>();
+        const bool collapsed = eps1_rate > t.collapse_strain_rate_factor * st_.v["rate"] ||
+                               sp.eps[0] - eps1_peak > t.collapse_strain;
         if (collapsed || sp.eps[0] >= t.axial_strain_max || sp.p < 0.01 * p0) {
             st_.summary["collapsed"] = collapsed;
             st_.summary["state_at_collapse"] = {{"p_kPa", sp.p / kPa},

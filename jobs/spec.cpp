@@ -146,6 +146,7 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
         t.stress_rate = r.number("stress_rate_kPa_s", 0, -1e12, 0, false, false) * kPa;
         t.collapse_strain_rate_factor =
             r.number("collapse_strain_rate_factor", t.collapse_strain_rate_factor, 1, 1e6, true);
+        t.collapse_strain = r.number("collapse_strain", t.collapse_strain, 0, 1, true);
         break;
     case TestKind::cyclic_undrained:
         t.q_cyc = r.required_number("q_cyc_kPa", 0, 1e6, true) * kPa;
@@ -330,6 +331,7 @@ nlohmann::json canonical_spec(const JobSpec& s) {
             j["q_kPa"] = t.q_target / kPa;
             j["stress_rate_kPa_s"] = t.stress_rate / kPa;
             j["collapse_strain_rate_factor"] = t.collapse_strain_rate_factor;
+            j["collapse_strain"] = t.collapse_strain;
             break;
         case TestKind::cyclic_undrained:
             j["q_cyc_kPa"] = t.q_cyc / kPa;

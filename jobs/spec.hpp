@@ -73,6 +73,7 @@ struct TestSpec {
     double q_target = 0;                     ///< Pa
     double stress_rate = 0;                  ///< c < 0, Pa/s; 0: derived from the loading rate
     double collapse_strain_rate_factor = 20; ///< collapse when eps1 rate exceeds this x reference
+    double collapse_strain = 0.01; ///< ... or when eps1 grew this much past the dilation peak
     // cyclic_undrained
     double q_cyc = 0; ///< Pa
     long long max_cycles = 100;

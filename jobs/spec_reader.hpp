@@ -40,7 +40,7 @@ class SpecReader {
     void finish();
     const std::string& path() const { return path_; }
     std::string field(const std::string& key) const {
-        return path_.empty() ? key : path_ + "." + key;
+        return path_.empty() ? key : (key.empty() ? path_ : path_ + "." + key);
     }
 
   private:

@@ -16,8 +16,9 @@ StatePoint measure_state(const Scene& s, double t0, double reference_rate) {
     sp.sigma = sig.diagonal();
     sp.p = sig.trace() / 3;
     sp.q = sp.sigma[0] - 0.5 * (sp.sigma[1] + sp.sigma[2]);
-    const Mat3 dev = sig - sp.p * Mat3::Identity();
-    sp.i2 = std::sqrt((dev * dev).trace());
+    // Eq. 16 on the stresses along the cell axes, the principal directions the true-triaxial
+    // paths control (Eq. 17); the small shear stresses of a finite sample are left out.
+    sp.i2 = (sp.sigma - Vec3::Constant(sp.p)).norm();
     sp.lode_deg =
         std::atan2((sp.sigma[1] - sp.sigma[2]) / std::sqrt(3.0), sp.sigma[0] - sp.p) * 180 / pi;
     const double s13 = sp.sigma[0] - sp.sigma[2];

@@ -1,0 +1,169 @@
+// Element tests on small samples: the qualitative responses of sections 4.3, 5 and 6, and the
+// accuracy of the imposed constraints.
+#include "fixtures.hpp"
+
+using namespace vsl::jobs;
+using namespace vsl::jobs::test;
+
+TEST_CASE("dense drained: contraction then dilation, a q peak then softening", "[jobs][drained]") {
+    auto spec = test_spec("drained", 1);
+    spec["axial_strain_max"] = 0.12;
+    const JobOutput o = run(spec, sample_hooks());
+    const auto& s = o.summary;
+    INFO(s.dump());
+    CHECK(s["eps_v_max_contraction"].get<double>() > 0);                        // contraction first
+    CHECK(s["eps_v_end"].get<double>() < -0.01);                                // then dilation
+    CHECK(s["q_end_kPa"].get<double>() < 0.95 * s["q_peak_kPa"].get<double>()); // softening
+    CHECK(s["eps1_at_q_peak"].get<double>() < 0.1);
+    // sigma2 = sigma3 = p0 held within 1 %.
+    CHECK(s["max_lateral_stress_error"].get<double>() < 0.01);
+    const Series& m = main_series(o);
+    CHECK(m.rows() >= 30);
+    CHECK(m.column("eps1").back() >= 0.12);
+}
+
+TEST_CASE("loose drained: contraction", "[jobs][drained]") {
+    auto spec = test_spec("drained", 2);
+    spec["axial_strain_max"] = 0.08;
+    const JobOutput o = run(spec, sample_hooks());
+    const auto& s = o.summary;
+    INFO(s.dump());
+    CHECK(s["eps_v_end"].get<double>() > 0.005);
+    CHECK(s["eps_v_end"].get<double>() >= 0.8 * s["eps_v_max_contraction"].get<double>());
+    CHECK(s["max_lateral_stress_error"].get<double>() < 0.01);
+}
+
+TEST_CASE("loose undrained: q peaks, then p' collapses (static liquefaction)",
+          "[jobs][undrained]") {
+    auto spec = test_spec("undrained", 2);
+    spec["axial_strain_max"] = 0.05;
+    const JobOutput o = run(spec, sample_hooks());
+    const auto& s = o.summary;
+    INFO(s.dump());
+    CHECK(s["q_end_kPa"].get<double>() < 0.5 * s["q_peak_kPa"].get<double>());
+    CHECK(s["p_end_kPa"].get<double>() < 0.2 * 300);
+    // Isochoric within 1e-6, and du = p0 - sigma3' grows toward p0.
+    CHECK(s["max_volume_change"].get<double>() < 1e-6);
+    const Series& m = main_series(o);
+    CHECK(m.column("du_kPa").back() > 0.8 * 300);
+}
+
+TEST_CASE("q-constant path: dilation, then collapse (Eq. 18)", "[jobs][q_constant]") {
+    auto spec = test_spec("q_constant", 2);
+    spec["q_kPa"] = 54;
+    spec["stress_rate_kPa_s"] = -200000;
+    const JobOutput o = run(spec, sample_hooks());
+    const auto& s = o.summary;
+    INFO(s.dump());
+    REQUIRE(s.contains("dilation_peak"));
+    CHECK(s["collapsed"].get<bool>());
+    const Series& m = main_series(o);
+    // eps_v when q first reached its target, then the dilation peak below it.
+    const auto& q = m.column("q_kPa");
+    const auto& ev = m.column("eps_v");
+    std::size_t k = 0;
+    while (k < q.size() && q[k] < 54) ++k;
+    REQUIRE(k < q.size());
+    CHECK(s["dilation_peak"]["eps_v"].get<double>() < ev[k] - 1e-3);
+    CHECK(s["state_at_collapse"]["eps_v"].get<double>() >
+          s["dilation_peak"]["eps_v"].get<double>());
+    // q stays at its target during the path (servo within 1 %).
+    for (std::size_t i = k + 1; i < q.size(); ++i) CHECK(std::abs(q[i] - 54) < 0.54 + 1.0);
+}
+
+TEST_CASE("cyclic undrained: p' decreases cycle after cycle until liquefaction", "[jobs][cyclic]") {
+    auto spec = test_spec("cyclic_undrained", 2);
+    spec["q_cyc_kPa"] = 60;
+    spec["max_cycles"] = 40;
+    const JobOutput o = run(spec, sample_hooks());
+    const auto& s = o.summary;
+    INFO(s.dump());
+    REQUIRE(s["liquefied"].get<bool>());
+    const double n = s["N_liq"];
+    CHECK(n >= 1);
+    CHECK(n < 40);
+    CHECK(s.contains("instability"));
+    const Series* cycles = nullptr;
+    for (const auto& t : o.series)
+        if (t.name == "cycles") cycles = &t;
+    REQUIRE(cycles);
+    const auto& p_end = cycles->column("p_end_kPa");
+    REQUIRE(p_end.size() >= 2);
+    for (std::size_t i = 1; i < p_end.size(); ++i) CHECK(p_end[i] < p_end[i - 1]);
+    CHECK(s["max_volume_change"].get<double>() < 1e-6);
+}
+
+TEST_CASE("a cycle cap is reported as no liquefaction, not as N = cap", "[jobs][cyclic]") {
+    auto spec = test_spec("cyclic_undrained", 1); // dense: no liquefaction in 2 cycles
+    spec["q_cyc_kPa"] = 60;
+    spec["max_cycles"] = 2;
+    const JobOutput o = run(spec, sample_hooks());
+    CHECK_FALSE(o.summary["liquefied"].get<bool>());
+    CHECK(o.summary["N_liq"].is_null());
+    CHECK(o.summary["cycles_run"].get<double>() == 2.0);
+}
+
+TEST_CASE("stress-proportional path keeps b and p constant (Eqs. 13-15)", "[jobs][true_triaxial]") {
+    auto spec = test_spec("proportional", 1);
+    spec["p0_kPa"] = 500;
+    spec["b"] = 0.667;
+    spec["strain_turning_points"] = {0.02, 0.005, 0.02};
+    const JobOutput o = run(spec, sample_hooks());
+    const auto& s = o.summary;
+    INFO(s.dump());
+    CHECK(s["max_p_error"].get<double>() < 0.01);
+    CHECK(s["max_b_error"].get<double>() < 0.01);
+    const auto& eps1 = main_series(o).column("eps1");
+    CHECK(*std::max_element(eps1.begin(), eps1.end()) >= 0.02);
+}
+
+TEST_CASE("circular stress path keeps p and I2 constant (Eqs. 16-17)", "[jobs][true_triaxial]") {
+    auto spec = test_spec("circular", 1);
+    spec["p0_kPa"] = 500;
+    spec["I2_kPa"] = 420;
+    spec["lode_end_deg"] = 240;
+    spec["lode_rate_deg_s"] = 0.5 * 360 * 118.9 / 0.1; // half the default rate at this p0
+    const JobOutput o = run(spec, sample_hooks());
+    const auto& s = o.summary;
+    INFO(s.dump());
+    CHECK(s["max_p_error"].get<double>() < 0.01);
+    CHECK(s["max_i2_error"].get<double>() < 0.01);
+    const auto& lode = main_series(o).column("lode_deg");
+    // The Lode angle went once around (-120 -> 240 degrees, atan2 wraps it into (-180, 180]).
+    CHECK(*std::max_element(lode.begin(), lode.end()) > 170);
+    CHECK(*std::min_element(lode.begin(), lode.end()) < -170);
+}
+
+TEST_CASE("a job resumed from a checkpoint gives a bit-identical result", "[jobs][checkpoint]") {
+    auto spec = test_spec("undrained", 2);
+    spec["axial_strain_max"] = 0.01;
+    spec["numerics"]["checkpoint_every_s"] = 0.01;
+    std::vector<std::string> checkpoints;
+    JobHooks hooks = sample_hooks();
+    hooks.checkpoint = [&](const std::string& c) { checkpoints.push_back(c); };
+    const JobOutput full = run(spec, hooks);
+    REQUIRE(checkpoints.size() >= 2);
+    JobHooks plain = sample_hooks();
+    const JobOutput resumed = run_job(parse_ok(spec), plain, &checkpoints[checkpoints.size() / 2]);
+    const Series& a = main_series(full);
+    const Series& b = main_series(resumed);
+    REQUIRE(a.rows() == b.rows());
+    CHECK(a.data == b.data);
+    CHECK(full.summary == resumed.summary);
+}
+
+TEST_CASE("a test from an imported packing consolidates it to p0 first", "[jobs][import]") {
+    vsl::Scene s = vsl::load_checkpoint(samples().at(1).state);
+    vsl::Packing p;
+    p.h = s.cell.h;
+    p.positions = s.particles.pos;
+    p.radii = s.particles.radius;
+    nlohmann::json spec = test_spec("drained", 0);
+    spec["sample"] = {
+        {"packing", vsl::format_packing(p)},
+        {"consolidation", {{"p0_kPa", 200}, {"numerics", {{"inertial_number", 0.01}}}}}};
+    spec["axial_strain_max"] = 0.005;
+    const JobOutput o = run(spec, {});
+    CHECK(o.summary["p0_kPa"].get<double>() == 200);
+    CHECK(std::abs(main_series(o).column("p_kPa").front() - 200) < 2);
+}

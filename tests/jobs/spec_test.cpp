@@ -1,0 +1,76 @@
+// Bad specs are rejected before queuing, each problem naming its field and the allowed range.
+#include "fixtures.hpp"
+
+using namespace vsl::jobs;
+using namespace vsl::jobs::test;
+
+namespace {
+std::vector<Problem> problems_of(const nlohmann::json& j) {
+    return validate_spec(j);
+}
+
+bool names(const std::vector<Problem>& p, const std::string& field, const std::string& text) {
+    for (const auto& x : p)
+        if (x.field == field && x.message.find(text) != std::string::npos) return true;
+    return false;
+}
+} // namespace
+
+TEST_CASE("valid specs pass and canonicalise with their defaults", "[jobs][spec]") {
+    CHECK(problems_of(generation(0.4, 10)).empty());
+    const JobSpec s = parse_ok(test_spec("drained", 3));
+    const auto c = canonical_spec(s);
+    CHECK(c["kind"] == "drained");
+    CHECK(c["sample"]["id"] == 3);
+    CHECK(c["axial_strain_max"] == 0.2);
+    CHECK(c["numerics"]["damping"] == 0.2);
+    // The canonical form parses back to itself.
+    CHECK(canonical_spec(parse_ok(c)) == c);
+}
+
+TEST_CASE("every problem is reported at once, naming the field and range", "[jobs][spec]") {
+    nlohmann::json j = generation(1.2, -5);
+    j["spheres"] = 0;
+    j["colour"] = "blue";
+    j["contact"] = {{"mu_min", 0.9}, {"mu_max", 0.5}};
+    const auto p = problems_of(j);
+    CHECK(names(p, "spheres", "[1, 200000]"));
+    CHECK(names(p, "target_porosity", "(0, 1)"));
+    CHECK(names(p, "adhesion_kPa", "[0,"));
+    CHECK(names(p, "colour", "unknown field"));
+    CHECK(names(p, "contact.mu_min", "<= mu_max"));
+    CHECK(p.size() >= 5);
+}
+
+TEST_CASE("sphere count above the limit, bad kinds and test fields", "[jobs][spec]") {
+    auto j = generation(0.4, 0);
+    j["spheres"] = 10000000;
+    CHECK(names(problems_of(j), "spheres", "[1, 200000]"));
+    CHECK(names(problems_of({{"kind", "shear_box"}}), "kind", "allowed"));
+    CHECK(names(problems_of(nlohmann::json::object()), "kind", "required"));
+    auto c = test_spec("cyclic_undrained", 1);
+    c["q_cyc_kPa"] = -10;
+    CHECK(names(problems_of(c), "q_cyc_kPa", "(0,"));
+    auto d = test_spec("cyclic_undrained", 1);
+    CHECK(names(problems_of(d), "q_cyc_kPa", "required"));
+    auto e = test_spec("drained", 1);
+    e["sample"] = {{"id", 1}, {"generate", generation(0.4, 0)}};
+    CHECK(names(problems_of(e), "sample", "exactly one"));
+    auto f = test_spec("drained", 1);
+    f["sample"] = {{"generate", {{"spheres", 10}, {"target_porosity", 0}}}};
+    CHECK(names(problems_of(f), "sample.generate.target_porosity", "(0, 1)"));
+    auto g = test_spec("circular", 1);
+    g["I2_kPa"] = 100;
+    g["lode_end_deg"] = -200;
+    CHECK(names(problems_of(g), "lode_end_deg", "larger"));
+}
+
+TEST_CASE("a job that fails while running says why", "[jobs][spec]") {
+    // Unknown sample id: validation passes (the store checks ids before queuing), the run fails.
+    CHECK_THROWS_WITH(run(test_spec("drained", 999), sample_hooks()),
+                      Catch::Contains("sample.id") && Catch::Contains("999"));
+    // A target porosity no random packing of spheres can reach.
+    auto g = generation(0.15, 0);
+    g["equilibrium"] = {{"max_steps", 200000}};
+    CHECK_THROWS_AS(run(g), JobError);
+}
