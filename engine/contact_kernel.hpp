@@ -114,7 +114,13 @@ void compute_forces_kernel(Scene& s) {
                 const double ft2 = ft.squaredNorm();
                 if (ft2 > limit * limit) {
                     const double ft_norm = std::sqrt(ft2);
-                    if constexpr (Energy) acc.sliding += (ft_norm - limit) * limit / kt;
+                    // Energy lost to sliding: stored before plus the work of the rotated force over
+                    // the increment, minus stored after, i.e. (|trial|^2 - limit^2)/2kt -
+                    // kt|du|^2/2. Exact for steady sliding and for a limit that drops (Eq. 4, a
+                    // change of mu).
+                    if constexpr (Energy)
+                        acc.sliding += 0.5 * (ft2 - limit * limit) / kt -
+                                       0.5 * kt * dt * dt * vt.squaredNorm();
                     ft *= limit / ft_norm;
                 }
                 C.ft[c] = ft;
@@ -133,7 +139,9 @@ void compute_forces_kernel(Scene& s) {
                     const double m2 = mr.squaredNorm();
                     if (m2 > m_limit * m_limit) {
                         const double m_norm = std::sqrt(m2);
-                        if constexpr (Energy) acc.rolling += (m_norm - m_limit) * m_limit / kr;
+                        if constexpr (Energy)
+                            acc.rolling += 0.5 * (m2 - m_limit * m_limit) / kr -
+                                           0.5 * kr * dtheta.squaredNorm();
                         mr *= m_limit / m_norm;
                     }
                     C.mr[c] = mr;

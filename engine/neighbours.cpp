@@ -54,7 +54,10 @@ void Scene::update_neighbours(bool force) {
     }
 
     int nb[3];
-    for (int a = 0; a < 3; ++a) nb[a] = std::max(3, static_cast<int>(widths[a] / cutoff));
+    // Bins at least one cutoff wide. With fewer than three bins along an axis the stencil's
+    // offsets -1 and +1 reach the same bin through different images, which stays correct since a
+    // cell wider than two cutoffs has at most one image of a pair within reach.
+    for (int a = 0; a < 3; ++a) nb[a] = std::max(1, static_cast<int>(widths[a] / cutoff));
     const int nbins = nb[0] * nb[1] * nb[2];
     auto bin_of = [&](const Vec3& r, int a) { return std::min(nb[a] - 1, int(r[a] * nb[a])); };
     std::vector<Index> bin_start(nbins + 1, 0), bin_items(n), bin_id(n);

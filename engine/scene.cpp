@@ -182,15 +182,13 @@ void Scene::integrate() {
                     fd[a] -= damp * std::abs(f[a]) * static_cast<double>((v[a] > 0) - (v[a] < 0));
                     td[a] -= damp * std::abs(t[a]) * static_cast<double>((w[a] > 0) - (w[a] < 0));
                 }
-                if (energy_on) {
-                    acc.damping +=
-                        damp * dt *
-                        (f.cwiseAbs().dot(v.cwiseAbs()) + t.cwiseAbs().dot(w.cwiseAbs()));
-                    acc.kinetic_work -= dt * v.dot(L * v) / P.inv_mass[p];
-                }
+                if (energy_on) acc.kinetic_work -= dt * v.dot(L * v) / P.inv_mass[p];
                 // Fluctuating velocity in the deforming cell: dv/dt = F/m - L v.
                 v += dt * (P.inv_mass[p] * fd - L * v);
                 w += dt * P.inv_inertia[p] * td;
+                // Work of the damping force over the step: the position advances with the new
+                // velocity, so that is the displacement the force acts along.
+                if (energy_on) acc.damping += dt * ((f - fd).dot(v) + (t - td).dot(w));
                 P.pos[p] = affine * P.pos[p] + dt * v;
                 P.drift[p] += dt * v;
                 acc.max_drift2 = std::max(acc.max_drift2, P.drift[p].squaredNorm());

@@ -4,6 +4,9 @@
 // The same is done for rotations, where the rolling spring (kr = alpha_r R1 R2 kt, Eq. 9) with
 // the paper's alpha_r = 5 is stiffer than the normal one; the tangential spring adds kt a^2.
 // For two equal spheres the bound is exact, so the estimate is tight, not merely safe.
+// Every pair of the Verlet list counts, touching or not: the step is refreshed at rebuilds only,
+// and a pair inside the skin may close before the next one (a compressed cloud gains several
+// contacts per particle between rebuilds; counting only touching pairs there creates energy).
 #include "engine/scene.hpp"
 
 #include <cmath>
@@ -18,7 +21,6 @@ double Scene::critical_time_step() const {
     const bool rolling = cp.rolling();
     std::vector<double> kt_sum(n, 0.0), kr_sum(n, 0.0);
     for (std::size_t c = 0; c < contacts.size(); ++c) {
-        if (!contacts.touching[c]) continue;
         const Index i = contacts.i[c], j = contacts.j[c];
         const double ri = P.radius[i], rj = P.radius[j];
         const double kn = cp.young_c * 2 * ri * rj / (ri + rj);

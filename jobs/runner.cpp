@@ -30,7 +30,9 @@ enum Phase : int {
 
 constexpr int chunk_steps = 50;
 constexpr double kPa = 1e3;
-constexpr double overlap_limit = 0.2; // fraction of the smaller radius
+constexpr double overlap_limit = 0.2;     // fraction of the smaller radius
+constexpr double energy_tolerance = 0.05; // |energy balance error| / work, once under way
+constexpr int energy_window = 20;         // chunks between energy-growth checks
 
 double mean_diameter(const Scene& s) {
     double d = 0;
@@ -61,6 +63,14 @@ void watchdog(const Scene& s) {
     if (!sig.allFinite())
         throw JobError("diverged: the stress is not finite (NaN/inf); the time step is above the "
                        "critical one: reduce numerics.dt_safety");
+    if (s.sums().max_overlap_ratio > overlap_limit && s.contact_params().adhesion())
+        throw JobError("diverged: a contact overlap reached " +
+                       std::to_string(s.sums().max_overlap_ratio) +
+                       " of the smaller radius (limit " + std::to_string(overlap_limit) +
+                       ") under adhesion sigma_A = " +
+                       std::to_string(s.contact_params().sigma_adhesion / 1e3) +
+                       " kPa: the adhesive forces (Eq. 10) are too strong for these contacts: "
+                       "reduce adhesion_kPa or raise Ec");
     if (s.sums().max_overlap_ratio > overlap_limit)
         throw JobError("diverged: a contact overlap reached " +
                        std::to_string(s.sums().max_overlap_ratio) +
@@ -88,7 +98,14 @@ class Runner {
         while (!finished()) {
             if (hooks_.cancelled && hooks_.cancelled()) throw Cancelled();
             advance();
-            if (st_.scene) watchdog(*st_.scene);
+            if (st_.scene) {
+                try {
+                    watchdog(*st_.scene);
+                    energy_watch();
+                } catch (const JobError& e) {
+                    throw JobError(stage() + ": " + e.what());
+                }
+            }
             const auto now = std::chrono::steady_clock::now();
             const double elapsed = std::chrono::duration<double>(now - start).count();
             if (hooks_.progress && (now - last_progress_) > std::chrono::milliseconds(500)) {
@@ -120,6 +137,65 @@ class Runner {
         return spec_.generation ? st_.phase == gen_done : st_.phase == test_done;
     }
     Scene& scene() { return *st_.scene; }
+
+    /// Starts the energy budget of a stage (masses or the reference state just changed).
+    void start_budget() {
+        scene().set_track_energy(num().track_energy);
+        if (!num().track_energy) return;
+        start_energy_budget(scene());
+        st_.v["energy_chunks"] = 0;
+        st_.v["ke_ref"] = kinetic_energy(scene());
+        st_.v["work_ref"] = 0;
+    }
+
+    const Numerics& num() const {
+        return spec_.generation ? spec_.generation->numerics
+                                : (st_.phase < test_acquire ? spec_.test->sample.generate.numerics
+                                                            : spec_.test->numerics);
+    }
+
+    /// Divergence by energy: kinetic energy growing faster than the boundary feeds it, or a
+    /// budget that no longer balances, means the integration is creating energy.
+    void energy_watch() {
+        Scene& s = scene();
+        if (!s.track_energy()) return;
+        const double chunks = (st_.v["energy_chunks"] += 1);
+        if (std::fmod(chunks, energy_window) != 0) return;
+        const EnergyBudget b = energy_budget(s);
+        if (!std::isfinite(b.kinetic) || !std::isfinite(b.elastic))
+            throw JobError("diverged: the energy is not finite; the time step is above the "
+                           "critical one: reduce numerics.dt_safety (or alpha_r)");
+        const double grown = b.kinetic - st_.v["ke_ref"];
+        const double fed = b.boundary_work - st_.v["work_ref"];
+        if (grown > 10 * std::max(fed, 0.0) && b.kinetic > 10 * st_.v["ke_ref"] &&
+            b.kinetic > b.elastic && b.kinetic > 0)
+            throw JobError("diverged: kinetic energy grew by " + std::to_string(grown) +
+                           " J while the boundary supplied " + std::to_string(fed) +
+                           " J; the integration is unstable: reduce numerics.dt_safety");
+        // The balance is checked in quasi-static stages; a compressed cloud (step 1) is a
+        // granular gas whose collisions carry O(dt) energy errors of either sign.
+        if (st_.phase != gen_step1 && chunks >= 10 * energy_window &&
+            std::abs(b.relative_error) > energy_tolerance)
+            throw JobError("energy balance broken: error " + std::to_string(b.relative_error) +
+                           " of the work (work " + std::to_string(b.boundary_work) + " J, stored " +
+                           std::to_string(b.elastic_change + b.kinetic_change) + " J, dissipated " +
+                           std::to_string(b.dissipated) + " J; tolerance " +
+                           std::to_string(energy_tolerance) +
+                           "); the time step is too large for this stiffness: reduce "
+                           "numerics.dt_safety");
+        st_.v["ke_ref"] = b.kinetic;
+        st_.v["work_ref"] = b.boundary_work;
+    }
+
+    void store_energy_summary(const char* key) {
+        if (!scene().track_energy()) return;
+        const EnergyBudget b = energy_budget(scene());
+        st_.summary[key] = {{"boundary_work_J", b.boundary_work},
+                            {"elastic_change_J", b.elastic_change},
+                            {"kinetic_change_J", b.kinetic_change},
+                            {"dissipated_J", b.dissipated},
+                            {"relative_error", b.relative_error}};
+    }
 
     void advance() {
         switch (st_.phase) {
@@ -189,6 +265,7 @@ class Runner {
             throw JobError(std::string("generation: ") + e.what());
         }
         scene().rng = rng;
+        start_budget();
         const double rate = reference_rate(g.numerics, scene(), g.p0);
         st_.v["rate"] = rate;
         st_.v["n_start"] = porosity(scene());
@@ -233,6 +310,7 @@ class Runner {
             for (auto& a : scene().controller.axes) a = AxisControl::rate(0.0);
             st_.v["t2_start"] = scene().time;
             st_.v["t2_duration"] = 0.02 / st_.v["rate"];
+            start_budget();
             st_.phase = g.adhesion > 0 && mean_stress(scene()) > g.p0 ? gen_step2 : gen_step3;
             if (st_.phase == gen_step3) start_step3(g);
         }
@@ -258,6 +336,7 @@ class Runner {
         ContactParams cp = g.contact; // nominal friction (Eq. 4 unless constant), no adhesion
         cp.sigma_adhesion = 0;
         scene().set_contact_params(cp);
+        start_budget();
         start_isotropic_servo(g.p0, st_.v["rate"]);
         st_.v["p_target"] = g.p0;
         st_.phase = gen_step3;
@@ -327,6 +406,7 @@ class Runner {
     }
 
     void finish_generation(const GenerationSpec& g) {
+        store_energy_summary("generation_energy");
         SampleOutput o = describe_sample(g);
         st_.summary["sample"] = o.meta;
         for (auto it = o.meta.begin(); it != o.meta.end(); ++it) st_.summary[it.key()] = it.value();
@@ -390,6 +470,7 @@ class Runner {
         Scene& s = scene();
         if (t.contact) s.set_contact_params(*t.contact);
         s.set_integrator_params(integrator_from(t.numerics));
+        start_budget();
         const double p0 = t.p0.value_or(st_.v["sample_p0"]);
         st_.v["p0"] = p0;
         st_.v["rate"] = reference_rate(t.numerics, s, p0);
@@ -414,6 +495,7 @@ class Runner {
         const TestSpec& t = test();
         Scene& s = scene();
         s.cell.h_ref = s.cell.h;
+        start_budget();
         st_.v["t0"] = s.time;
         st_.v["n_test0"] = porosity(s);
         const double rate = st_.v["rate"], p0 = st_.v["p0"];
@@ -782,6 +864,7 @@ class Runner {
         sm["eps_v_max_contraction"] = epsv[iv];
         sm["e_end"] = m.column("e").back();
         sm["steps"] = scene().step_count;
+        store_energy_summary("energy");
         for (const char* key : {"max_volume_change", "max_lateral_stress_error", "max_p_error",
                                 "max_b_error", "max_i2_error"})
             if (st_.v.count(key)) sm[key] = st_.v[key];

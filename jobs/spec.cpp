@@ -38,6 +38,7 @@ Numerics read_numerics(SpecReader r) {
     n.threads = static_cast<int>(r.integer("threads", n.threads, 1, 256));
     n.records = static_cast<int>(r.integer("records", n.records, 10, 1000000));
     n.checkpoint_every_s = r.number("checkpoint_every_s", n.checkpoint_every_s, 0.01, 1e6);
+    n.track_energy = r.boolean("track_energy", n.track_energy);
     r.finish();
     return n;
 }
@@ -267,7 +268,8 @@ nlohmann::json numerics_json(const Numerics& n) {
             {"skin_factor", n.skin_factor},
             {"threads", n.threads},
             {"records", n.records},
-            {"checkpoint_every_s", n.checkpoint_every_s}};
+            {"checkpoint_every_s", n.checkpoint_every_s},
+            {"track_energy", n.track_energy}};
 }
 
 nlohmann::json equilibrium_json(const Equilibrium& e) {

@@ -27,6 +27,8 @@ struct Numerics {
     int threads = 1;
     int records = 400;              ///< rows of the main series over the test
     double checkpoint_every_s = 30; ///< wall-clock seconds between job checkpoints
+    /// Keep the energy budget (work, stored, dissipated) and stop a job whose balance breaks.
+    bool track_energy = true;
 };
 
 /// Section 4.1's stability criteria for "equilibrium".
