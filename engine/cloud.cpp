@@ -1,5 +1,7 @@
 #include "engine/cloud.hpp"
 
+#include "engine/spatial_order.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -63,6 +65,7 @@ Packing random_cloud(std::size_t n, const SizeDistribution& psd, double porosity
         if (!placed)
             throw std::invalid_argument("cloud: could not place all spheres; raise the porosity");
     }
+    sort_spatially(p);
     return p;
 }
 

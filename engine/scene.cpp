@@ -2,6 +2,7 @@
 
 #include "engine/contact_kernel.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -111,7 +112,10 @@ void Scene::compute_forces() {
 
 void Scene::apply_controller() {
     if (!controller.enabled) return;
-    if (stiffness_step_ < 0 || step_count - stiffness_step_ >= controller.stiffness_every) {
+    const bool servo = std::any_of(controller.axes.begin(), controller.axes.end(),
+                                   [](const AxisControl& a) { return a.mode == AxisMode::stress; });
+    if (servo &&
+        (stiffness_step_ < 0 || step_count - stiffness_step_ >= controller.stiffness_every)) {
         stiffness_cache_ = affine_stiffness();
         stiffness_step_ = step_count;
     }

@@ -3,6 +3,7 @@
 #include "engine/checkpoint.hpp"
 #include "engine/cloud.hpp"
 #include "engine/measure.hpp"
+#include "engine/spatial_order.hpp"
 #include "jobs/job_state.hpp"
 #include "jobs/state_point.hpp"
 
@@ -446,6 +447,7 @@ class Runner {
             } catch (const std::invalid_argument& e) {
                 throw JobError(std::string("sample.packing: ") + e.what());
             }
+            sort_spatially(p);
             Cell cell;
             cell.h = p.h;
             cell.h_ref = p.h;

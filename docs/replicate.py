@@ -1,0 +1,201 @@
+#!/usr/bin/python3
+"""Replicates the reference paper's element tests (Sibille et al. 2021, Table 1 setups) with the
+`vsl` CLI and writes docs/replication.md with plots, the paper's numbers beside ours, and the
+wall time of every run.
+
+  /usr/bin/python3 docs/replicate.py                      # paper scale: 10 000 spheres, I = 1e-3
+  /usr/bin/python3 docs/replicate.py --spheres 2000 --inertial-number 0.005   # what CI-size boxes run
+
+Needs the built CLI (bash scripts/build.sh) and python3-matplotlib (Debian package).
+"""
+import argparse
+import csv
+import io
+import json
+import os
+import sqlite3
+import subprocess
+import sys
+import time
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+# The paper's reported values (Table 1, sections 4.3 and 6).
+PAPER = {
+    "dense": {"n0": 0.369, "z0": 4.33, "zm0": 1.90, "p0_kPa": 350},
+    "loose": {"n0": 0.444, "z0": 4.17, "zm0": 2.73, "p0_kPa": 300},
+    "N_liq": 31, "N_liq_spread": "22-43 over six seeds",
+    "instability": "p' ~ 100 kPa, du ~ 100 kPa",
+}
+
+
+def setups(spheres, seed):
+    gen_numerics = {"inertial_number": 0.01, "density_scale": 100}
+    return {
+        "dense": {"kind": "generate", "spheres": spheres, "seed": seed, "target_porosity": 0.37,
+                  "adhesion_kPa": 300, "p0_kPa": 350, "numerics": gen_numerics},
+        "loose": {"kind": "generate", "spheres": spheres, "seed": seed, "target_porosity": 0.46,
+                  "adhesion_kPa": 3000, "p0_kPa": 300, "numerics": gen_numerics},
+    }
+
+
+def tests(numerics, quick):
+    strain = 0.05 if quick else 0.2
+    t = []
+    for p0 in (200, 350, 500):
+        t.append(("drained dense p0=%d" % p0, "dense",
+                  {"kind": "drained", "p0_kPa": p0, "axial_strain_max": strain}))
+    for p0 in (200, 300):
+        t.append(("drained loose p0=%d" % p0, "loose",
+                  {"kind": "drained", "p0_kPa": p0, "axial_strain_max": strain}))
+    for p0 in (200, 279):
+        t.append(("undrained loose p0=%d" % p0, "loose",
+                  {"kind": "undrained", "p0_kPa": p0, "axial_strain_max": 0.05 if quick else 0.1}))
+    for q in (119, 54):
+        t.append(("q-constant loose q=%d" % q, "loose",
+                  {"kind": "q_constant", "q_kPa": q, "axial_strain_max": 0.1}))
+    t.append(("cyclic undrained loose q_cyc=60", "loose",
+              {"kind": "cyclic_undrained", "q_cyc_kPa": 60, "max_cycles": 20 if quick else 200}))
+    t.append(("circular dense p0=500 I2=420", "dense",
+              {"kind": "circular", "p0_kPa": 500, "I2_kPa": 420,
+               "lode_end_deg": 240 if quick else 600}))
+    for _, _, spec in t:
+        spec["numerics"] = dict(numerics)
+    return t
+
+
+def run(vsl, db, spec, workdir, name):
+    path = os.path.join(workdir, name.replace(" ", "_").replace("=", "") + ".json")
+    with open(path, "w") as f:
+        json.dump(spec, f, indent=1)
+    t0 = time.time()
+    out = subprocess.run([vsl, "run", path, "--db", db], capture_output=True, text=True)
+    wall = time.time() - t0
+    if out.returncode != 0:
+        raise RuntimeError("%s failed: %s" % (name, out.stderr.strip()[-2000:]))
+    job_id = int(out.stdout.strip().split()[-1])
+    return job_id, wall
+
+
+def summary(db, job_id):
+    con = sqlite3.connect(db)
+    row = con.execute("select summary from summaries where job_id = ?", (job_id,)).fetchone()
+    con.close()
+    return json.loads(row[0]) if row else {}
+
+
+def series(vsl, db, job_id, name="main"):
+    out = subprocess.run([vsl, "show", str(job_id), "--db", db, "--csv", name],
+                         capture_output=True, text=True, check=True)
+    rows = list(csv.reader(io.StringIO(out.stdout)))
+    header = [h.split(" ")[0] for h in rows[0]]
+    cols = {h: [] for h in header}
+    for r in rows[1:]:
+        for h, v in zip(header, r):
+            cols[h].append(float(v) if v not in ("", "nan") else float("nan"))
+    return cols
+
+
+def plot(name, kind, cols, outdir):
+    fig, ax = plt.subplots(1, 2, figsize=(9, 3.6))
+    if kind in ("drained", "undrained", "q_constant"):
+        ax[0].plot(cols["eps1"], cols["q_kPa"]); ax[0].set_xlabel("eps1"); ax[0].set_ylabel("q (kPa)")
+        if kind == "drained":
+            ax[1].plot(cols["eps1"], cols["eps_v"]); ax[1].set_xlabel("eps1"); ax[1].set_ylabel("eps_v")
+        else:
+            ax[1].plot(cols["p_kPa"], cols["q_kPa"]); ax[1].set_xlabel("p' (kPa)"); ax[1].set_ylabel("q (kPa)")
+    elif kind == "cyclic_undrained":
+        ax[0].plot(cols["p_kPa"], cols["q_kPa"], lw=0.6); ax[0].set_xlabel("p' (kPa)"); ax[0].set_ylabel("q (kPa)")
+        ax[1].plot(cols["cycle"], cols["du_kPa"], lw=0.6); ax[1].set_xlabel("cycles"); ax[1].set_ylabel("du (kPa)")
+    else:
+        ax[0].plot(cols["dev_x"], cols["dev_y"]); ax[0].set_xlabel("deviatoric strain x"); ax[0].set_ylabel("y")
+        ax[1].plot(cols["lode_deg"], cols["eps_v"], ".", ms=2); ax[1].set_xlabel("Lode angle (deg)"); ax[1].set_ylabel("eps_v")
+    fig.suptitle(name)
+    fig.tight_layout()
+    fname = name.replace(" ", "_").replace("=", "") + ".png"
+    fig.savefig(os.path.join(outdir, fname), dpi=90)
+    plt.close(fig)
+    return fname
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--spheres", type=int, default=10000)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--inertial-number", type=float, default=1e-3)
+    ap.add_argument("--quick", action="store_true", help="shorter paths (5 %% strain, 20 cycles)")
+    ap.add_argument("--vsl", default=os.path.join(ROOT, "build", "vsl"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
+    args = ap.parse_args()
+    figdir = os.path.join(args.out, "replication")
+    os.makedirs(figdir, exist_ok=True)
+    db = os.path.join(figdir, "replication.db")
+    if os.path.exists(db):
+        os.remove(db)
+    numerics = {"inertial_number": args.inertial_number, "records": 200}
+
+    lines = []
+    samples = {}
+    for key, spec in setups(args.spheres, args.seed).items():
+        job, wall = run(args.vsl, db, spec, figdir, "generate " + key)
+        s = summary(db, job)
+        con = sqlite3.connect(db)
+        sample_id = con.execute("select id from samples where job_id = ?", (job,)).fetchone()[0]
+        con.close()
+        samples[key] = (sample_id, s, wall)
+        print("%s: n0 %.3f z0 %.2f zm0 %.2f (%.0f s)" % (key, s["n0"], s["z0"], s["zm0"], wall), flush=True)
+
+    results = []
+    for name, sample, spec in tests(numerics, args.quick):
+        spec["sample"] = {"id": samples[sample][0]}
+        job, wall = run(args.vsl, db, spec, figdir, name)
+        s = summary(db, job)
+        fig = plot(name, spec["kind"], series(args.vsl, db, job), figdir)
+        results.append((name, s, wall, fig))
+        print("%s: done in %.0f s" % (name, wall), flush=True)
+
+    md = ["# Replication of the reference paper's element tests", "",
+          "Produced by `docs/replicate.py --spheres %d --inertial-number %g%s` on %s (%s)." % (
+              args.spheres, args.inertial_number, " --quick" if args.quick else "",
+              time.strftime("%Y-%m-%d"), os.uname().machine), "",
+          "The paper used 10 000 spheres; runs with fewer spheres scatter more and are cheaper. "
+          "Wall times are for one thread on this machine.", "",
+          "## Initial states (Table 1)", "",
+          "| setup | n0 paper | n0 ours | z0 paper | z0 ours | zm0 paper | zm0 ours | wall (s) |",
+          "|---|---|---|---|---|---|---|---|"]
+    for key, (sid, s, wall) in samples.items():
+        p = PAPER[key]
+        md.append("| %s (p0 = %d kPa) | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %.0f |" % (
+            key, p["p0_kPa"], p["n0"], s["n0"], p["z0"], s["z0"], p["zm0"], s["zm0"], wall))
+    md += ["", "Our z0 counts every particle (2C/N); zm0 is Thornton's (rattlers out). The paper's "
+           "z0 is close to our zm0, so its columns may use the other convention.", "",
+           "## Tests", "", "| test | q peak (kPa) | eps1 at peak | eps_v end | p end (kPa) | notes | wall (s) |",
+           "|---|---|---|---|---|---|---|"]
+    for name, s, wall, fig in results:
+        note = ""
+        if "N_liq" in s:
+            note = "N_liq = %s (paper: %d, %s); instability at %s (paper: %s)" % (
+                s.get("N_liq"), PAPER["N_liq"], PAPER["N_liq_spread"],
+                json.dumps(s.get("instability", {})), PAPER["instability"])
+        if "dilation_peak" in s:
+            note = "dilation peak at p = %.0f kPa, eps_v = %.4f; collapsed: %s" % (
+                s["dilation_peak"]["p_kPa"], s["dilation_peak"]["eps_v"], s.get("collapsed"))
+        if "max_i2_error" in s:
+            note = "max |p - p0|/p0 = %.3g, max |I2 - I2t|/I2t = %.3g" % (s["max_p_error"], s["max_i2_error"])
+        md.append("| %s | %.1f | %.4f | %.4f | %.1f | %s | %.0f |" % (
+            name, s["q_peak_kPa"], s["eps1_at_q_peak"], s["eps_v_end"], s["p_end_kPa"], note, wall))
+    md += ["", "## Curves", ""]
+    for name, s, wall, fig in results:
+        md.append("![%s](replication/%s)" % (name, fig))
+    with open(os.path.join(args.out, "replication.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    print("wrote", os.path.join(args.out, "replication.md"))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
