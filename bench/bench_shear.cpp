@@ -44,7 +44,7 @@ struct Options {
     int repeat = 1;         // best of K timed runs per configuration
     bool features = true;
     bool stages = true;
-    bool sort = false; // reorder the spheres along a Morton curve before building scenes
+    bool sort = true; // Morton order, as the engine gives generated and imported packings
 };
 
 [[noreturn]] void usage(const char* msg) {
@@ -52,7 +52,7 @@ struct Options {
                  "error: %s\nusage: bench_shear PACKING [--steps N=2000] [--warmup W=200 (>= 1)] "
                  "[--dt DT (s)] [--threads-list 1,2] [--rate R=0.01] [--mu MU=0.5] "
                  "[--skin-factor F] [--adhesion PA=1000] [--repeat K=1] [--no-features] "
-                 "[--no-stages] [--sort]\n",
+                 "[--no-stages] [--no-sort]\n",
                  msg);
     std::exit(2);
 }
@@ -86,8 +86,8 @@ Options parse_args(int argc, char** argv) {
                 o.features = false;
             else if (a == "--no-stages")
                 o.stages = false;
-            else if (a == "--sort")
-                o.sort = true;
+            else if (a == "--no-sort")
+                o.sort = false;
             else if (a == "--threads-list") {
                 o.threads.clear();
                 std::stringstream ss(value());
@@ -270,6 +270,9 @@ void stage_breakdown(const vsl::Packing& p, const Options& o, double dt, double 
 } // namespace
 
 int main(int argc, char** argv) {
+    // Threads sleep at barriers instead of spinning: on a shared host a spinning thread whose
+    // partner was descheduled wastes its core (measured: 2 threads 5.8x slower when spinning).
+    setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
     const Options o = parse_args(argc, argv);
     std::ifstream in(o.packing);
     if (!in) {
@@ -327,7 +330,7 @@ int main(int argc, char** argv) {
     std::printf("# OMP_WAIT_POLICY=%s (passive avoids spinning at barriers on a shared machine)\n",
                 wait ? wait : "(unset: libgomp spins a while, then sleeps)");
     std::printf("# sphere order: %s\n",
-                o.sort ? "Morton-sorted by bench_shear (--sort)" : "as in the file");
+                o.sort ? "Morton-sorted (the engine's order for imported packings)" : "as in the file (--no-sort)");
     std::printf("# configs: full = rolling + Eq.4 (Table 1); plain = no rolling, constant mu=%g; "
                 "+rolling = rolling, constant mu (the peers' physics); +adhesion = full + "
                 "sigma_A=%g Pa\n",
