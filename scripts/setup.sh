@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages the project builds against, only those missing.
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libeigen3-dev libsqlite3-dev libcpp-httplib-dev
-      nlohmann-json3-dev libspdlog-dev catch2 libomp-dev sqlite3)
+      nlohmann-json3-dev libspdlog-dev catch2 libomp-dev sqlite3
+      clang libclang-rt-14-dev curl)  # clang + compiler-rt: the libFuzzer tests; curl: scripts
 missing=()
 for p in "${pkgs[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,54 @@
+#pragma once
+// The REST API as plain functions from Request to Response (no sockets): jobs, series, samples,
+// references, comparisons, health and the OpenAPI document. http_server.cpp puts it on a port.
+#include "service/router.hpp"
+#include "service/store_pool.hpp"
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace vsl::service {
+
+inline constexpr const char* service_version = "0.1.0";
+
+struct ApiOptions {
+    std::string db_path = "vsl.db";
+    /// When set, write routes need "Authorization: Bearer <token>".
+    std::optional<std::string> token{};
+    /// The supervisor's status for /api/health (null when absent).
+    std::function<nlohmann::json()> workers_status{};
+    std::size_t max_spec_bytes = 32u << 20;     ///< POST /api/jobs body
+    std::size_t max_csv_bytes = 16u << 20;      ///< POST /api/references body
+    std::size_t max_series_values = 20'000'000; ///< numbers in one series answer
+};
+
+class Api {
+  public:
+    explicit Api(ApiOptions options);
+    ~Api();
+    Api(const Api&) = delete;
+    Api& operator=(const Api&) = delete;
+
+    /// Answers one request; never throws (failures come back in the one error shape).
+    Response handle(const Request& request) const;
+    const Router& router() const noexcept { return router_; }
+    const ApiOptions& options() const noexcept { return options_; }
+
+  private:
+    struct Handlers;
+    ApiOptions options_;
+    mutable StorePool stores_;
+    std::unique_ptr<Handlers> handlers_;
+    Router router_;
+};
+
+/// The OpenAPI 3 document of the routes (GET /api/openapi.json).
+const nlohmann::json& openapi_document();
+
+/// A query or path value as an integer; ApiError (400, naming `field`) when it is not one.
+std::int64_t parse_int(const std::string& field, const std::string& text);
+
+} // namespace vsl::service

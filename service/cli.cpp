@@ -1,0 +1,608 @@
+#include "service/cli.hpp"
+
+#include "service/api.hpp"
+#include "service/auth.hpp"
+#include "service/execution.hpp"
+#include "service/http_server.hpp"
+#include "service/reference_csv.hpp"
+#include "service/submit.hpp"
+#include "service/supervisor.hpp"
+#include "service/text_plot.hpp"
+#include "service/worker.hpp"
+
+#include <httplib.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
+
+namespace vsl::service {
+
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+constexpr const char* kUsage = R"(vsl — virtual soil laboratory
+
+usage:
+  vsl run SPEC.json [--db PATH]        run one job here (progress on stderr), store it, print its id
+  vsl show ID [--db PATH] [--csv SERIES [--columns a,b]]
+                                       a job's state and summary, or one series as CSV
+  vsl validate SPEC.json               check a spec: every problem, or the canonical spec
+  vsl serve [--db PATH] [--host 127.0.0.1] [--port 8080] [--workers K] [--web DIR]
+                                       the batch service: REST API + K worker processes
+  vsl demo [--db PATH] [--port 8080] [--workers K] [--no-serve]
+                                       serve, submit a small drained test through the API,
+                                       print its q-eps1 curve, keep serving (Ctrl-C stops)
+  vsl worker --db PATH                 (internal) one worker process of `vsl serve`
+
+The database is one SQLite file, ./vsl.db unless --db says otherwise.
+)";
+
+/// --key value / --key=value options and positional arguments.
+struct Args {
+    std::vector<std::string> positional;
+    std::map<std::string, std::string> options;
+    std::set<std::string> flags;
+
+    std::string get(const std::string& key, const std::string& def) const {
+        auto it = options.find(key);
+        return it == options.end() ? def : it->second;
+    }
+    bool has(const std::string& key) const { return options.count(key) || flags.count(key); }
+};
+
+struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+Args parse_args(int argc, char** argv, int first, const std::set<std::string>& valued,
+                const std::set<std::string>& flag_names) {
+    Args a;
+    for (int i = first; i < argc; ++i) {
+        std::string s = argv[i];
+        if (s.rfind("--", 0) != 0 || s == "--") {
+            a.positional.push_back(s);
+            continue;
+        }
+        std::string key = s.substr(2), value;
+        const auto eq = key.find('=');
+        const bool inline_value = eq != std::string::npos;
+        if (inline_value) {
+            value = key.substr(eq + 1);
+            key = key.substr(0, eq);
+        }
+        if (flag_names.count(key)) {
+            if (inline_value) throw UsageError("--" + key + " takes no value");
+            a.flags.insert(key);
+        } else if (valued.count(key)) {
+            if (!inline_value) {
+                if (i + 1 >= argc) throw UsageError("--" + key + " needs a value");
+                value = argv[++i];
+            }
+            a.options[key] = value;
+        } else {
+            throw UsageError("unknown option --" + key);
+        }
+    }
+    return a;
+}
+
+int int_option(const Args& a, const std::string& key, int def, int lo, int hi) {
+    if (!a.options.count(key)) return def;
+    const std::string& v = a.options.at(key);
+    try {
+        std::size_t used = 0;
+        const int i = std::stoi(v, &used);
+        if (used != v.size() || i < lo || i > hi) throw std::out_of_range(v);
+        return i;
+    } catch (const std::exception&) {
+        throw UsageError("--" + key + " must be an integer in [" + std::to_string(lo) + ", " +
+                         std::to_string(hi) + "], not '" + v + "'");
+    }
+}
+
+std::string read_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw UsageError("cannot read " + path);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+void print_problems(const std::string& what, const std::vector<Problem>& problems) {
+    std::fprintf(stderr, "vsl: %s has %zu problem%s:\n", what.c_str(), problems.size(),
+                 problems.size() == 1 ? "" : "s");
+    for (const auto& p : problems)
+        std::fprintf(stderr, "  %s: %s\n", p.field.empty() ? "(spec)" : p.field.c_str(),
+                     p.message.c_str());
+}
+
+/// Parses a spec file; prints and returns nullopt on invalid JSON.
+std::optional<json> read_spec_file(const std::string& path) {
+    const std::string text = read_file(path);
+    try {
+        return json::parse(text);
+    } catch (const json::parse_error& e) {
+        print_problems(path, {{"", std::string("not JSON: ") + e.what()}});
+        return std::nullopt;
+    }
+}
+
+std::string iso_time(std::int64_t ms) {
+    const std::time_t t = static_cast<std::time_t>(ms / 1000);
+    std::tm tm{};
+    ::gmtime_r(&t, &tm);
+    char buf[40];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return buf;
+}
+
+// ---- signals ------------------------------------------------------------------------------
+
+/// Blocks SIGINT/SIGTERM in every thread made after it and takes them on its own thread, so a
+/// Ctrl-C becomes a flag the program checks (and child processes unblock them before exec).
+class SignalWaiter {
+  public:
+    SignalWaiter() {
+        sigemptyset(&set_);
+        sigaddset(&set_, SIGINT);
+        sigaddset(&set_, SIGTERM);
+        pthread_sigmask(SIG_BLOCK, &set_, nullptr);
+        std::signal(SIGPIPE, SIG_IGN);
+        thread_ = std::thread([this] {
+            int sig = 0;
+            while (sigwait(&set_, &sig) == 0) {
+                if (quit_.load()) return;
+                std::lock_guard lock(mutex_);
+                signalled_ = true;
+                cv_.notify_all();
+                if (sig == SIGTERM || sig == SIGINT) return;
+            }
+        });
+    }
+    ~SignalWaiter() {
+        quit_ = true;
+        {
+            std::lock_guard lock(mutex_);
+            if (!signalled_) pthread_kill(thread_.native_handle(), SIGTERM);
+        }
+        thread_.join();
+    }
+    bool signalled() {
+        std::lock_guard lock(mutex_);
+        return signalled_;
+    }
+    void wait() {
+        std::unique_lock lock(mutex_);
+        cv_.wait(lock, [this] { return signalled_; });
+    }
+    /// True when signalled within `d`.
+    bool wait_for(std::chrono::milliseconds d) {
+        std::unique_lock lock(mutex_);
+        return cv_.wait_for(lock, d, [this] { return signalled_; });
+    }
+
+  private:
+    sigset_t set_{};
+    std::atomic<bool> quit_{false};
+    std::mutex mutex_;
+    std::condition_variable cv_;
+    bool signalled_ = false;
+    std::thread thread_;
+};
+
+std::atomic<bool> g_worker_stop{false};
+extern "C" void on_worker_signal(int) {
+    g_worker_stop = true;
+}
+
+// ---- progress on stderr -------------------------------------------------------------------
+
+class ProgressPrinter {
+  public:
+    explicit ProgressPrinter(std::string label) : label_(std::move(label)), tty_(::isatty(2)) {}
+    void update(double fraction, double eta_s, const std::string& stage) {
+        const std::string line = label_ + " " + progress_line(fraction, eta_s, stage);
+        if (tty_) {
+            std::fprintf(stderr, "\r%s\x1b[K", line.c_str());
+            dirty_ = true;
+        } else if (fraction >= next_) { // a log file: one line per tenth
+            std::fprintf(stderr, "%s\n", line.c_str());
+            next_ = std::floor(fraction * 10 + 1) / 10;
+        }
+        std::fflush(stderr);
+    }
+    void done() {
+        if (dirty_) std::fprintf(stderr, "\n");
+        dirty_ = false;
+    }
+
+  private:
+    std::string label_;
+    bool tty_;
+    bool dirty_ = false;
+    double next_ = 0;
+};
+
+// ---- commands ------------------------------------------------------------------------------
+
+int cmd_validate(const Args& a) {
+    if (a.positional.size() != 1) throw UsageError("validate needs one SPEC.json");
+    auto spec = read_spec_file(a.positional[0]);
+    if (!spec) return 2;
+    std::vector<Problem> problems;
+    const jobs::JobSpec s = jobs::parse_spec(*spec, problems);
+    if (!problems.empty()) {
+        print_problems(a.positional[0], problems);
+        return 2;
+    }
+    std::printf("%s\n", jobs::canonical_spec(s).dump(2).c_str());
+    return 0;
+}
+
+int cmd_run(const Args& a) {
+    if (a.positional.size() != 1) throw UsageError("run needs one SPEC.json");
+    auto spec = read_spec_file(a.positional[0]);
+    if (!spec) return 2;
+    const std::string db_path = a.get("db", "vsl.db");
+    db::Store store(db_path);
+    std::vector<Problem> problems;
+    const Submission sub = check_submission(store, *spec, problems);
+    if (!problems.empty()) {
+        print_problems(a.positional[0], problems);
+        return 2;
+    }
+    const std::string me = worker_name(::getpid());
+    std::int64_t id = 0;
+    {
+        auto tx = store.transaction(); // queued and ours at once: no server worker takes it
+        id = queue_job(store, sub);
+        claim_job(store, id, me);
+        tx.commit();
+    }
+    const db::JobRow job = *store.get_job(id);
+    std::fprintf(stderr, "vsl: job %lld (%s) in %s\n", static_cast<long long>(id), job.kind.c_str(),
+                 db_path.c_str());
+
+    static std::atomic<bool> cancel{false};
+    struct sigaction sa {};
+    sa.sa_handler = [](int) { cancel = true; };
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+
+    ProgressPrinter bar("job " + std::to_string(id));
+    ExecuteOptions opts;
+    opts.cancel = &cancel;
+    opts.on_progress = [&](const jobs::Progress& p) { bar.update(p.fraction, p.eta_s, p.stage); };
+    const auto t0 = std::chrono::steady_clock::now();
+    const ExecuteResult r = execute_job(store, job, opts);
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (r.outcome == Outcome::done) bar.update(1, 0, "done");
+    bar.done();
+    std::printf("%lld\n", static_cast<long long>(id));
+    switch (r.outcome) {
+    case Outcome::done:
+        std::fprintf(stderr, "vsl: job %lld done in %s; `vsl show %lld` prints its summary\n",
+                     static_cast<long long>(id), duration_text(secs).c_str(),
+                     static_cast<long long>(id));
+        return 0;
+    case Outcome::cancelled:
+        std::fprintf(stderr, "vsl: job %lld cancelled\n", static_cast<long long>(id));
+        return 130;
+    default:
+        std::fprintf(stderr, "vsl: job %lld %s: %s\n", static_cast<long long>(id),
+                     std::string(to_string(r.outcome)).c_str(), r.message.c_str());
+        return 1;
+    }
+}
+
+int cmd_show(const Args& a) {
+    if (a.positional.size() != 1) throw UsageError("show needs one job ID");
+    std::int64_t id = 0;
+    try {
+        id = parse_int("ID", a.positional[0]);
+    } catch (const ApiError& e) {
+        throw UsageError(e.what());
+    }
+    const std::string db_path = a.get("db", "vsl.db");
+    if (!fs::exists(db_path)) {
+        std::fprintf(stderr, "vsl: no database %s (give one with --db)\n", db_path.c_str());
+        return 1;
+    }
+    db::Store store(db_path);
+    auto job = store.get_job(id);
+    if (!job) {
+        std::fprintf(stderr, "vsl: no job %lld in %s\n", static_cast<long long>(id),
+                     db_path.c_str());
+        return 1;
+    }
+    if (a.options.count("csv")) {
+        const std::string name = a.options.at("csv");
+        std::vector<std::string> cols;
+        if (a.options.count("columns")) cols = split_list(a.options.at("columns"));
+        std::optional<db::SeriesData> data;
+        try {
+            data = store.read_series(id, name, cols);
+        } catch (const std::invalid_argument& e) {
+            std::fprintf(stderr, "vsl: %s\n", e.what());
+            return 2;
+        }
+        if (!data) {
+            std::fprintf(stderr, "vsl: job %lld has no series '%s'\n", static_cast<long long>(id),
+                         name.c_str());
+            return 1;
+        }
+        std::fputs(format_csv(data->columns, data->data).c_str(), stdout);
+        return 0;
+    }
+    std::printf("job %lld  %s  %s  %.0f%%%s%s\n", static_cast<long long>(job->id),
+                job->kind.c_str(), std::string(db::to_string(job->state)).c_str(),
+                job->progress * 100, job->stage.empty() ? "" : "  ", job->stage.c_str());
+    std::printf("  created  %s\n", iso_time(job->created_ms).c_str());
+    if (job->started_ms) std::printf("  started  %s\n", iso_time(*job->started_ms).c_str());
+    if (job->finished_ms && job->started_ms)
+        std::printf("  finished %s (%s after the last start)\n",
+                    iso_time(*job->finished_ms).c_str(),
+                    duration_text((*job->finished_ms - *job->started_ms) / 1000.0).c_str());
+    std::printf("  attempts %lld%s%s\n", static_cast<long long>(job->attempts),
+                job->worker ? ", worker " : "", job->worker ? job->worker->c_str() : "");
+    if (job->eta_s && job->state == db::JobState::running)
+        std::printf("  eta      %s\n", duration_text(*job->eta_s).c_str());
+    if (job->error) std::printf("  error    %s\n", job->error->c_str());
+    if (auto summary = store.get_summary(id))
+        std::printf("summary:\n%s\n", json::parse(*summary).dump(2).c_str());
+    const auto series = store.series_info(id);
+    if (!series.empty()) std::printf("series (export with --csv NAME):\n");
+    for (const auto& s : series) {
+        std::string cols;
+        for (const auto& c : s.columns) cols += (cols.empty() ? "" : ", ") + c;
+        std::printf("  %s: %lld rows; %s\n", s.name.c_str(), static_cast<long long>(s.rows),
+                    cols.c_str());
+    }
+    const auto samples = store.samples_of_job(id);
+    for (auto sid : samples) std::printf("sample %lld\n", static_cast<long long>(sid));
+    return 0;
+}
+
+int cmd_worker(const Args& a) {
+    WorkerOptions o;
+    o.db_path = a.get("db", "vsl.db");
+    o.name = a.get("name", "");
+    o.exit_when_idle = a.has("exit-when-idle");
+    o.parent = int_option(a, "parent", 0, 0, INT32_MAX);
+    spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e [worker " + std::to_string(::getpid()) + "] %l: %v");
+    struct sigaction sa {};
+    sa.sa_handler = on_worker_signal;
+    sigaction(SIGTERM, &sa, nullptr);
+    std::signal(SIGINT, SIG_IGN); // Ctrl-C reaches the server, which stops its workers
+    run_worker(o, g_worker_stop);
+    return 0;
+}
+
+/// The web/ folder to serve: --web, else ./web, else web/ beside or above the binary.
+std::string find_web_dir(const Args& a) {
+    if (a.options.count("web")) return a.options.at("web");
+    std::vector<fs::path> candidates = {fs::current_path() / "web"};
+    try {
+        const fs::path exe = fs::path(self_executable()).parent_path();
+        candidates.push_back(exe / "web");
+        candidates.push_back(exe.parent_path() / "web");
+    } catch (const std::exception&) {
+    }
+    for (const auto& c : candidates)
+        if (fs::is_regular_file(c / "index.html")) return c.string();
+    return {};
+}
+
+/// The running service of `serve` and `demo`.
+struct Service {
+    std::string db_path;
+    std::string host;
+    std::optional<std::string> token;
+    std::unique_ptr<Supervisor> supervisor;
+    std::unique_ptr<Api> api;
+    std::unique_ptr<HttpServer> http;
+    int port = 0;
+
+    explicit Service(const Args& a, int default_port) {
+        db_path = a.get("db", "vsl.db");
+        if (db_path == ":memory:" || db_path.empty())
+            throw UsageError("the service needs a database file that its workers share");
+        host = a.get("host", "127.0.0.1");
+        const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+        const int workers = int_option(a, "workers", cores, 0, 256);
+        const int port_wanted = int_option(a, "port", default_port, 0, 65535);
+        { db::Store migrate(db_path); } // create / migrate once, up front
+        const std::string token_file = token_path(db_path);
+        const std::string t = load_or_create_token(token_file);
+        if (!is_loopback_host(host)) token = t;
+
+        ApiOptions ao;
+        ao.db_path = db_path;
+        ao.token = token;
+        supervisor =
+            std::make_unique<Supervisor>(SupervisorOptions{.db_path = db_path, .workers = workers});
+        ao.workers_status = [s = supervisor.get()] { return s->status(); };
+        api = std::make_unique<Api>(ao);
+        ServerOptions so;
+        so.host = host;
+        so.port = port_wanted;
+        so.web_dir = find_web_dir(a);
+        http = std::make_unique<HttpServer>(*api, so);
+        port = http->bind(); // fails before any worker starts when the port is taken
+        supervisor->start(); // requeues the jobs of workers that are gone, then starts K
+        http->start();
+        if (a.options.count("port-file")) std::ofstream(a.options.at("port-file")) << port << "\n";
+        spdlog::info("serving http://{}:{} (database {}, {} worker{}{}{})", host, port, db_path,
+                     workers, workers == 1 ? "" : "s", so.web_dir.empty() ? "" : ", web page from ",
+                     so.web_dir);
+        if (token)
+            spdlog::info("bound beyond loopback: write requests need 'Authorization: Bearer "
+                         "<token>' with the token in {}",
+                         token_file);
+    }
+
+    void stop() {
+        http->stop();
+        supervisor->stop();
+        spdlog::info("stopped");
+    }
+
+    std::string client_host() const {
+        return host == "0.0.0.0" ? "127.0.0.1" : host == "::" ? "::1" : host;
+    }
+};
+
+int cmd_serve(const Args& a) {
+    SignalWaiter signals;
+    Service service(a, 8080);
+    signals.wait();
+    service.stop();
+    return 0;
+}
+
+/// Pulls a JSON answer; throws with the API's message on an error status.
+json api_get(httplib::Client& cli, const std::string& path) {
+    auto res = cli.Get(path.c_str());
+    if (!res) throw std::runtime_error("GET " + path + ": " + httplib::to_string(res.error()));
+    json j = json::parse(res->body);
+    if (res->status >= 400)
+        throw std::runtime_error("GET " + path + ": " + j["error"]["message"].get<std::string>());
+    return j;
+}
+
+int cmd_demo(const Args& a) {
+    SignalWaiter signals;
+    Service service(a, 8080);
+    // the demo's own polling would bury its progress bar in the access log: quiet until done
+    auto access = spdlog::get("access");
+    if (access) access->set_level(spdlog::level::off);
+    httplib::Client cli(service.client_host(), service.port);
+    cli.set_read_timeout(std::chrono::seconds(30));
+    if (service.token) cli.set_bearer_token_auth(service.token->c_str());
+    int rc = 0;
+    try {
+        auto res = cli.Post("/api/jobs", demo_spec_json(), "application/json");
+        if (!res) throw std::runtime_error("POST /api/jobs: " + httplib::to_string(res.error()));
+        const json posted = json::parse(res->body);
+        if (res->status != 201)
+            throw std::runtime_error("POST /api/jobs: " + posted["error"]["message"].dump());
+        const std::int64_t id = posted["id"];
+        std::fprintf(stderr,
+                     "vsl demo: submitted a small drained triaxial test (500 spheres, p0 = 300 "
+                     "kPa) as job %lld: POST http://%s:%d/api/jobs\n",
+                     static_cast<long long>(id), service.client_host().c_str(), service.port);
+        ProgressPrinter bar("job " + std::to_string(id));
+        json job;
+        while (true) {
+            job = api_get(cli, "/api/jobs/" + std::to_string(id));
+            const std::string state = job["state"];
+            bar.update(job["progress"].get<double>(),
+                       job["eta_s"].is_null() ? -1.0 : job["eta_s"].get<double>(),
+                       state == "running" ? job["stage"].get<std::string>() : state);
+            if (state != "queued" && state != "running") break;
+            if (signals.wait_for(std::chrono::milliseconds(500))) break;
+        }
+        bar.done();
+        if (signals.signalled()) {
+            service.stop();
+            return 130;
+        }
+        if (job["state"] != "done") {
+            std::fprintf(stderr, "vsl demo: job %lld %s: %s\n", static_cast<long long>(id),
+                         job["state"].get<std::string>().c_str(),
+                         job["error"].is_null() ? "" : job["error"].get<std::string>().c_str());
+            rc = 1;
+        } else {
+            const std::string url =
+                "/api/jobs/" + std::to_string(id) + "/series?name=main&x=eps1&y=q_kPa";
+            const json s = api_get(cli, url);
+            std::vector<double> eps = s["data"][0], q = s["data"][1];
+            for (double& e : eps) e *= 100; // percent reads better
+            std::printf("\nq-eps1 curve of job %lld (GET %s):\n\n", static_cast<long long>(id),
+                        url.c_str());
+            std::printf("%s\n", plot_curve(eps, q, "eps1 [%]", "q [kPa]").c_str());
+            std::printf("  %10s  %10s\n", "eps1 [%]", "q [kPa]");
+            const std::size_t step = std::max<std::size_t>(1, eps.size() / 12);
+            for (std::size_t i = 0; i < eps.size(); i += step)
+                std::printf("  %10.3f  %10.2f\n", eps[i], q[i]);
+            if (eps.size() > 1 && (eps.size() - 1) % step != 0)
+                std::printf("  %10.3f  %10.2f\n", eps.back(), q.back());
+            std::fflush(stdout);
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vsl demo: %s\n", e.what());
+        rc = 1;
+    }
+    if (access) access->set_level(spdlog::level::info);
+    if (!a.has("no-serve")) {
+        std::fprintf(stderr,
+                     "\nvsl demo: still serving at http://%s:%d (API: /api/openapi.json); "
+                     "Ctrl-C stops\n",
+                     service.client_host().c_str(), service.port);
+        signals.wait();
+    }
+    service.stop();
+    return rc;
+}
+
+} // namespace
+
+std::string demo_spec_json() {
+    return R"({"kind":"drained","name":"demo drained test",)"
+           R"("sample":{"generate":{"spheres":500,"seed":1,"target_porosity":0.38,"p0_kPa":300,)"
+           R"("numerics":{"inertial_number":0.01,"density_scale":100}}},)"
+           R"("axial_strain_max":0.05,"numerics":{"inertial_number":0.005,"records":60}})";
+}
+
+int cli_main(int argc, char** argv) {
+    // logs go to stderr: stdout carries results (job ids, CSV, the demo's curve)
+    spdlog::set_default_logger(spdlog::stderr_color_mt("vsl"));
+    spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %l: %v");
+    if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "help" ||
+        std::string(argv[1]) == "-h") {
+        std::fputs(kUsage, argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    const std::string cmd = argv[1];
+    try {
+        if (cmd == "run") return cmd_run(parse_args(argc, argv, 2, {"db"}, {}));
+        if (cmd == "show") return cmd_show(parse_args(argc, argv, 2, {"db", "csv", "columns"}, {}));
+        if (cmd == "validate") return cmd_validate(parse_args(argc, argv, 2, {}, {}));
+        if (cmd == "serve")
+            return cmd_serve(parse_args(argc, argv, 2,
+                                        {"db", "host", "port", "workers", "web", "port-file"}, {}));
+        if (cmd == "demo")
+            return cmd_demo(parse_args(argc, argv, 2,
+                                       {"db", "host", "port", "workers", "web", "port-file"},
+                                       {"no-serve"}));
+        if (cmd == "worker")
+            return cmd_worker(
+                parse_args(argc, argv, 2, {"db", "name", "parent"}, {"exit-when-idle"}));
+        throw UsageError("unknown command '" + cmd + "'");
+    } catch (const UsageError& e) {
+        std::fprintf(stderr, "vsl: %s\n\n%s", e.what(), kUsage);
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vsl: %s\n", e.what());
+        return 1;
+    }
+}
+
+} // namespace vsl::service

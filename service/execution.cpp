@@ -1,0 +1,164 @@
+#include "service/execution.hpp"
+
+#include "db/error.hpp"
+#include "jobs/runner.hpp"
+#include "jobs/spec.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <thread>
+
+namespace vsl::service {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// A store write that must not be lost to a briefly locked database.
+template <class F>
+auto with_retry(F&& f) {
+    for (int attempt = 1;; ++attempt) {
+        try {
+            return f();
+        } catch (const db::Error& e) {
+            if (!e.is_busy() || attempt >= 5) throw;
+            std::this_thread::sleep_for(std::chrono::milliseconds(200 * attempt));
+        }
+    }
+}
+
+std::string problems_text(const std::vector<jobs::Problem>& problems) {
+    std::string s;
+    for (const auto& p : problems) s += (s.empty() ? "" : "; ") + p.field + ": " + p.message;
+    return s;
+}
+
+/// The store's result record for a job's output.
+db::JobResult to_job_result(const jobs::JobOutput& out, const std::string& sample_name) {
+    db::JobResult r;
+    r.summary_json = out.summary.is_null() ? "{}" : out.summary.dump();
+    for (const jobs::Series& s : out.series) r.series.push_back({s.name, s.columns, s.data});
+    if (out.sample) {
+        db::NewSample sample;
+        sample.name = sample_name;
+        sample.metadata_json = out.sample->meta.is_null() ? "{}" : out.sample->meta.dump();
+        sample.packing.assign(out.sample->state.begin(), out.sample->state.end());
+        r.sample = std::move(sample);
+    }
+    return r;
+}
+
+} // namespace
+
+std::string_view to_string(Outcome o) {
+    switch (o) {
+    case Outcome::done:
+        return "done";
+    case Outcome::failed:
+        return "failed";
+    case Outcome::cancelled:
+        return "cancelled";
+    case Outcome::stopped:
+        return "stopped";
+    case Outcome::lost:
+        return "lost";
+    }
+    return "?";
+}
+
+ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const ExecuteOptions& options) {
+    const std::int64_t id = job.id;
+    auto fail = [&](const std::string& reason) {
+        with_retry([&] { return store.fail_job(id, reason); });
+        return ExecuteResult{Outcome::failed, reason};
+    };
+
+    std::vector<jobs::Problem> problems;
+    jobs::JobSpec spec;
+    try {
+        spec = jobs::parse_spec(nlohmann::json::parse(job.spec_json), problems);
+    } catch (const std::exception& e) {
+        return fail(std::string("stored spec is not valid JSON: ") + e.what());
+    }
+    if (!problems.empty()) return fail("stored spec is invalid: " + problems_text(problems));
+
+    std::optional<std::string> resume;
+    if (job.has_checkpoint) {
+        if (auto blob = store.load_checkpoint(id)) resume.emplace(blob->begin(), blob->end());
+    }
+
+    auto last_progress = Clock::now() - options.progress_interval;
+    auto last_poll = Clock::now() - options.cancel_poll_interval;
+    bool cancel_seen = false;
+    jobs::JobHooks hooks;
+    hooks.progress = [&](const jobs::Progress& p) {
+        if (options.on_progress) options.on_progress(p);
+        const auto now = Clock::now();
+        if (now - last_progress < options.progress_interval) return;
+        last_progress = now;
+        try {
+            store.update_progress(id, std::clamp(p.fraction, 0.0, 1.0),
+                                  p.eta_s >= 0 ? std::optional<double>(p.eta_s) : std::nullopt,
+                                  p.stage);
+        } catch (const db::Error& e) {
+            spdlog::warn("job {}: progress not written: {}", id, e.what()); // the next one will be
+        }
+    };
+    hooks.cancelled = [&] {
+        if (options.stop && options.stop->load()) return true;
+        if (options.cancel && options.cancel->load()) return cancel_seen = true;
+        const auto now = Clock::now();
+        if (now - last_poll < options.cancel_poll_interval) return false;
+        last_poll = now;
+        try {
+            cancel_seen = store.cancel_requested(id);
+        } catch (const db::Error& e) {
+            spdlog::warn("job {}: cancel flag not read: {}", id, e.what());
+        }
+        return cancel_seen;
+    };
+    hooks.checkpoint = [&](const std::string& bytes) {
+        try {
+            with_retry([&] {
+                return store.save_checkpoint(
+                    id,
+                    std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+            });
+        } catch (const db::Error& e) {
+            spdlog::warn("job {}: checkpoint not saved: {}", id, e.what());
+        }
+    };
+    hooks.load_sample = [&](std::int64_t sample_id) {
+        auto row = store.get_sample(sample_id);
+        if (!row) throw std::out_of_range("no sample " + std::to_string(sample_id));
+        jobs::SampleOutput s;
+        s.state.assign(row->packing.begin(), row->packing.end());
+        s.meta = nlohmann::json::parse(row->metadata_json);
+        return s;
+    };
+
+    if (resume) spdlog::info("job {}: resuming from its checkpoint (attempt {})", id, job.attempts);
+    try {
+        const jobs::JobOutput out = jobs::run_job(spec, hooks, resume ? &*resume : nullptr);
+        const std::string sample_name =
+            spec.name ? *spec.name : spec.kind + " sample of job " + std::to_string(id);
+        const db::JobResult result = to_job_result(out, sample_name);
+        if (!with_retry([&] { return store.finish_job(id, result); }))
+            return {Outcome::lost, "the job was no longer running when it finished"};
+        return {Outcome::done, {}};
+    } catch (const jobs::Cancelled&) {
+        if (cancel_seen) {
+            with_retry([&] { return store.cancel_job(id); });
+            return {Outcome::cancelled, {}};
+        }
+        return {Outcome::stopped, {}};
+    } catch (const jobs::JobError& e) {
+        return fail(e.what());
+    } catch (const db::Error& e) {
+        return fail(std::string("store error: ") + e.what());
+    } catch (const std::exception& e) {
+        return fail(std::string("internal error: ") + e.what());
+    }
+}
+
+} // namespace vsl::service

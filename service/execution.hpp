@@ -1,0 +1,48 @@
+#pragma once
+// Running one claimed job against the store: the bridge between the jobs layer's hooks and the
+// store. Used by the worker processes and by `vsl run`.
+#include "db/store.hpp"
+#include "jobs/job_types.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <string>
+
+namespace vsl::service {
+
+struct ExecuteOptions {
+    /// Least time between two progress writes to the store (the last one is always written).
+    std::chrono::milliseconds progress_interval{1000};
+    /// Least time between two reads of the job's cancel flag.
+    std::chrono::milliseconds cancel_poll_interval{200};
+    /// Called on every progress report of the runner (e.g. a progress bar), unthrottled.
+    std::function<void(const jobs::Progress&)> on_progress{};
+    /// Set from outside to cancel the job (as DELETE /api/jobs/{id} does), e.g. on Ctrl-C.
+    const std::atomic<bool>* cancel = nullptr;
+    /// Set from outside to stop without a verdict: the job stays running for its worker's
+    /// requeue and resumes from its last checkpoint.
+    const std::atomic<bool>* stop = nullptr;
+};
+
+enum class Outcome {
+    done,      ///< result stored
+    failed,    ///< reason stored on the job
+    cancelled, ///< stopped on request, state cancelled
+    stopped,   ///< `stop` was set: the job is still running, to be requeued by the caller
+    lost,      ///< the job was no longer ours when it ended (requeued or finished elsewhere)
+};
+
+std::string_view to_string(Outcome o);
+
+struct ExecuteResult {
+    Outcome outcome = Outcome::done;
+    std::string message; ///< the failure's reason
+};
+
+/// Runs `job` (already claimed: state running) to the end and records the outcome. Resumes from
+/// the job's stored checkpoint when it has one. Never throws for a failure of the job itself.
+ExecuteResult execute_job(db::Store& store, const db::JobRow& job,
+                          const ExecuteOptions& options = {});
+
+} // namespace vsl::service

@@ -1,0 +1,151 @@
+#include "service/http_server.hpp"
+
+#include <httplib.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+namespace vsl::service {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// When the current request thread began its request (for the access log).
+thread_local Clock::time_point request_start{};
+
+std::shared_ptr<spdlog::logger> access_logger() {
+    if (auto l = spdlog::get("access")) return l;
+    auto l = spdlog::stderr_color_mt("access");
+    l->set_pattern("%Y-%m-%dT%H:%M:%S.%e %v");
+    return l;
+}
+
+Request to_request(const httplib::Request& in) {
+    Request r;
+    r.method = in.method;
+    r.path = in.path;
+    for (const auto& [k, v] : in.params) r.query.emplace(k, v); // first value wins
+    for (const auto& [k, v] : in.headers) r.headers.emplace(k, v);
+    r.body = in.body;
+    r.remote_addr = in.remote_addr;
+    return r;
+}
+
+void write_response(const Response& from, httplib::Response& to) {
+    to.status = from.status;
+    for (const auto& [k, v] : from.headers) to.set_header(k, v);
+    to.set_content(from.body, from.content_type);
+}
+
+} // namespace
+
+struct HttpServer::Impl {
+    const Api& api;
+    ServerOptions options;
+    httplib::Server server;
+    std::shared_ptr<spdlog::logger> log = access_logger();
+    int port = -1;
+    std::thread thread;
+
+    Impl(const Api& a, ServerOptions o) : api(a), options(std::move(o)) {
+        const int threads = std::max(2, options.threads);
+        server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+        server.set_payload_max_length(options.max_body_bytes);
+        server.set_keep_alive_max_count(100);
+
+        if (!options.web_dir.empty() && std::filesystem::is_directory(options.web_dir))
+            server.set_mount_point("/", options.web_dir);
+
+        auto handler = [this](const httplib::Request& req, httplib::Response& res) {
+            request_start = Clock::now();
+            write_response(api.handle(to_request(req)), res);
+        };
+        server.Get(".*", handler);
+        server.Post(".*", handler);
+        server.Put(".*", handler);
+        server.Patch(".*", handler);
+        server.Delete(".*", handler);
+        server.Options(".*", handler);
+
+        // Whatever the library answers itself (413, 400 on a malformed request ...) gets the
+        // error shape too; responses that already carry a body are left alone.
+        server.set_error_handler(httplib::Server::HandlerWithResponse(
+            [](const httplib::Request& req, httplib::Response& res) {
+                if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+                std::string message = "HTTP error " + std::to_string(res.status);
+                if (res.status == 413)
+                    message = "the request body is larger than the server accepts";
+                if (res.status == 404) message = "not found";
+                write_response(error_response(res.status, code_for_status(res.status),
+                                              message + " (" + req.method + " " + req.path + ")"),
+                               res);
+                return httplib::Server::HandlerResponse::Handled;
+            }));
+        server.set_exception_handler(
+            [](const httplib::Request&, httplib::Response& res, std::exception_ptr e) {
+                write_response(response_for_exception(e), res);
+            });
+        if (options.access_log)
+            server.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
+                const auto t = request_start;
+                request_start = {};
+                const double ms =
+                    t == Clock::time_point{}
+                        ? -1
+                        : std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+                log->info("{} \"{} {}\" {} {} {:.1f}ms", req.remote_addr, req.method, req.path,
+                          res.status, res.body.size(), ms);
+            });
+    }
+};
+
+HttpServer::HttpServer(const Api& api, ServerOptions options)
+    : impl_(std::make_unique<Impl>(api, std::move(options))) {}
+
+HttpServer::~HttpServer() {
+    stop();
+}
+
+int HttpServer::bind() {
+    if (impl_->port >= 0) return impl_->port;
+    const auto& o = impl_->options;
+    int port = -1;
+    if (o.port == 0) {
+        port = impl_->server.bind_to_any_port(o.host);
+    } else if (impl_->server.bind_to_port(o.host, o.port)) {
+        port = o.port;
+    }
+    if (port < 0)
+        throw std::runtime_error("cannot listen on " + o.host + ":" + std::to_string(o.port) +
+                                 " (in use? choose another with --port)");
+    impl_->port = port;
+    return port;
+}
+
+void HttpServer::start() {
+    bind();
+    auto ended = std::make_shared<std::atomic<bool>>(false);
+    impl_->thread = std::thread([this, ended] {
+        impl_->server.listen_after_bind();
+        ended->store(true);
+    });
+    // stop() only takes effect once the accept loop runs
+    while (!impl_->server.is_running() && !ended->load())
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+}
+
+void HttpServer::stop() {
+    impl_->server.stop();
+    if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+int HttpServer::port() const noexcept {
+    return impl_->port;
+}
+
+} // namespace vsl::service

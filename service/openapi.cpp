@@ -1,0 +1,256 @@
+// The OpenAPI 3 document of the REST API. Written by hand (it is documentation); the test
+// tests/service/test_openapi.cpp checks that it and the router list the same routes.
+#include "service/api.hpp"
+
+namespace vsl::service {
+
+namespace {
+
+constexpr const char* kDocument = R"json(
+{
+  "openapi": "3.0.3",
+  "info": {
+    "title": "vsl — virtual soil laboratory",
+    "version": "0.1.0",
+    "description": "Batch service for DEM element tests: queue jobs (sample generation, drained / undrained / q-constant / cyclic / proportional / circular paths), follow them, fetch their series, compare them with laboratory references. Stresses are kPa. Every failure answers the one error shape (Error). Bound to a non-loopback address, POST and DELETE need 'Authorization: Bearer <token>' (the token file is PATH.token beside the database)."
+  },
+  "servers": [{"url": "http://127.0.0.1:8080"}],
+  "paths": {
+    "/": {
+      "get": {
+        "summary": "The web page (web/ when built, else a placeholder)",
+        "responses": {"200": {"description": "HTML", "content": {"text/html": {}}}}
+      }
+    },
+    "/api/health": {
+      "get": {
+        "summary": "Service status: database, job counts by state, workers",
+        "responses": {
+          "200": {"description": "OK", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Health"}}}},
+          "500": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    },
+    "/api/openapi.json": {
+      "get": {
+        "summary": "This document",
+        "responses": {"200": {"description": "OpenAPI 3 document", "content": {"application/json": {}}}}
+      }
+    },
+    "/api/kinds": {
+      "get": {
+        "summary": "The job kinds a spec may name",
+        "responses": {"200": {"description": "OK", "content": {"application/json": {"schema": {"type": "object", "properties": {"kinds": {"type": "array", "items": {"type": "string"}}}}}}}}
+      }
+    },
+    "/api/jobs": {
+      "post": {
+        "summary": "Queue a job",
+        "description": "The body is a job spec, e.g. {\"kind\":\"drained\",\"sample\":{\"generate\":{\"spheres\":500,\"seed\":1}},\"axial_strain_max\":0.05}. It is validated before it is queued: every problem is listed at once (field + message). A spec naming sample {\"id\": N} must name a sample of this database. The stored spec is canonical (every default filled in).",
+        "parameters": [
+          {"name": "priority", "in": "query", "schema": {"type": "integer", "default": 0}, "description": "higher runs first"}
+        ],
+        "requestBody": {"required": true, "content": {"application/json": {"schema": {"$ref": "#/components/schemas/JobSpec"}}}},
+        "responses": {
+          "201": {"description": "Queued", "headers": {"Location": {"schema": {"type": "string"}}},
+                  "content": {"application/json": {"schema": {"type": "object", "properties": {"id": {"type": "integer"}, "state": {"type": "string"}, "kind": {"type": "string"}, "spec": {"type": "object"}}}}}},
+          "400": {"$ref": "#/components/responses/Error"},
+          "401": {"$ref": "#/components/responses/Error"},
+          "413": {"$ref": "#/components/responses/Error"}
+        }
+      },
+      "get": {
+        "summary": "List jobs (paged)",
+        "parameters": [
+          {"name": "state", "in": "query", "schema": {"type": "string"}, "description": "comma list of queued, running, done, failed, cancelled"},
+          {"name": "kind", "in": "query", "schema": {"type": "string"}},
+          {"name": "campaign", "in": "query", "schema": {"type": "integer"}},
+          {"name": "offset", "in": "query", "schema": {"type": "integer", "default": 0}},
+          {"name": "limit", "in": "query", "schema": {"type": "integer", "default": 100, "maximum": 1000}},
+          {"name": "order", "in": "query", "schema": {"type": "string", "enum": ["asc", "desc"], "default": "asc"}}
+        ],
+        "responses": {
+          "200": {"description": "A page of jobs", "content": {"application/json": {"schema": {"type": "object", "properties": {"jobs": {"type": "array", "items": {"$ref": "#/components/schemas/Job"}}, "total": {"type": "integer"}, "offset": {"type": "integer"}, "limit": {"type": "integer"}}}}}},
+          "400": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    },
+    "/api/jobs/{id}": {
+      "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}}],
+      "get": {
+        "summary": "One job: state, progress, ETA, spec, summary, its series and samples",
+        "responses": {
+          "200": {"description": "OK", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/JobDetail"}}}},
+          "400": {"$ref": "#/components/responses/Error"},
+          "404": {"$ref": "#/components/responses/Error"}
+        }
+      },
+      "delete": {
+        "summary": "Cancel a job",
+        "description": "A queued job is cancelled at once (200); a running one is asked to stop and does so within a second (202).",
+        "responses": {
+          "200": {"description": "Cancelled", "content": {"application/json": {}}},
+          "202": {"description": "Cancel requested", "content": {"application/json": {}}},
+          "401": {"$ref": "#/components/responses/Error"},
+          "404": {"$ref": "#/components/responses/Error"},
+          "409": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    },
+    "/api/jobs/{id}/series": {
+      "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}}],
+      "get": {
+        "summary": "A series of a job, as JSON (column-major) or CSV",
+        "parameters": [
+          {"name": "name", "in": "query", "schema": {"type": "string", "default": "main"}},
+          {"name": "x", "in": "query", "schema": {"type": "string"}, "description": "a column, e.g. eps1"},
+          {"name": "y", "in": "query", "schema": {"type": "string"}, "description": "a column, e.g. q_kPa"},
+          {"name": "columns", "in": "query", "schema": {"type": "string"}, "description": "comma list of columns (default: all, or x and y)"},
+          {"name": "begin", "in": "query", "schema": {"type": "integer", "default": 0}},
+          {"name": "end", "in": "query", "schema": {"type": "integer"}},
+          {"name": "stride", "in": "query", "schema": {"type": "integer", "default": 1}},
+          {"name": "format", "in": "query", "schema": {"type": "string", "enum": ["json", "csv"]}, "description": "or Accept: text/csv"}
+        ],
+        "responses": {
+          "200": {"description": "The rows", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Series"}}, "text/csv": {}}},
+          "400": {"$ref": "#/components/responses/Error"},
+          "404": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    },
+    "/api/samples/{id}": {
+      "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}}],
+      "get": {
+        "summary": "A sample (consolidated packing) made by a generation job",
+        "parameters": [
+          {"name": "format", "in": "query", "schema": {"type": "string", "enum": ["json", "packing"], "default": "json"}, "description": "packing: the plain-text packing (cell matrix, then x y z r per sphere)"}
+        ],
+        "responses": {
+          "200": {"description": "OK", "content": {"application/json": {}, "text/plain": {}}},
+          "400": {"$ref": "#/components/responses/Error"},
+          "404": {"$ref": "#/components/responses/Error"},
+          "422": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    },
+    "/api/references": {
+      "post": {
+        "summary": "Upload a reference (laboratory) curve as CSV",
+        "description": "Header: named columns with units in brackets, e.g. 'eps1 [-],q_kPa [kPa]'; '#' lines are comments.",
+        "parameters": [{"name": "name", "in": "query", "required": true, "schema": {"type": "string"}}],
+        "requestBody": {"required": true, "content": {"text/csv": {"schema": {"type": "string"}}}},
+        "responses": {
+          "201": {"description": "Stored", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Reference"}}}},
+          "400": {"$ref": "#/components/responses/Error"},
+          "401": {"$ref": "#/components/responses/Error"},
+          "409": {"$ref": "#/components/responses/Error"},
+          "413": {"$ref": "#/components/responses/Error"}
+        }
+      },
+      "get": {
+        "summary": "List references (without data)",
+        "responses": {"200": {"description": "OK", "content": {"application/json": {"schema": {"type": "object", "properties": {"references": {"type": "array", "items": {"$ref": "#/components/schemas/Reference"}}}}}}}}
+      }
+    },
+    "/api/references/{id}": {
+      "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}}],
+      "get": {
+        "summary": "A reference with its data (JSON, or CSV with format=csv / Accept: text/csv)",
+        "parameters": [{"name": "format", "in": "query", "schema": {"type": "string", "enum": ["json", "csv"]}}],
+        "responses": {
+          "200": {"description": "OK", "content": {"application/json": {}, "text/csv": {}}},
+          "404": {"$ref": "#/components/responses/Error"}
+        }
+      },
+      "delete": {
+        "summary": "Delete a reference",
+        "responses": {
+          "200": {"description": "Deleted", "content": {"application/json": {}}},
+          "401": {"$ref": "#/components/responses/Error"},
+          "404": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    },
+    "/api/compare": {
+      "get": {
+        "summary": "Compare job curves and references on a common x grid",
+        "description": "Each curve y(x) is resampled by linear interpolation on 'points' evenly spaced x values over the range every curve covers; x must be monotonic along each curve. Per curve: RMS and max of the difference to the reference curve, and the error at the reference's peak.",
+        "parameters": [
+          {"name": "jobs", "in": "query", "schema": {"type": "string"}, "description": "comma list of job ids"},
+          {"name": "refs", "in": "query", "schema": {"type": "string"}, "description": "comma list of reference ids"},
+          {"name": "x", "in": "query", "required": true, "schema": {"type": "string"}},
+          {"name": "y", "in": "query", "required": true, "schema": {"type": "string"}},
+          {"name": "series", "in": "query", "schema": {"type": "string", "default": "main"}},
+          {"name": "points", "in": "query", "schema": {"type": "integer", "default": 200}},
+          {"name": "reference", "in": "query", "schema": {"type": "string"}, "description": "ref:ID or job:ID; default the first of refs, else the first job"}
+        ],
+        "responses": {
+          "200": {"description": "The comparison", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Comparison"}}}},
+          "400": {"$ref": "#/components/responses/Error"},
+          "404": {"$ref": "#/components/responses/Error"},
+          "422": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    }
+  },
+  "components": {
+    "responses": {
+      "Error": {"description": "The one error shape", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Error"}}}}
+    },
+    "securitySchemes": {"bearer": {"type": "http", "scheme": "bearer"}},
+    "schemas": {
+      "Error": {
+        "type": "object", "required": ["error"],
+        "properties": {"error": {"type": "object", "required": ["code", "message", "problems"],
+          "properties": {
+            "code": {"type": "string", "example": "invalid_spec"},
+            "message": {"type": "string"},
+            "problems": {"type": "array", "items": {"type": "object", "properties": {"field": {"type": "string"}, "message": {"type": "string"}}}}
+          }}}
+      },
+      "JobSpec": {"type": "object", "required": ["kind"], "additionalProperties": true,
+        "properties": {"kind": {"type": "string", "enum": ["generate", "drained", "undrained", "q_constant", "cyclic_undrained", "proportional", "circular"]}, "name": {"type": "string"}, "campaign_id": {"type": "integer"}}},
+      "Job": {"type": "object", "properties": {
+        "id": {"type": "integer"}, "kind": {"type": "string"},
+        "state": {"type": "string", "enum": ["queued", "running", "done", "failed", "cancelled"]},
+        "progress": {"type": "number"}, "eta_s": {"type": "number", "nullable": true}, "stage": {"type": "string"},
+        "priority": {"type": "integer"}, "attempts": {"type": "integer"}, "worker": {"type": "string", "nullable": true},
+        "campaign_id": {"type": "integer", "nullable": true}, "created_ms": {"type": "integer"},
+        "started_ms": {"type": "integer", "nullable": true}, "finished_ms": {"type": "integer", "nullable": true},
+        "updated_ms": {"type": "integer"}, "error": {"type": "string", "nullable": true},
+        "cancel_requested": {"type": "boolean"}, "has_checkpoint": {"type": "boolean"}}},
+      "JobDetail": {"allOf": [{"$ref": "#/components/schemas/Job"}, {"type": "object", "properties": {
+        "spec": {"type": "object"}, "summary": {"type": "object", "nullable": true},
+        "series": {"type": "array", "items": {"type": "object", "properties": {"name": {"type": "string"}, "columns": {"type": "array", "items": {"type": "string"}}, "rows": {"type": "integer"}}}},
+        "samples": {"type": "array", "items": {"type": "integer"}}}}]},
+      "Series": {"type": "object", "properties": {
+        "job_id": {"type": "integer"}, "name": {"type": "string"}, "columns": {"type": "array", "items": {"type": "string"}},
+        "rows": {"type": "integer"}, "data": {"type": "array", "description": "data[column][row]", "items": {"type": "array", "items": {"type": "number", "nullable": true}}}}},
+      "Reference": {"type": "object", "properties": {
+        "id": {"type": "integer"}, "name": {"type": "string"}, "columns": {"type": "array", "items": {"type": "string"}},
+        "units": {"type": "object", "additionalProperties": {"type": "string"}}, "rows": {"type": "integer"}, "created_ms": {"type": "integer"}}},
+      "Health": {"type": "object", "properties": {
+        "status": {"type": "string"}, "version": {"type": "string"}, "database": {"type": "string"},
+        "schema_version": {"type": "integer"}, "jobs": {"type": "object"}, "workers": {"type": "object", "nullable": true},
+        "token_required": {"type": "boolean"}}},
+      "Comparison": {"type": "object", "properties": {
+        "x": {"type": "string"}, "y": {"type": "string"}, "series": {"type": "string"}, "points": {"type": "integer"},
+        "reference": {"type": "object", "properties": {"type": {"type": "string"}, "id": {"type": "integer"}}},
+        "grid": {"type": "array", "items": {"type": "number"}},
+        "curves": {"type": "array", "items": {"type": "object", "properties": {
+          "type": {"type": "string"}, "id": {"type": "integer"}, "label": {"type": "string"},
+          "y": {"type": "array", "items": {"type": "number"}}, "rms": {"type": "number"}, "max_abs": {"type": "number"},
+          "error_at_peak": {"type": "number"}, "peak": {"type": "object", "properties": {"x": {"type": "number"}, "y": {"type": "number"}}}}}}}}
+    }
+  }
+}
+)json";
+
+} // namespace
+
+const nlohmann::json& openapi_document() {
+    static const nlohmann::json doc = nlohmann::json::parse(kDocument);
+    return doc;
+}
+
+} // namespace vsl::service

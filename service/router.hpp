@@ -1,0 +1,40 @@
+#pragma once
+// Method + path-pattern routing ("/api/jobs/{id}") over plain handler functions. The router
+// owns the error shape: it answers 404 / 405 itself, turns an ApiError into its response and
+// any other exception into a clean 500.
+#include "service/api_error.hpp"
+#include "service/http.hpp"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace vsl::service {
+
+using Handler = std::function<Response(const Request&)>;
+
+struct Route {
+    std::string method;  ///< "GET", "POST", "DELETE" ...
+    std::string pattern; ///< "/api/jobs/{id}": a "{name}" segment matches one path segment
+    Handler handler;
+    bool write = false; ///< changes the store (needs the token when one is required)
+};
+
+class Router {
+  public:
+    void add(Route route);
+    /// Runs `before` (e.g. the auth check; it may throw ApiError) then the matching handler.
+    Response dispatch(Request request,
+                      const std::function<void(const Route&, const Request&)>& before = {}) const;
+    const std::vector<Route>& routes() const noexcept { return routes_; }
+
+  private:
+    static bool match(const std::string& pattern, const std::string& path,
+                      std::map<std::string, std::string>& params);
+    std::vector<Route> routes_;
+};
+
+/// Turns a thrown exception into the error response (ApiError: its own; else 500).
+Response response_for_exception(std::exception_ptr e);
+
+} // namespace vsl::service

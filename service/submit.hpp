@@ -1,0 +1,33 @@
+#pragma once
+// Checking a job spec before it is queued: the jobs layer's validation plus what only the store
+// can tell (does the named sample exist, the campaign). Shared by POST /api/jobs and `vsl run`.
+#include "db/store.hpp"
+#include "jobs/spec.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vsl::service {
+
+struct Submission {
+    jobs::JobSpec spec;
+    nlohmann::json canonical; ///< canonical_spec(spec): what is stored and what runs
+    std::optional<std::int64_t> campaign_id;
+};
+
+/// Every problem at once (empty: `Submission` is valid).
+Submission check_submission(db::Store& store, const nlohmann::json& spec,
+                            std::vector<jobs::Problem>& problems);
+
+/// Queues a checked submission; returns the job id.
+std::int64_t queue_job(db::Store& store, const Submission& s, std::int64_t priority = 0);
+
+/// Takes one queued job by id for `worker` (queued -> running, attempts + 1). False when the job
+/// is not queued. The store's claim_next_job takes the queue's head; `vsl run` needs its own job.
+bool claim_job(db::Store& store, std::int64_t id, const std::string& worker);
+
+} // namespace vsl::service

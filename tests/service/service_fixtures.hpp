@@ -1,0 +1,225 @@
+#pragma once
+// Shared pieces of the service tests: temporary folders, small job specs, a live service on
+// loopback (API + HTTP server + `vsl worker` processes), a JSON HTTP client and polling.
+#include "db/store.hpp"
+#include "service/api.hpp"
+#include "service/http_server.hpp"
+#include "service/supervisor.hpp"
+
+#include <catch2/catch.hpp>
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+#include <unistd.h>
+
+namespace vsl::service::test {
+
+using nlohmann::json;
+
+/// The `vsl` binary of this build (the worker processes are `vsl worker`).
+inline std::string vsl_binary() {
+    return std::string(VSL_BINARY_DIR) + "/vsl";
+}
+
+/// A fresh folder, removed with everything in it afterwards.
+class TempDir {
+  public:
+    TempDir() {
+        static std::atomic<int> counter{0};
+        path_ =
+            std::filesystem::temp_directory_path() /
+            ("vsl_service_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+        std::filesystem::remove_all(path_);
+        std::filesystem::create_directories(path_);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        std::filesystem::remove_all(path_, ec);
+    }
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    std::string file(const std::string& name) const { return (path_ / name).string(); }
+    const std::filesystem::path& path() const { return path_; }
+
+  private:
+    std::filesystem::path path_;
+};
+
+/// A drained test of about 0.7 s on one core (300 spheres to 2 % axial strain).
+inline json small_spec() {
+    return json::parse(R"({"kind":"drained","sample":{"generate":{"spheres":300,"seed":1,
+        "target_porosity":0.38,"p0_kPa":300,"numerics":{"inertial_number":0.01,
+        "density_scale":100}}},"axial_strain_max":0.02,
+        "numerics":{"inertial_number":0.005,"records":60}})");
+}
+
+/// A drained test checkpointing every 0.05 s; with the defaults it is the demo's test (about
+/// 3 s on one core).
+inline json checkpointed_spec(double axial_strain_max = 0.05, int spheres = 500) {
+    json j = json::parse(R"({"kind":"drained","sample":{"generate":{"seed":1,
+        "target_porosity":0.38,"p0_kPa":300,"numerics":{"inertial_number":0.01,
+        "density_scale":100}}},"numerics":{"inertial_number":0.005,"records":60,
+        "checkpoint_every_s":0.05}})");
+    j["axial_strain_max"] = axial_strain_max;
+    j["sample"]["generate"]["spheres"] = spheres;
+    return j;
+}
+
+/// Logs every write of a job's progress (job, attempt, progress, stage) in the table
+/// progress_log of the database, from whichever process writes it.
+inline void log_progress_writes(vsl::db::Store& store) {
+    store.connection().exec(
+        "CREATE TABLE IF NOT EXISTS progress_log (job INTEGER, attempt INTEGER, progress REAL, "
+        "stage TEXT, at_ms INTEGER);"
+        "CREATE TRIGGER IF NOT EXISTS log_progress AFTER UPDATE OF progress ON jobs BEGIN "
+        "INSERT INTO progress_log VALUES (NEW.id, NEW.attempts, NEW.progress, NEW.stage, "
+        "CAST((julianday('now') - 2440587.5) * 86400000 AS INTEGER)); END;");
+}
+
+/// The smallest progress a job wrote during one attempt (-1 when it wrote none).
+inline double least_progress(vsl::db::Store& store, std::int64_t job, std::int64_t attempt) {
+    auto st = store.connection().prepare(
+        "SELECT coalesce(min(progress), -1) FROM progress_log WHERE job = ?1 AND attempt = ?2");
+    st.bind_all(job, attempt);
+    st.step();
+    return st.column_double(0);
+}
+
+/// Polls `pred` every `every` until it holds or `timeout` passes; returns its last value.
+inline bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout,
+                       std::chrono::milliseconds every = std::chrono::milliseconds(20)) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (true) {
+        if (pred()) return true;
+        if (std::chrono::steady_clock::now() >= end) return false;
+        std::this_thread::sleep_for(every);
+    }
+}
+
+struct Reply {
+    int status = 0;
+    std::string text;
+    std::string content_type;
+    json body; ///< parsed when the answer is JSON
+};
+
+/// A JSON client of one server.
+class Client {
+  public:
+    Client(const std::string& host, int port) : cli_(host, port) {
+        cli_.set_read_timeout(std::chrono::seconds(30));
+        cli_.set_connection_timeout(std::chrono::seconds(5));
+    }
+    Reply get(const std::string& path) { return reply(cli_.Get(path.c_str()), path); }
+    Reply post(const std::string& path, const std::string& body,
+               const std::string& type = "application/json") {
+        return reply(cli_.Post(path.c_str(), body, type.c_str()), path);
+    }
+    Reply del(const std::string& path) { return reply(cli_.Delete(path.c_str()), path); }
+    httplib::Client& raw() { return cli_; }
+
+    /// GET /api/jobs/{id}
+    json job(std::int64_t id) { return get("/api/jobs/" + std::to_string(id)).body; }
+    /// POSTs a spec; REQUIREs 201; returns the id.
+    std::int64_t submit(const json& spec) {
+        const Reply r = post("/api/jobs", spec.dump());
+        INFO(r.text);
+        REQUIRE(r.status == 201);
+        return r.body.at("id").get<std::int64_t>();
+    }
+    /// Waits until the job is done, failed or cancelled; returns it.
+    json wait_finished(std::int64_t id, std::chrono::milliseconds timeout) {
+        json j;
+        wait_until(
+            [&] {
+                j = job(id);
+                const std::string s = j.value("state", "");
+                return s == "done" || s == "failed" || s == "cancelled";
+            },
+            timeout, std::chrono::milliseconds(50));
+        return j;
+    }
+
+  private:
+    Reply reply(const httplib::Result& res, const std::string& path) {
+        if (!res) FAIL("request " << path << " failed: " << httplib::to_string(res.error()));
+        Reply r;
+        r.status = res->status;
+        r.text = res->body;
+        r.content_type = res->get_header_value("Content-Type");
+        if (r.content_type.find("json") != std::string::npos) r.body = json::parse(r.text);
+        return r;
+    }
+    httplib::Client cli_;
+};
+
+/// The one error shape: {"error": {"code", "message", "problems": [{field, message}]}} and
+/// nothing else.
+inline void check_error_shape(const json& body, const std::string& code) {
+    INFO(body.dump());
+    REQUIRE(body.is_object());
+    REQUIRE(body.size() == 1);
+    REQUIRE(body.contains("error"));
+    const json& e = body["error"];
+    REQUIRE(e.at("code").is_string());
+    CHECK(e["code"] == code);
+    REQUIRE(e.at("message").is_string());
+    CHECK_FALSE(e["message"].get<std::string>().empty());
+    REQUIRE(e.at("problems").is_array());
+    for (const json& p : e["problems"]) {
+        REQUIRE(p.at("field").is_string());
+        REQUIRE(p.at("message").is_string());
+    }
+}
+
+/// API + HTTP server on 127.0.0.1 (any free port) + `workers` worker processes, on a database
+/// in a temporary folder.
+class LiveService {
+  public:
+    explicit LiveService(int workers, ServerOptions server = {}, std::string db = {})
+        : db_path_(db.empty() ? dir_.file("vsl.db") : db) {
+        { db::Store create(db_path_); }
+        SupervisorOptions so;
+        so.db_path = db_path_;
+        so.workers = workers;
+        so.executable = vsl_binary();
+        so.restart_backoff = std::chrono::milliseconds(20);
+        supervisor_ = std::make_unique<Supervisor>(so);
+        ApiOptions ao;
+        ao.db_path = db_path_;
+        ao.workers_status = [s = supervisor_.get()] { return s->status(); };
+        api_ = std::make_unique<Api>(ao);
+        server.host = "127.0.0.1";
+        server.port = 0;
+        server.access_log = false;
+        http_ = std::make_unique<HttpServer>(*api_, server);
+        http_->start();
+        supervisor_->start();
+    }
+    ~LiveService() {
+        http_->stop();
+        supervisor_->stop();
+    }
+    int port() const { return http_->port(); }
+    Client client() const { return Client("127.0.0.1", port()); }
+    const std::string& db_path() const { return db_path_; }
+    /// The test's own connection to the service's database.
+    vsl::db::Store store() const { return vsl::db::Store(db_path_); }
+    Supervisor& supervisor() { return *supervisor_; }
+
+  private:
+    TempDir dir_;
+    std::string db_path_;
+    std::unique_ptr<Supervisor> supervisor_;
+    std::unique_ptr<Api> api_;
+    std::unique_ptr<HttpServer> http_;
+};
+
+} // namespace vsl::service::test

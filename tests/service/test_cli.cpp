@@ -1,0 +1,108 @@
+// The `vsl` command line: run (exit 2 listing every problem of an invalid spec; a valid one runs
+// and prints its id), show (summary; a series as CSV), demo (serves, submits through the API,
+// prints the q-eps1 curve).
+#include "service_fixtures.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+
+using namespace vsl::service::test;
+
+namespace {
+
+struct Run {
+    int code = -1;
+    std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+/// Runs `vsl ARGS` in `dir` (shell words, already quoted), capturing both streams.
+Run run_vsl(const TempDir& dir, const std::string& args) {
+    const std::string out = dir.file("stdout"), err = dir.file("stderr");
+    const std::string cmd = "cd '" + dir.path().string() + "' && '" + vsl_binary() + "' " + args +
+                            " >'" + out + "' 2>'" + err + "' </dev/null";
+    const int status = std::system(cmd.c_str());
+    Run r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+}
+
+void write(const std::string& path, const std::string& text) {
+    std::ofstream(path) << text;
+}
+
+} // namespace
+
+TEST_CASE("vsl run: an invalid spec lists every problem and exits 2", "[service][cli]") {
+    TempDir dir;
+    write(dir.file("bad.json"),
+          R"({"kind":"drained","bogus":1,"axial_strain_max":-1,"sample":{"id":4}})");
+    const Run r = run_vsl(dir, "run bad.json");
+    INFO(r.err);
+    CHECK(r.code == 2);
+    CHECK(r.err.find("3 problems") != std::string::npos);
+    CHECK(r.err.find("bogus:") != std::string::npos);
+    CHECK(r.err.find("axial_strain_max:") != std::string::npos);
+    CHECK(r.err.find("sample.id:") != std::string::npos);
+    write(dir.file("broken.json"), "{\"kind\": ");
+    CHECK(run_vsl(dir, "run broken.json").code == 2);
+    CHECK(run_vsl(dir, "run missing.json").code == 2);
+    CHECK(run_vsl(dir, "frobnicate").code == 2);
+    CHECK(run_vsl(dir, "run").code == 2);
+}
+
+TEST_CASE("vsl run stores the job, vsl show prints it and exports a series", "[service][cli]") {
+    TempDir dir;
+    write(dir.file("spec.json"), small_spec().dump());
+    const Run r = run_vsl(dir, "run spec.json --db lab.db");
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    CHECK(r.out == "1\n");
+    CHECK(r.err.find("100%") != std::string::npos); // the progress bar (one line a tenth here)
+    CHECK(std::filesystem::exists(dir.file("lab.db")));
+
+    const Run show = run_vsl(dir, "show 1 --db lab.db");
+    INFO(show.err);
+    REQUIRE(show.code == 0);
+    CHECK(show.out.find("job 1  drained  done") == 0);
+    CHECK(show.out.find("q_peak_kPa") != std::string::npos);
+    CHECK(show.out.find("main:") != std::string::npos);
+
+    const Run csv = run_vsl(dir, "show 1 --db lab.db --csv main --columns eps1,q_kPa");
+    REQUIRE(csv.code == 0);
+    CHECK(csv.out.rfind("eps1,q_kPa\n", 0) == 0);
+    CHECK(std::count(csv.out.begin(), csv.out.end(), '\n') > 20);
+    CHECK(run_vsl(dir, "show 2 --db lab.db").code == 1);
+    CHECK(run_vsl(dir, "show 1 --db none.db").code == 1);
+    CHECK_FALSE(std::filesystem::exists(dir.file("none.db"))); // show creates nothing
+    CHECK(run_vsl(dir, "show 1 --db lab.db --csv nope").code == 1);
+
+    // the default database is ./vsl.db
+    CHECK(run_vsl(dir, "run spec.json").code == 0);
+    CHECK(std::filesystem::exists(dir.file("vsl.db")));
+}
+
+TEST_CASE("vsl demo serves, submits through the API and prints the q-eps1 curve",
+          "[service][cli]") {
+    TempDir dir;
+    const Run r = run_vsl(dir, "demo --no-serve --port 0 --workers 1");
+    INFO(r.err);
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK(r.err.find("submitted") != std::string::npos);
+    CHECK(r.out.find("q-eps1 curve of job 1") != std::string::npos);
+    CHECK(r.out.find("eps1 [%]") != std::string::npos);
+    CHECK(r.out.find('*') != std::string::npos);
+    CHECK(std::filesystem::exists(dir.file("vsl.db")));
+    CHECK(std::filesystem::exists(dir.file("vsl.db.token")));
+}
