@@ -152,7 +152,7 @@ void compute_forces_kernel(Scene& s) {
                 C.torque_i[c] = ti;
                 C.torque_j[c] = tj;
                 acc.stress.noalias() -= f * d.transpose(); // force on j (x) branch: Love-Weber
-                acc.max_overlap = std::max(acc.max_overlap, delta / r_min);
+                acc.max_overlap = std::max(acc.max_overlap, delta / r_mean);
             }
             blocks[b] = acc;
         });

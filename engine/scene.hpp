@@ -30,7 +30,7 @@ struct EnergyLedger {
 /// What the last force computation saw, kept for measurements and the controller.
 struct StepSums {
     Mat3 stress_sum = Mat3::Zero(); ///< sum over contacts of f (on j) (x) branch, N m
-    double max_overlap_ratio = 0;   ///< max over contacts of overlap / min(R1, R2)
+    double max_overlap_ratio = 0;   ///< max over contacts of overlap / R_mean (Eq. 6)
 };
 
 /// Per-block partial results of the contact and particle passes, combined in block order.

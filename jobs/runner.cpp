@@ -31,7 +31,7 @@ enum Phase : int {
 
 constexpr int chunk_steps = 50;
 constexpr double kPa = 1e3;
-constexpr double overlap_limit = 0.2;     // fraction of the smaller radius
+constexpr double overlap_limit = 0.25;    // fraction of R_mean (Eq. 6), the length kn scales with
 constexpr double energy_tolerance = 0.05; // |energy balance error| / work, once under way
 constexpr int energy_window = 20;         // chunks between energy-growth checks
 
@@ -66,16 +66,15 @@ void watchdog(const Scene& s) {
                        "critical one: reduce numerics.dt_safety");
     if (s.sums().max_overlap_ratio > overlap_limit && s.contact_params().adhesion())
         throw JobError("diverged: a contact overlap reached " +
-                       std::to_string(s.sums().max_overlap_ratio) +
-                       " of the smaller radius (limit " + std::to_string(overlap_limit) +
-                       ") under adhesion sigma_A = " +
+                       std::to_string(s.sums().max_overlap_ratio) + " of R_mean (limit " +
+                       std::to_string(overlap_limit) + ") under adhesion sigma_A = " +
                        std::to_string(s.contact_params().sigma_adhesion / 1e3) +
                        " kPa: the adhesive forces (Eq. 10) are too strong for these contacts: "
                        "reduce adhesion_kPa or raise Ec");
     if (s.sums().max_overlap_ratio > overlap_limit)
         throw JobError("diverged: a contact overlap reached " +
-                       std::to_string(s.sums().max_overlap_ratio) +
-                       " of the smaller radius (limit " + std::to_string(overlap_limit) +
+                       std::to_string(s.sums().max_overlap_ratio) + " of R_mean (limit " +
+                       std::to_string(overlap_limit) +
                        "); the loading is too fast or the contacts too soft for this pressure: "
                        "reduce numerics.inertial_number / strain_rate, or raise Ec");
 }

@@ -41,13 +41,12 @@ std::vector<StabilityCase> stability_cases(bool reduced) {
     add(
         "p0_10MPa", "very high confinement, 10 MPa: overlaps pass 20 % of the radius",
         [&](nlohmann::json& s) { g(s)["p0_kPa"] = 10000; }, "contacts too soft for this pressure");
-    add(
-        "sigmaA_x100", "adhesion x100 of the loose preparation: 300 MPa",
+    add("sigmaA_x100",
+        "adhesion x100 of the loose preparation: 300 MPa (overlaps stay under the limit)",
         [&](nlohmann::json& s) {
             g(s)["adhesion_kPa"] = 300000;
             g(s)["target_porosity"] = 0.45;
-        },
-        "adhesive forces");
+        });
     add("mu_0", "frictionless contacts (rolling resistance kept)", [&](nlohmann::json& s) {
         s["contact"] = {{"constant_mu", 0.0}};
     });
