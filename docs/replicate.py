@@ -186,7 +186,7 @@ def main():
             note = "dilation peak at p = %.0f kPa, eps_v = %.4f; collapsed: %s" % (
                 s["dilation_peak"]["p_kPa"], s["dilation_peak"]["eps_v"], s.get("collapsed"))
         if "max_i2_error" in s:
-            note = "max |p - p0|/p0 = %.3g, max |I2 - I2t|/I2t = %.3g" % (s["max_p_error"], s["max_i2_error"])
+            note = "max abs(p - p0)/p0 = %.3g, max abs(I2 - I2t)/I2t = %.3g" % (s["max_p_error"], s["max_i2_error"])
         md.append("| %s | %.1f | %.4f | %.4f | %.1f | %s | %.0f |" % (
             name, s["q_peak_kPa"], s["eps1_at_q_peak"], s["eps_v_end"], s["p_end_kPa"], note, wall))
     md += ["", "## Curves", ""]

@@ -1,5 +1,6 @@
 #include "service/cli.hpp"
 
+#include "jobs/stability_study.hpp"
 #include "service/api.hpp"
 #include "service/auth.hpp"
 #include "service/execution.hpp"
@@ -43,6 +44,9 @@ usage:
   vsl show ID [--db PATH] [--csv SERIES [--columns a,b]]
                                        a job's state and summary, or one series as CSV
   vsl validate SPEC.json               check a spec: every problem, or the canonical spec
+  vsl study stability [--full] [--json FILE]
+                                       stiff/extreme cases: each runs with a closed energy
+                                       balance or stops with a named cause (reduced by default)
   vsl serve [--db PATH] [--host 127.0.0.1] [--port 8080] [--workers K] [--web DIR]
                                        the batch service: REST API + K worker processes
   vsl demo [--db PATH] [--port 8080] [--workers K] [--no-serve]
@@ -562,6 +566,35 @@ int cmd_demo(const Args& a) {
     return rc;
 }
 
+/// `vsl study stability [--full] [--json FILE]`: the stiff and extreme cases, one line each.
+int cmd_study(const Args& a) {
+    if (a.positional.size() != 1 || a.positional[0] != "stability")
+        throw UsageError("study needs a study name: stability");
+    const bool full = a.has("full");
+    json table = json::array();
+    int unexpected = 0;
+    std::printf("%-15s %-8s %-11s %8s  %s\n", "case", "outcome", "as stated", "wall s",
+                "energy error / diagnosis");
+    for (const auto& c : jobs::stability_cases(!full)) {
+        const jobs::StabilityOutcome o = jobs::run_stability_case(c);
+        unexpected += o.as_expected ? 0 : 1;
+        std::printf("%-15s %-8s %-11s %8.1f  %s\n", o.name.c_str(), o.stable ? "ran" : "stopped",
+                    o.as_expected ? "yes" : "NO", o.wall_s,
+                    o.stable ? std::to_string(o.energy_error).c_str() : o.error.c_str());
+        std::fflush(stdout);
+        json row = jobs::to_json(o);
+        row["description"] = c.description;
+        table.push_back(row);
+    }
+    if (a.options.count("json")) {
+        std::FILE* f = std::fopen(a.options.at("json").c_str(), "w");
+        if (!f) throw std::runtime_error("cannot write " + a.options.at("json"));
+        std::fputs(table.dump(1).c_str(), f);
+        std::fclose(f);
+    }
+    return unexpected == 0 ? 0 : 1;
+}
+
 } // namespace
 
 std::string demo_spec_json() {
@@ -585,6 +618,7 @@ int cli_main(int argc, char** argv) {
         if (cmd == "run") return cmd_run(parse_args(argc, argv, 2, {"db"}, {}));
         if (cmd == "show") return cmd_show(parse_args(argc, argv, 2, {"db", "csv", "columns"}, {}));
         if (cmd == "validate") return cmd_validate(parse_args(argc, argv, 2, {}, {}));
+        if (cmd == "study") return cmd_study(parse_args(argc, argv, 2, {"json"}, {"full"}));
         if (cmd == "serve")
             return cmd_serve(parse_args(argc, argv, 2,
                                         {"db", "host", "port", "workers", "web", "port-file"}, {}));
