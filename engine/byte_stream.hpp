@@ -41,7 +41,7 @@ class ByteReader {
         static_assert(std::is_standard_layout_v<T> && !std::is_pointer_v<T>);
         need(sizeof(T));
         T v;
-        std::memcpy(&v, in_.data() + pos_, sizeof(T));
+        std::memcpy(static_cast<void*>(&v), in_.data() + pos_, sizeof(T));
         pos_ += sizeof(T);
         return v;
     }
@@ -50,7 +50,7 @@ class ByteReader {
         const auto n = get<std::uint64_t>();
         if (n > (in_.size() - pos_) / sizeof(T)) throw std::runtime_error("checkpoint truncated");
         std::vector<T> v(n);
-        if (n) std::memcpy(v.data(), in_.data() + pos_, sizeof(T) * n);
+        if (n) std::memcpy(static_cast<void*>(v.data()), in_.data() + pos_, sizeof(T) * n);
         pos_ += sizeof(T) * n;
         return v;
     }
