@@ -79,6 +79,7 @@ void Scene::set_contact_params(const ContactParams& p) {
     const bool had_rolling = contact_.rolling();
     contact_ = p;
     check_inputs();
+    select_kernel();
     if (contact_.rolling() && !had_rolling) contacts.mr.assign(contacts.size(), Vec3::Zero());
     contacts.resize_outputs(contact_.rolling());
     refresh_time_step();
@@ -106,7 +107,6 @@ void Scene::step() {
 }
 
 void Scene::compute_forces() {
-    select_kernel();
     kernel_(*this);
 }
 

@@ -64,7 +64,10 @@ class Scene {
     // ---- settings that may change during a run ----
     void set_contact_params(const ContactParams& p);
     void set_integrator_params(const IntegratorParams& p);
-    void set_track_energy(bool on) { track_energy_ = on; }
+    void set_track_energy(bool on) {
+        track_energy_ = on;
+        select_kernel();
+    }
     const ContactParams& contact_params() const { return contact_; }
     const IntegratorParams& integrator_params() const { return integrator_; }
     bool track_energy() const { return track_energy_; }
