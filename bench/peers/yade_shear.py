@@ -124,5 +124,6 @@ ncap = sum(1 for i in O.interactions if i.isReal and i.phys.moment_bending.norm(
 print('rolling moments: %d contacts with nonzero moment, %d at the plastic cap' % (nroll, ncap))
 if not (1e4 < p1 < 1e7):
     print('WARNING: mean stress %.4g Pa is far from the ~300 kPa expected (units/packing?)' % p1)
-print(pl.result_line('yade', O.numThreads, len(spheres), args.steps, t1 - t0))
+# one write() so that yade's own stderr messages cannot split the line
+sys.stdout.write(pl.result_line('yade', O.numThreads, len(spheres), args.steps, t1 - t0) + '\n')
 sys.stdout.flush()

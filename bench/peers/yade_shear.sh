@@ -9,5 +9,13 @@ threads="${3:-1}"
 dt="${4:-0}"
 shift $(( $# < 4 ? $# : 4 ))
 command -v yade >/dev/null || { echo "yade not installed: run bash $here/install.sh" >&2; exit 1; }
+log="$(mktemp /tmp/yade_shear.XXXXXX)"
+trap 'rm -f "$log"' EXIT
 # -n: no GUI, -x: exit when the script ends, -j: OpenMP threads
-exec yade -n -x -j "$threads" "$here/yade_shear.py" "$packing" "$steps" --dt "$dt" "$@"
+rc=0
+yade -n -x -j "$threads" "$here/yade_shear.py" "$packing" "$steps" --dt "$dt" "$@" > "$log" 2>&1 || rc=$?
+# yade prints its banner on stderr, sometimes after the script output:
+# re-emit the RESULT line last
+grep -v '^RESULT ' "$log" || true
+grep '^RESULT ' "$log" | tail -1 || true
+exit "$rc"
