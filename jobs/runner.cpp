@@ -790,12 +790,13 @@ class Runner {
         const double goal = turns[k];
         const double prev = k == 0 ? 0.0 : turns[k - 1];
         const bool up = goal >= prev;
-        double total = 0;
-        for (std::size_t i = 0; i < turns.size(); ++i)
-            total += std::abs(turns[i] - (i ? turns[i - 1] : 0.0));
-        double done = 0;
-        for (std::size_t i = 0; i < k; ++i) done += std::abs(turns[i] - (i ? turns[i - 1] : 0.0));
-        done += std::abs(sp.eps[0] - prev);
+        // Progress along the strain path: legs done, plus the part of the current one.
+        double total = 0, done = std::abs(sp.eps[0] - prev);
+        for (std::size_t i = 0; i < turns.size(); ++i) {
+            const double leg = std::abs(turns[i] - (i ? turns[i - 1] : 0.0));
+            total += leg;
+            if (i < k) done += leg;
+        }
         st_.v["progress"] = done / total;
         if (record_due(done, total)) record_test_row();
         if ((up && sp.eps[0] >= goal) || (!up && sp.eps[0] <= goal)) {
