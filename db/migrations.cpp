@@ -112,9 +112,23 @@ CREATE TABLE reference_columns (
 );
 )sql";
 
+// Which executor runs a job: 'local' (the service's worker processes claim it) or 'slurm' (the
+// Slurm executor submits it as a task of a job array). external_id is the job's name in its
+// executor while it has one there (Slurm: "<array job id>_<task id>"), so that the service can
+// follow it, and cancel it, across its own restarts.
+constexpr std::string_view kExecutorSchema = R"sql(
+ALTER TABLE jobs ADD COLUMN executor TEXT NOT NULL DEFAULT 'local'
+    CHECK (executor IN ('local', 'slurm'));
+ALTER TABLE jobs ADD COLUMN external_id TEXT;
+DROP INDEX jobs_queue;
+CREATE INDEX jobs_queue ON jobs (executor, state, priority DESC, created_ms, id);
+CREATE INDEX jobs_external ON jobs (external_id) WHERE external_id IS NOT NULL;
+)sql";
+
 constexpr Migration kMigrations[] = {
     {1, "jobs, campaigns, checkpoints, summaries, samples", kJobsSchema},
     {2, "series and reference data", kDataSchema},
+    {3, "executor and external id of jobs", kExecutorSchema},
 };
 
 } // namespace

@@ -32,6 +32,7 @@ struct NewJob {
     std::string spec_json = "{}";
     std::int64_t priority = 0; ///< higher runs first
     std::optional<std::int64_t> campaign_id{};
+    std::string executor = "local"; ///< "local" or "slurm": who runs it
 };
 
 struct JobRow {
@@ -53,6 +54,8 @@ struct JobRow {
     std::optional<std::string> error{};
     bool cancel_requested = false;
     bool has_checkpoint = false; ///< load it with Store::load_checkpoint
+    std::string executor = "local";         ///< "local" or "slurm"
+    std::optional<std::string> external_id{}; ///< its id in the executor (Slurm: "4711_3")
 };
 
 /// Selects jobs for Store::list_jobs / count_jobs; empty or unset fields match everything.
@@ -60,6 +63,7 @@ struct JobFilter {
     std::vector<JobState> states{};
     std::optional<std::string> kind{};
     std::optional<std::int64_t> campaign_id{};
+    std::optional<std::string> executor{};
     std::int64_t offset = 0;
     std::int64_t limit = -1;   ///< negative: no limit
     bool newest_first = false; ///< order by id descending instead of ascending

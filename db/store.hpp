@@ -46,8 +46,8 @@ class Store {
     /// Number of jobs matching the filter (offset and limit ignored).
     std::int64_t count_jobs(const JobFilter& filter = {});
 
-    /// Atomically takes the next queued job (highest priority, then oldest, then lowest id;
-    /// jobs with a cancel request are skipped): sets it running with this worker, started_ms
+    /// Atomically takes the next queued job of the local executor (highest priority, then
+    /// oldest, then lowest id; jobs with a cancel request are skipped): sets it running with this worker, started_ms
     /// now and attempts + 1. std::nullopt when none is queued. Safe from many processes.
     std::optional<JobRow> claim_next_job(const std::string& worker);
     /// For a running job; false (nothing written) when the job is not running.
@@ -74,6 +74,22 @@ class Store {
     std::vector<std::int64_t> requeue_running_jobs_of(const std::string& worker);
     /// Same for every running job whose worker is not in `live_workers`.
     std::vector<std::int64_t> requeue_orphans(const std::vector<std::string>& live_workers);
+
+    // For jobs run by an external executor (Slurm), which follows them from outside.
+    /// Sets the job's id in its executor when it is handed to it (one more attempt), or clears
+    /// it (std::nullopt) when it is to be handed over again. Any state.
+    bool set_external_id(std::int64_t id, const std::optional<std::string>& external_id);
+    /// The job whose external id this is.
+    std::optional<JobRow> find_external(const std::string& external_id);
+    /// queued -> running (started_ms now), or a running job's worker changed. False when the
+    /// job is finished or nothing changed.
+    bool start_external(std::int64_t id, const std::string& worker);
+    /// running -> queued like requeue_running_jobs_of, for one job (cancelled instead when a
+    /// cancel was requested). False when the job was not running.
+    bool requeue_job(std::int64_t id);
+    /// The free-text stage of a queued or running job (e.g. why it waits). False when unchanged
+    /// or finished.
+    bool set_stage(std::int64_t id, const std::string& stage);
     /// Stores (replaces) the job's checkpoint. False when the job does not exist.
     bool save_checkpoint(std::int64_t id, std::span<const std::uint8_t> data);
     std::optional<Blob> load_checkpoint(std::int64_t id);

@@ -14,7 +14,8 @@ namespace {
 constexpr const char* kSelectJob =
     "SELECT id, kind, spec, state, progress, eta_s, stage, priority, attempts, worker, "
     "campaign_id, created_ms, started_ms, finished_ms, updated_ms, error, cancel_requested, "
-    "EXISTS (SELECT 1 FROM checkpoints WHERE checkpoints.job_id = jobs.id) FROM jobs ";
+    "EXISTS (SELECT 1 FROM checkpoints WHERE checkpoints.job_id = jobs.id), executor, external_id "
+    "FROM jobs ";
 
 JobRow read_job(const Statement& st) {
     JobRow row;
@@ -36,12 +37,15 @@ JobRow read_job(const Statement& st) {
     row.error = st.column<std::optional<std::string>>(15);
     row.cancel_requested = st.column<bool>(16);
     row.has_checkpoint = st.column<bool>(17);
+    row.executor = st.column<std::string>(18);
+    row.external_id = st.column<std::optional<std::string>>(19);
     return row;
 }
 
 constexpr const char* kFilterWhere =
     "WHERE (?1 IS NULL OR state IN (SELECT value FROM json_each(?1))) "
-    "AND (?2 IS NULL OR kind = ?2) AND (?3 IS NULL OR campaign_id = ?3) ";
+    "AND (?2 IS NULL OR kind = ?2) AND (?3 IS NULL OR campaign_id = ?3) "
+    "AND (?6 IS NULL OR executor = ?6) ";
 
 void bind_filter(Statement& st, const JobFilter& filter) {
     if (!filter.states.empty()) {
@@ -53,6 +57,7 @@ void bind_filter(Statement& st, const JobFilter& filter) {
     }
     st.bind(2, filter.kind);
     st.bind(3, filter.campaign_id);
+    st.bind(6, filter.executor);
 }
 
 std::vector<std::int64_t> collect_ids(Statement& st) {
@@ -72,10 +77,10 @@ constexpr const char* kRequeueSet =
 
 std::int64_t Store::insert_job(const NewJob& job) {
     auto st = connection_.cached(
-        "INSERT INTO jobs (kind, spec, priority, campaign_id, created_ms, updated_ms) "
-        "VALUES (?1, ?2, ?3, ?4, ?5, ?5) RETURNING id");
+        "INSERT INTO jobs (kind, spec, priority, campaign_id, created_ms, updated_ms, executor) "
+        "VALUES (?1, ?2, ?3, ?4, ?5, ?5, ?6) RETURNING id");
     st->bind_all(job.kind, canonical_json(job.spec_json), job.priority, job.campaign_id,
-                 unix_now_ms());
+                 unix_now_ms(), job.executor);
     st->step();
     const auto id = st->column<std::int64_t>(0);
     st->run();
@@ -114,8 +119,9 @@ std::optional<JobRow> Store::claim_next_job(const std::string& worker) {
     {
         auto st = connection_.cached(
             "UPDATE jobs SET state = 'running', worker = ?1, started_ms = ?2, updated_ms = ?2, "
-            "attempts = attempts + 1 WHERE id = (SELECT id FROM jobs WHERE state = 'queued' "
-            "AND cancel_requested = 0 ORDER BY priority DESC, created_ms, id LIMIT 1) "
+            "attempts = attempts + 1 WHERE id = (SELECT id FROM jobs WHERE executor = 'local' "
+            "AND state = 'queued' AND cancel_requested = 0 "
+            "ORDER BY priority DESC, created_ms, id LIMIT 1) "
             "RETURNING id");
         st->bind_all(worker, unix_now_ms());
         if (st->step()) id = st->column<std::int64_t>(0);
@@ -213,6 +219,44 @@ std::vector<std::int64_t> Store::requeue_orphans(const std::vector<std::string>&
         "AND (worker IS NULL OR worker NOT IN (SELECT value FROM json_each(?2))) RETURNING id");
     st->bind_all(unix_now_ms(), to_json_array(live_workers));
     return collect_ids(*st);
+}
+
+bool Store::set_external_id(std::int64_t id, const std::optional<std::string>& external_id) {
+    auto st = connection_.cached(
+        "UPDATE jobs SET external_id = ?2, updated_ms = ?3, "
+        "attempts = attempts + (?2 IS NOT NULL) WHERE id = ?1");
+    st->bind_all(id, external_id, unix_now_ms()).run();
+    return connection_.changes() > 0;
+}
+
+std::optional<JobRow> Store::find_external(const std::string& external_id) {
+    auto st = connection_.cached(std::string(kSelectJob) + "WHERE external_id = ?1 LIMIT 1");
+    st->bind(1, external_id);
+    if (!st->step()) return std::nullopt;
+    return read_job(*st);
+}
+
+bool Store::start_external(std::int64_t id, const std::string& worker) {
+    auto st = connection_.cached(
+        "UPDATE jobs SET started_ms = CASE WHEN state = 'queued' THEN ?3 ELSE started_ms END, "
+        "state = 'running', worker = ?2, updated_ms = ?3 "
+        "WHERE id = ?1 AND state IN ('queued', 'running') AND worker IS NOT ?2");
+    st->bind_all(id, worker, unix_now_ms()).run();
+    return connection_.changes() > 0;
+}
+
+bool Store::requeue_job(std::int64_t id) {
+    auto st = connection_.cached(std::string(kRequeueSet) + "AND id = ?2");
+    st->bind_all(unix_now_ms(), id).run();
+    return connection_.changes() > 0;
+}
+
+bool Store::set_stage(std::int64_t id, const std::string& stage) {
+    auto st = connection_.cached("UPDATE jobs SET stage = ?2, updated_ms = ?3 "
+                                 "WHERE id = ?1 AND state IN ('queued', 'running') "
+                                 "AND stage IS NOT ?2");
+    st->bind_all(id, stage, unix_now_ms()).run();
+    return connection_.changes() > 0;
 }
 
 bool Store::save_checkpoint(std::int64_t id, std::span<const std::uint8_t> data) {

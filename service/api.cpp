@@ -63,7 +63,9 @@ json job_json(const db::JobRow& j) {
             {"updated_ms", j.updated_ms},
             {"error", opt(j.error)},
             {"cancel_requested", j.cancel_requested},
-            {"has_checkpoint", j.has_checkpoint}};
+            {"has_checkpoint", j.has_checkpoint},
+            {"executor", j.executor},
+            {"external_id", opt(j.external_id)}};
 }
 
 json reference_info_json(const db::ReferenceInfo& r) {
@@ -139,6 +141,9 @@ struct Api::Handlers {
                   {"schema_version", store->schema_version()},
                   {"jobs", counts},
                   {"workers", options.workers_status ? options.workers_status() : json(nullptr)},
+                  {"executors", options.executors},
+                  {"default_executor", options.default_executor},
+                  {"slurm", options.slurm_status ? options.slurm_status() : json(nullptr)},
                   {"token_required", options.token.has_value()}});
     }
 
@@ -149,6 +154,17 @@ struct Api::Handlers {
     Response submit_job(const Request& r) const {
         check_body_size(r, options.max_spec_bytes);
         const std::int64_t priority = int_param(r, "priority", 0, -1'000'000, 1'000'000);
+        const std::string executor = r.query_value("executor").value_or(options.default_executor);
+        if (std::find(options.executors.begin(), options.executors.end(), executor) ==
+            options.executors.end()) {
+            std::string list;
+            for (const auto& e : options.executors) list += (list.empty() ? "" : ", ") + e;
+            throw ApiError::bad_field("executor", "'" + executor.substr(0, 40) +
+                                                      "' is not an executor of this service (it "
+                                                      "runs: " +
+                                                      list + "; `vsl serve --executor slurm` "
+                                                             "adds slurm)");
+        }
         json spec;
         try {
             spec = json::parse(r.body);
@@ -158,7 +174,8 @@ struct Api::Handlers {
         }
         auto store = stores.acquire();
         std::vector<Problem> problems;
-        const Submission s = check_submission(*store, spec, problems);
+        Submission s = check_submission(*store, spec, problems);
+        s.executor = executor;
         if (!problems.empty())
             throw ApiError(400, "invalid_spec",
                            "the job spec has " + std::to_string(problems.size()) + " problem" +
@@ -166,7 +183,11 @@ struct Api::Handlers {
                            problems);
         const std::int64_t id = queue_job(*store, s, priority);
         Response res = json_response(
-            201, {{"id", id}, {"state", "queued"}, {"kind", s.spec.kind}, {"spec", s.canonical}});
+            201, {{"id", id},
+                  {"state", "queued"},
+                  {"kind", s.spec.kind},
+                  {"executor", s.executor},
+                  {"spec", s.canonical}});
         res.headers["Location"] = "/api/jobs/" + std::to_string(id);
         return res;
     }

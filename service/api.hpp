@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace vsl::service {
 
@@ -20,6 +21,12 @@ struct ApiOptions {
     std::optional<std::string> token{};
     /// The supervisor's status for /api/health (null when absent).
     std::function<nlohmann::json()> workers_status{};
+    /// The executors a job may name ("local" always; "slurm" while the service runs the Slurm
+    /// executor) and the one it gets when it names none (`vsl serve --executor`).
+    std::vector<std::string> executors{"local"};
+    std::string default_executor = "local";
+    /// The Slurm executor's status for /api/health (absent: no Slurm executor).
+    std::function<nlohmann::json()> slurm_status{};
     std::size_t max_spec_bytes = 32u << 20;     ///< POST /api/jobs body
     std::size_t max_csv_bytes = 16u << 20;      ///< POST /api/references body
     std::size_t max_series_values = 20'000'000; ///< numbers in one series answer

@@ -6,8 +6,10 @@
 #include "service/execution.hpp"
 #include "service/http_server.hpp"
 #include "service/reference_csv.hpp"
+#include "service/slurm_executor.hpp"
 #include "service/submit.hpp"
 #include "service/supervisor.hpp"
+#include "service/task.hpp"
 #include "service/text_plot.hpp"
 #include "service/worker.hpp"
 
@@ -48,11 +50,17 @@ usage:
                                        stiff/extreme cases: each runs with a closed energy
                                        balance or stops with a named cause (reduced by default)
   vsl serve [--db PATH] [--host 127.0.0.1] [--port 8080] [--workers K] [--web DIR]
-                                       the batch service: REST API + K worker processes
+            [--executor local|slurm] [--slurm-dir DIR] [--slurm-partition P]
+            [--slurm-account A] [--slurm-time T] [--slurm-cpus N] [--slurm-sbatch "OPTS"]
+            [--slurm-vsl PATH]
+                                       the batch service: REST API + K worker processes, and
+                                       with --executor slurm (or any --slurm-*) jobs run as
+                                       tasks of Slurm job arrays
   vsl demo [--db PATH] [--port 8080] [--workers K] [--no-serve]
                                        serve, submit a small drained test through the API,
                                        print its q-eps1 curve, keep serving (Ctrl-C stops)
   vsl worker --db PATH                 (internal) one worker process of `vsl serve`
+  vsl task DIR                         (internal) one Slurm task: the job of a job folder
 
 The database is one SQLite file, ./vsl.db unless --db says otherwise.
 )";
@@ -399,6 +407,52 @@ int cmd_worker(const Args& a) {
     return 0;
 }
 
+/// `vsl task DIR`: exit 0 with a result, 1 when the job failed (failure.json says why), 75
+/// (EX_TEMPFAIL) when stopped by a signal without a verdict: the next task resumes.
+int cmd_task(const Args& a) {
+    if (a.positional.size() != 1) throw UsageError("task needs one job folder");
+    spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e [task " + std::to_string(::getpid()) + "] %l: %v");
+    struct sigaction sa {};
+    sa.sa_handler = on_worker_signal;
+    // scancel and pre-emption send SIGTERM; a --signal option of sbatch may send SIGUSR1
+    for (int sig : {SIGTERM, SIGINT, SIGUSR1}) sigaction(sig, &sa, nullptr);
+    TaskOptions o;
+    o.stop = &g_worker_stop;
+    spdlog::info("task: job folder {} on {}", a.positional[0], worker_name(::getpid()));
+    const TaskResult r = run_task(a.positional[0], o);
+    switch (r.outcome) {
+    case TaskOutcome::done:
+        spdlog::info("task: done");
+        return 0;
+    case TaskOutcome::failed:
+        spdlog::error("task: the job failed: {}", r.message);
+        return 1;
+    case TaskOutcome::stopped:
+        spdlog::info("task: stopped by a signal; the next task resumes from the checkpoint");
+        return 75;
+    }
+    return 1;
+}
+
+/// The Slurm executor's options from `serve`'s arguments; std::nullopt when none asks for it.
+std::optional<SlurmExecutorOptions> slurm_options(const Args& a, const std::string& db_path) {
+    bool wanted = a.get("executor", "local") == "slurm";
+    for (const auto& [key, value] : a.options) wanted = wanted || key.rfind("slurm-", 0) == 0;
+    if (!wanted) return std::nullopt;
+    SlurmExecutorOptions o;
+    o.db_path = db_path;
+    const fs::path db_dir = fs::absolute(db_path).parent_path();
+    o.root = a.get("slurm-dir", (db_dir / "slurm").string());
+    o.slurm.partition = a.get("slurm-partition", "");
+    o.slurm.account = a.get("slurm-account", "");
+    o.slurm.time_limit = a.get("slurm-time", "");
+    o.slurm.cpus_per_task = int_option(a, "slurm-cpus", 1, 1, 4096);
+    std::istringstream extra(a.get("slurm-sbatch", ""));
+    for (std::string opt; extra >> opt;) o.slurm.extra_args.push_back(opt);
+    o.vsl_binary = a.get("slurm-vsl", "");
+    return o;
+}
+
 /// The web/ folder to serve: --web, else ./web, else web/ beside or above the binary.
 std::string find_web_dir(const Args& a) {
     if (a.options.count("web")) return a.options.at("web");
@@ -420,6 +474,7 @@ struct Service {
     std::string host;
     std::optional<std::string> token;
     std::unique_ptr<Supervisor> supervisor;
+    std::unique_ptr<SlurmExecutor> slurm;
     std::unique_ptr<Api> api;
     std::unique_ptr<HttpServer> http;
     int port = 0;
@@ -443,6 +498,15 @@ struct Service {
         supervisor =
             std::make_unique<Supervisor>(SupervisorOptions{.db_path = db_path, .workers = workers});
         ao.workers_status = [s = supervisor.get()] { return s->status(); };
+        const std::string executor = a.get("executor", "local");
+        if (executor != "local" && executor != "slurm")
+            throw UsageError("--executor must be local or slurm, not '" + executor + "'");
+        if (auto so = slurm_options(a, db_path)) {
+            slurm = std::make_unique<SlurmExecutor>(std::move(*so));
+            ao.executors.push_back("slurm");
+            ao.slurm_status = [s = slurm.get()] { return s->status(); };
+        }
+        ao.default_executor = executor;
         api = std::make_unique<Api>(ao);
         ServerOptions so;
         so.host = host;
@@ -451,11 +515,12 @@ struct Service {
         http = std::make_unique<HttpServer>(*api, so);
         port = http->bind(); // fails before any worker starts when the port is taken
         supervisor->start(); // requeues the jobs of workers that are gone, then starts K
+        if (slurm) slurm->start();
         http->start();
         if (a.options.count("port-file")) std::ofstream(a.options.at("port-file")) << port << "\n";
-        spdlog::info("serving http://{}:{} (database {}, {} worker{}{}{})", host, port, db_path,
-                     workers, workers == 1 ? "" : "s", so.web_dir.empty() ? "" : ", web page from ",
-                     so.web_dir);
+        spdlog::info("serving http://{}:{} (database {}, {} worker{}{}{}{})", host, port, db_path,
+                     workers, workers == 1 ? "" : "s", slurm ? ", Slurm executor" : "",
+                     so.web_dir.empty() ? "" : ", web page from ", so.web_dir);
         if (token)
             spdlog::info("bound beyond loopback: write requests need 'Authorization: Bearer "
                          "<token>' with the token in {}",
@@ -464,6 +529,7 @@ struct Service {
 
     void stop() {
         http->stop();
+        if (slurm) slurm->stop(); // its tasks run on; the next start follows them again
         supervisor->stop();
         spdlog::info("stopped");
     }
@@ -621,11 +687,16 @@ int cli_main(int argc, char** argv) {
         if (cmd == "study") return cmd_study(parse_args(argc, argv, 2, {"json"}, {"full"}));
         if (cmd == "serve")
             return cmd_serve(parse_args(argc, argv, 2,
-                                        {"db", "host", "port", "workers", "web", "port-file"}, {}));
+                                        {"db", "host", "port", "workers", "web", "port-file",
+                                         "executor", "slurm-dir", "slurm-partition",
+                                         "slurm-account", "slurm-time", "slurm-cpus",
+                                         "slurm-sbatch", "slurm-vsl"},
+                                        {}));
         if (cmd == "demo")
             return cmd_demo(parse_args(argc, argv, 2,
                                        {"db", "host", "port", "workers", "web", "port-file"},
                                        {"no-serve"}));
+        if (cmd == "task") return cmd_task(parse_args(argc, argv, 2, {}, {}));
         if (cmd == "worker")
             return cmd_worker(
                 parse_args(argc, argv, 2, {"db", "name", "parent"}, {"exit-when-idle"}));

@@ -27,28 +27,27 @@ auto with_retry(F&& f) {
     }
 }
 
+} // namespace
+
 std::string problems_text(const std::vector<jobs::Problem>& problems) {
     std::string s;
     for (const auto& p : problems) s += (s.empty() ? "" : "; ") + p.field + ": " + p.message;
     return s;
 }
 
-/// The store's result record for a job's output.
-db::JobResult to_job_result(const jobs::JobOutput& out, const std::string& sample_name) {
+db::JobResult job_result(const jobs::JobOutput& out, const jobs::JobSpec& spec, std::int64_t id) {
     db::JobResult r;
     r.summary_json = out.summary.is_null() ? "{}" : out.summary.dump();
     for (const jobs::Series& s : out.series) r.series.push_back({s.name, s.columns, s.data});
     if (out.sample) {
         db::NewSample sample;
-        sample.name = sample_name;
+        sample.name = spec.name ? *spec.name : spec.kind + " sample of job " + std::to_string(id);
         sample.metadata_json = out.sample->meta.is_null() ? "{}" : out.sample->meta.dump();
         sample.packing.assign(out.sample->state.begin(), out.sample->state.end());
         r.sample = std::move(sample);
     }
     return r;
 }
-
-} // namespace
 
 std::string_view to_string(Outcome o) {
     switch (o) {
@@ -140,9 +139,7 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
     if (resume) spdlog::info("job {}: resuming from its checkpoint (attempt {})", id, job.attempts);
     try {
         const jobs::JobOutput out = jobs::run_job(spec, hooks, resume ? &*resume : nullptr);
-        const std::string sample_name =
-            spec.name ? *spec.name : spec.kind + " sample of job " + std::to_string(id);
-        const db::JobResult result = to_job_result(out, sample_name);
+        const db::JobResult result = job_result(out, spec, id);
         if (!with_retry([&] { return store.finish_job(id, result); }))
             return {Outcome::lost, "the job was no longer running when it finished"};
         return {Outcome::done, {}};

@@ -3,6 +3,7 @@
 // store. Used by the worker processes and by `vsl run`.
 #include "db/store.hpp"
 #include "jobs/job_types.hpp"
+#include "jobs/spec.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -39,6 +40,12 @@ struct ExecuteResult {
     Outcome outcome = Outcome::done;
     std::string message; ///< the failure's reason
 };
+
+/// The store's record of job `id`'s output: what a local worker and the Slurm executor store.
+db::JobResult job_result(const jobs::JobOutput& out, const jobs::JobSpec& spec, std::int64_t id);
+
+/// "field: message; field: message"
+std::string problems_text(const std::vector<jobs::Problem>& problems);
 
 /// Runs `job` (already claimed: state running) to the end and records the outcome. Resumes from
 /// the job's stored checkpoint when it has one. Never throws for a failure of the job itself.

@@ -48,7 +48,8 @@ constexpr const char* kDocument = R"json(
         "summary": "Queue a job",
         "description": "The body is a job spec, e.g. {\"kind\":\"drained\",\"sample\":{\"generate\":{\"spheres\":500,\"seed\":1}},\"axial_strain_max\":0.05}. It is validated before it is queued: every problem is listed at once (field + message). A spec naming sample {\"id\": N} must name a sample of this database. The stored spec is canonical (every default filled in).",
         "parameters": [
-          {"name": "priority", "in": "query", "schema": {"type": "integer", "default": 0}, "description": "higher runs first"}
+          {"name": "priority", "in": "query", "schema": {"type": "integer", "default": 0}, "description": "higher runs first"},
+          {"name": "executor", "in": "query", "schema": {"type": "string", "enum": ["local", "slurm"]}, "description": "who runs it: the service's worker processes, or Slurm (a task of a job array); default: vsl serve --executor"}
         ],
         "requestBody": {"required": true, "content": {"application/json": {"schema": {"$ref": "#/components/schemas/JobSpec"}}}},
         "responses": {
@@ -218,7 +219,9 @@ constexpr const char* kDocument = R"json(
         "campaign_id": {"type": "integer", "nullable": true}, "created_ms": {"type": "integer"},
         "started_ms": {"type": "integer", "nullable": true}, "finished_ms": {"type": "integer", "nullable": true},
         "updated_ms": {"type": "integer"}, "error": {"type": "string", "nullable": true},
-        "cancel_requested": {"type": "boolean"}, "has_checkpoint": {"type": "boolean"}}},
+        "cancel_requested": {"type": "boolean"}, "has_checkpoint": {"type": "boolean"},
+        "executor": {"type": "string", "enum": ["local", "slurm"]},
+        "external_id": {"type": "string", "nullable": true, "description": "its Slurm task, e.g. 4711_3"}}},
       "JobDetail": {"allOf": [{"$ref": "#/components/schemas/Job"}, {"type": "object", "properties": {
         "spec": {"type": "object"}, "summary": {"type": "object", "nullable": true},
         "series": {"type": "array", "items": {"type": "object", "properties": {"name": {"type": "string"}, "columns": {"type": "array", "items": {"type": "string"}}, "rows": {"type": "integer"}}}},

@@ -50,6 +50,7 @@ std::int64_t queue_job(db::Store& store, const Submission& s, std::int64_t prior
     job.spec_json = s.canonical.dump();
     job.priority = priority;
     job.campaign_id = s.campaign_id;
+    job.executor = s.executor;
     return store.insert_job(job);
 }
 

@@ -45,7 +45,8 @@ int run_worker(const WorkerOptions& options, const std::atomic<bool>& stop) {
     // A read first, so that an idle worker polls without taking the write lock.
     auto any_queued = [&] {
         auto st = store.connection().cached(
-            "SELECT 1 FROM jobs WHERE state = 'queued' AND cancel_requested = 0 LIMIT 1");
+            "SELECT 1 FROM jobs WHERE executor = 'local' AND state = 'queued' "
+            "AND cancel_requested = 0 LIMIT 1");
         return st->step();
     };
     while (!stop.load() && !parent_gone()) {
