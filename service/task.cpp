@@ -40,13 +40,14 @@ class FolderLock {
     int fd_;
 };
 
-/// One line per start, so that the service counts the attempts of a job it does not run.
-void record_start(const JobFolder& folder) {
-    const std::string line = worker_name(::getpid()) + " " +
-                             std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(
-                                                std::chrono::system_clock::now().time_since_epoch())
-                                                .count()) +
-                             "\n";
+/// One line per start ("host:pid unix_ms fresh|resumed"): which process ran the job when, and
+/// whether it went on from a checkpoint. The service reads it to tell a task that never started.
+void record_start(const JobFolder& folder, bool resumed) {
+    const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                        std::chrono::system_clock::now().time_since_epoch())
+                        .count();
+    const std::string line = worker_name(::getpid()) + " " + std::to_string(ms) +
+                             (resumed ? " resumed\n" : " fresh\n");
     const int fd = ::open(folder.starts().c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
     if (fd < 0 || ::write(fd, line.data(), line.size()) != static_cast<ssize_t>(line.size()))
         spdlog::warn("task: cannot record its start in {}", folder.starts().string());
@@ -68,7 +69,6 @@ TaskResult run_task(const std::filesystem::path& dir, const TaskOptions& options
     if (std::filesystem::exists(folder.result())) return {TaskOutcome::done, {}};
     if (auto failure = read_file_if_exists(folder.failure()))
         return {TaskOutcome::failed, nlohmann::json::parse(*failure).value("error", "")};
-    record_start(folder);
 
     jobs::JobSpec spec;
     try {
@@ -82,6 +82,7 @@ TaskResult run_task(const std::filesystem::path& dir, const TaskOptions& options
         return write_failure(folder, std::string("spec.json is not JSON: ") + e.what());
     }
     const std::optional<std::string> resume = read_file_if_exists(folder.checkpoint());
+    record_start(folder, resume.has_value());
 
     auto last_progress = Clock::now() - options.progress_interval;
     jobs::JobHooks hooks;

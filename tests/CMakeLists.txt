@@ -23,3 +23,14 @@ endif()
 if(TARGET vsl_service)
     vsl_layer_tests(service vsl_service)
 endif()
+
+# Tests against a real Slurm (label "slurm"): one executable with its own main, which exits 77
+# when no Slurm is up, reported by ctest as skipped. CI starts one (scripts/slurm_local.sh).
+if(TARGET vsl_service)
+    file(GLOB slurm_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slurm/*.cpp)
+    add_executable(vsl_slurm_tests ${slurm_sources})
+    target_link_libraries(vsl_slurm_tests PRIVATE vsl_service Catch2::Catch2)
+    target_include_directories(vsl_slurm_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/service)
+    catch_discover_tests(vsl_slurm_tests TEST_PREFIX "slurm:"
+                         PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()

@@ -242,6 +242,7 @@ TEST_CASE("a task stopped mid-job resumes from its folder's checkpoint to the sa
     CHECK(*read_file_if_exists(split.result()) == *read_file_if_exists(whole.result()));
     const std::string starts = *read_file_if_exists(split.starts());
     CHECK(std::count(starts.begin(), starts.end(), '\n') == 2);
+    CHECK(starts.find(" fresh\n") < starts.find(" resumed\n"));
     // A task of a folder that holds a verdict ends at once (a stray duplicate of a requeue).
     CHECK(run_task(split.dir).outcome == TaskOutcome::done);
 }
@@ -413,7 +414,7 @@ TEST_CASE("without an answer from Slurm nothing is judged", "[service][slurm_exe
     CHECK(rig.job(other).stage.find("sbatch failed") != std::string::npos);
 }
 
-TEST_CASE("a test on a stored sample gets it in its folder; the job's own failure comes back",
+TEST_CASE("a test on a stored sample gets it in its folder, and the job's own failure comes back",
           "[service][slurm_executor]") {
     Rig rig;
     vsl::db::NewSample s;
