@@ -112,9 +112,16 @@ CREATE TABLE reference_columns (
 );
 )sql";
 
+// A job may wait for another (a campaign's tests wait for the generation of their sample).
+constexpr std::string_view kDependencySchema = R"sql(
+ALTER TABLE jobs ADD COLUMN depends_on INTEGER REFERENCES jobs (id) ON DELETE SET NULL;
+CREATE INDEX jobs_depends_on ON jobs (depends_on) WHERE depends_on IS NOT NULL;
+)sql";
+
 constexpr Migration kMigrations[] = {
     {1, "jobs, campaigns, checkpoints, summaries, samples", kJobsSchema},
     {2, "series and reference data", kDataSchema},
+    {3, "job dependencies", kDependencySchema},
 };
 
 } // namespace

@@ -32,6 +32,8 @@ struct NewJob {
     std::string spec_json = "{}";
     std::int64_t priority = 0; ///< higher runs first
     std::optional<std::int64_t> campaign_id{};
+    /// Not claimed before this job is done; failed when that job fails or is cancelled.
+    std::optional<std::int64_t> depends_on{};
 };
 
 struct JobRow {
@@ -53,6 +55,7 @@ struct JobRow {
     std::optional<std::string> error{};
     bool cancel_requested = false;
     bool has_checkpoint = false; ///< load it with Store::load_checkpoint
+    std::optional<std::int64_t> depends_on{};
 };
 
 /// Selects jobs for Store::list_jobs / count_jobs; empty or unset fields match everything.

@@ -49,6 +49,7 @@ class Store {
     /// Atomically takes the next queued job (highest priority, then oldest, then lowest id;
     /// jobs with a cancel request are skipped): sets it running with this worker, started_ms
     /// now and attempts + 1. std::nullopt when none is queued. Safe from many processes.
+    /// A job whose `depends_on` job is not done yet waits.
     std::optional<JobRow> claim_next_job(const std::string& worker);
     /// For a running job; false (nothing written) when the job is not running.
     bool update_progress(std::int64_t id, double fraction, std::optional<double> eta_s,
@@ -58,7 +59,9 @@ class Store {
     bool finish_job(std::int64_t id, const std::string& summary_json);
     /// Same, also writing the series and the sample, all in one transaction.
     bool finish_job(std::int64_t id, const JobResult& result);
-    /// queued or running -> failed with the message. False when already finished.
+    /// queued or running -> failed with the message. False when already finished. The queued
+    /// jobs that wait for it (directly or not) fail too, naming it; so on cancel_job and on a
+    /// request_cancel of a queued job.
     bool fail_job(std::int64_t id, const std::string& error);
     /// A queued job is cancelled at once; a running one gets cancel_requested set, for its
     /// worker to see (cancel_requested()) and stop with cancel_job(). Returns the state after
@@ -129,6 +132,8 @@ class Store {
     bool delete_reference(std::int64_t id);
 
   private:
+    void fail_dependents(std::int64_t id, const std::string& why);
+
     std::int64_t create_series(std::int64_t job_id, const std::string& name,
                                const std::vector<std::string>& columns);
     void append_rows(std::int64_t series_id, std::int64_t chunk_rows, std::int64_t old_rows,

@@ -14,7 +14,7 @@ namespace {
 constexpr const char* kSelectJob =
     "SELECT id, kind, spec, state, progress, eta_s, stage, priority, attempts, worker, "
     "campaign_id, created_ms, started_ms, finished_ms, updated_ms, error, cancel_requested, "
-    "EXISTS (SELECT 1 FROM checkpoints WHERE checkpoints.job_id = jobs.id) FROM jobs ";
+    "EXISTS (SELECT 1 FROM checkpoints WHERE checkpoints.job_id = jobs.id), depends_on FROM jobs ";
 
 JobRow read_job(const Statement& st) {
     JobRow row;
@@ -36,6 +36,7 @@ JobRow read_job(const Statement& st) {
     row.error = st.column<std::optional<std::string>>(15);
     row.cancel_requested = st.column<bool>(16);
     row.has_checkpoint = st.column<bool>(17);
+    row.depends_on = st.column<std::optional<std::int64_t>>(18);
     return row;
 }
 
@@ -68,14 +69,32 @@ constexpr const char* kRequeueSet =
     "finished_ms = CASE WHEN cancel_requested = 1 THEN ?1 ELSE NULL END, "
     "worker = NULL, updated_ms = ?1 WHERE state = 'running' ";
 
+// A job is claimable once the job it waits for (if any) is done.
+constexpr const char* kDependencyDone =
+    "AND (queued.depends_on IS NULL OR "
+    "(SELECT d.state FROM jobs d WHERE d.id = queued.depends_on) = 'done') ";
+
+// Fails, in one statement, every queued job that waits (directly or through others) on a job
+// that will never be done.
+constexpr const char* kFailDependents =
+    "WITH RECURSIVE waiting (id) AS (SELECT id FROM jobs WHERE depends_on = ?1 "
+    "UNION SELECT jobs.id FROM jobs JOIN waiting ON jobs.depends_on = waiting.id) "
+    "UPDATE jobs SET state = 'failed', finished_ms = ?3, updated_ms = ?3, "
+    "error = 'job ' || ?1 || ', which this job waits for, ' || ?2 "
+    "WHERE id IN waiting AND state = 'queued'";
+
 } // namespace
+
+void Store::fail_dependents(std::int64_t id, const std::string& why) {
+    connection_.cached(kFailDependents)->bind_all(id, why, unix_now_ms()).run();
+}
 
 std::int64_t Store::insert_job(const NewJob& job) {
     auto st = connection_.cached(
-        "INSERT INTO jobs (kind, spec, priority, campaign_id, created_ms, updated_ms) "
-        "VALUES (?1, ?2, ?3, ?4, ?5, ?5) RETURNING id");
+        "INSERT INTO jobs (kind, spec, priority, campaign_id, depends_on, created_ms, updated_ms) "
+        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?6) RETURNING id");
     st->bind_all(job.kind, canonical_json(job.spec_json), job.priority, job.campaign_id,
-                 unix_now_ms());
+                 job.depends_on, unix_now_ms());
     st->step();
     const auto id = st->column<std::int64_t>(0);
     st->run();
@@ -114,9 +133,10 @@ std::optional<JobRow> Store::claim_next_job(const std::string& worker) {
     {
         auto st = connection_.cached(
             "UPDATE jobs SET state = 'running', worker = ?1, started_ms = ?2, updated_ms = ?2, "
-            "attempts = attempts + 1 WHERE id = (SELECT id FROM jobs WHERE state = 'queued' "
-            "AND cancel_requested = 0 ORDER BY priority DESC, created_ms, id LIMIT 1) "
-            "RETURNING id");
+            "attempts = attempts + 1 WHERE id = (SELECT id FROM jobs queued WHERE state = "
+            "'queued' AND cancel_requested = 0 " +
+            std::string(kDependencyDone) +
+            "ORDER BY priority DESC, created_ms, id LIMIT 1) RETURNING id");
         st->bind_all(worker, unix_now_ms());
         if (st->step()) id = st->column<std::int64_t>(0);
         st->run();
@@ -167,11 +187,15 @@ bool Store::finish_job(std::int64_t id, const JobResult& result) {
 }
 
 bool Store::fail_job(std::int64_t id, const std::string& error) {
+    Transaction tx(connection_);
     auto st = connection_.cached(
         "UPDATE jobs SET state = 'failed', error = ?2, finished_ms = ?3, updated_ms = ?3 "
         "WHERE id = ?1 AND state IN ('queued', 'running')");
     st->bind_all(id, error, unix_now_ms()).run();
-    return connection_.changes() > 0;
+    if (connection_.changes() == 0) return false;
+    fail_dependents(id, "failed: " + error);
+    tx.commit();
+    return true;
 }
 
 std::optional<JobState> Store::request_cancel(std::int64_t id) {
@@ -181,9 +205,12 @@ std::optional<JobState> Store::request_cancel(std::int64_t id) {
         "cancel_requested = 1, updated_ms = ?2 "
         "WHERE id = ?1 AND state IN ('queued', 'running') RETURNING state");
     st->bind_all(id, unix_now_ms());
+    Transaction tx(connection_);
     std::optional<JobState> state;
     if (st->step()) state = job_state_from_string(st->column<std::string>(0));
     st->run();
+    if (state == JobState::cancelled) fail_dependents(id, "was cancelled");
+    tx.commit();
     return state;
 }
 
@@ -194,11 +221,15 @@ bool Store::cancel_requested(std::int64_t id) {
 }
 
 bool Store::cancel_job(std::int64_t id) {
+    Transaction tx(connection_);
     auto st =
         connection_.cached("UPDATE jobs SET state = 'cancelled', finished_ms = ?2, updated_ms = ?2 "
                            "WHERE id = ?1 AND state IN ('queued', 'running')");
     st->bind_all(id, unix_now_ms()).run();
-    return connection_.changes() > 0;
+    if (connection_.changes() == 0) return false;
+    fail_dependents(id, "was cancelled");
+    tx.commit();
+    return true;
 }
 
 std::vector<std::int64_t> Store::requeue_running_jobs_of(const std::string& worker) {

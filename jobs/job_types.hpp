@@ -27,6 +27,8 @@ struct JobHooks {
     std::function<void(const std::string&)> checkpoint;
     /// Returns a stored sample; throws std::out_of_range if unknown.
     std::function<struct SampleOutput(std::int64_t)> load_sample;
+    /// Returns the sample made by the job with this id; throws std::out_of_range if none.
+    std::function<struct SampleOutput(std::int64_t)> load_job_sample;
 };
 
 /// A sample: an engine checkpoint of a consolidated packing plus what describes it.

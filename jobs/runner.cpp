@@ -425,13 +425,18 @@ class Runner {
         case SampleSource::generate:
             st_.phase = gen_cloud;
             return;
-        case SampleSource::id: {
-            if (!hooks_.load_sample) throw JobError("sample.id: no sample store available");
+        case SampleSource::id:
+        case SampleSource::job: {
+            const bool by_job = t.sample.source == SampleSource::job;
+            const auto& load = by_job ? hooks_.load_job_sample : hooks_.load_sample;
+            const std::string field = by_job ? "sample.job" : "sample.id";
+            if (!load) throw JobError(field + ": no sample store available");
             SampleOutput o;
             try {
-                o = hooks_.load_sample(t.sample.id);
+                o = load(t.sample.id);
             } catch (const std::out_of_range&) {
-                throw JobError("sample.id: no sample with id " + std::to_string(t.sample.id));
+                throw JobError(field + ": no sample " + (by_job ? "made by job " : "with id ") +
+                               std::to_string(t.sample.id));
             }
             st_.scene = std::make_unique<Scene>(load_checkpoint(o.state));
             st_.summary["sample"] = o.meta;
@@ -522,7 +527,11 @@ class Runner {
             break;
         case TestKind::cyclic_undrained: {
             // Isochoric, q servo-controlled between +q_cyc and -q_cyc (section 6.3).
-            const double q_rate = t.q_rate > 0 ? t.q_rate : t.q_cyc * rate / 0.002;
+            const double q_cyc = t.q_cyc_ratio > 0 ? t.q_cyc_ratio * 2 * p0 : t.q_cyc;
+            st_.v["q_cyc"] = q_cyc;
+            st_.summary["q_cyc_kPa"] = q_cyc / kPa;
+            st_.summary["cyclic_stress_ratio"] = q_cyc / (2 * p0);
+            const double q_rate = t.q_rate > 0 ? t.q_rate : q_cyc * rate / 0.002;
             st_.v["q_rate"] = q_rate;
             st_.v["direction"] = 1;
             st_.v["half_cycles"] = 0;
@@ -537,7 +546,7 @@ class Runner {
             st_.series.emplace_back("cycles",
                                     std::vector<std::string>{"cycle", "p_min_kPa", "p_end_kPa",
                                                              "du_max_kPa", "eps1_min", "eps1_max"});
-            st_.v["record_dt"] = t.q_cyc / q_rate / 25;
+            st_.v["record_dt"] = q_cyc / q_rate / 25;
             break;
         }
         case TestKind::proportional: {
@@ -725,16 +734,16 @@ class Runner {
         const double du = p0 - sp.sigma[2];
         auto& axis = s.controller.axes[0];
         // The target q ramps at q_rate toward +-q_cyc, then holds until q gets there.
-        const double dir = st_.v["direction"];
+        const double dir = st_.v["direction"], q_cyc = st_.v["q_cyc"];
         const double target = axis.target_at(s.time);
-        if (dir * target >= t.q_cyc) {
-            axis = AxisControl::combination(Vec3(1, -0.5, -0.5), dir * t.q_cyc, 0.0, s.time);
+        if (dir * target >= q_cyc) {
+            axis = AxisControl::combination(Vec3(1, -0.5, -0.5), dir * q_cyc, 0.0, s.time);
         }
         st_.v["eps1_min"] = std::min(st_.v["eps1_min"], sp.eps[0]);
         st_.v["eps1_max"] = std::max(st_.v["eps1_max"], sp.eps[0]);
         st_.v["p_min_cycle"] = std::min(st_.v["p_min_cycle"], sp.p);
         st_.v["du_max_cycle"] = std::max(st_.v["du_max_cycle"], du);
-        if (dir * sp.q >= t.q_cyc * 0.999) {
+        if (dir * sp.q >= q_cyc * 0.999) {
             // Reversal.
             st_.v["direction"] = -dir;
             st_.v["half_cycles"] += 1;
@@ -876,7 +885,9 @@ class Runner {
     // ---------------------------------------------------------------- progress
 
     double fraction() const {
-        const bool embedded = !spec_.generation && test().sample.source != SampleSource::id;
+        const bool embedded =
+            !spec_.generation && (test().sample.source == SampleSource::generate ||
+                                  test().sample.source == SampleSource::packing);
         const double gen_weight = spec_.generation ? 1.0 : (embedded ? 0.3 : 0.0);
         double g = 0;
         switch (st_.phase) {

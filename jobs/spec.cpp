@@ -78,7 +78,8 @@ std::vector<GradingPoint> read_psd(SpecReader& r, const std::string& key) {
 
 GenerationSpec read_generation(SpecReader r) {
     GenerationSpec g;
-    g.spheres = r.integer("spheres", g.spheres, 1, max_spheres);
+    // Fewer and the periodic cell is so small that a large sphere meets its own image.
+    g.spheres = r.integer("spheres", g.spheres, 50, max_spheres);
     g.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, (1LL << 62)));
     g.psd = read_psd(r, "psd");
     g.target_porosity = r.number("target_porosity", g.target_porosity, 0, 1, true, true);
@@ -97,13 +98,17 @@ GenerationSpec read_generation(SpecReader r) {
 
 SampleRef read_sample(SpecReader r) {
     SampleRef s;
-    const int given = int(r.has("id")) + int(r.has("generate")) + int(r.has("packing"));
+    const int given =
+        int(r.has("id")) + int(r.has("generate")) + int(r.has("packing")) + int(r.has("job"));
     if (given != 1) {
-        r.problem("", "give exactly one of: id, generate, packing");
+        r.problem("", "give exactly one of: id, generate, packing, job");
     }
     if (r.has("id")) {
         s.source = SampleSource::id;
         s.id = r.integer("id", 0, 1, (1LL << 62));
+    } else if (r.has("job")) {
+        s.source = SampleSource::job;
+        s.id = r.integer("job", 0, 1, (1LL << 62));
     } else if (r.has("packing")) {
         s.source = SampleSource::packing;
         s.packing = r.optional_string("packing").value_or("");
@@ -150,7 +155,13 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
         t.collapse_strain = r.number("collapse_strain", t.collapse_strain, 0, 1, true);
         break;
     case TestKind::cyclic_undrained:
-        t.q_cyc = r.required_number("q_cyc_kPa", 0, 1e6, true) * kPa;
+        if (r.has("q_cyc_kPa") == r.has("cyclic_stress_ratio"))
+            r.problem("q_cyc_kPa", "give exactly one of q_cyc_kPa (kPa) and cyclic_stress_ratio "
+                                   "(q_cyc / (2 p0), in (0, 5])");
+        if (r.has("cyclic_stress_ratio"))
+            t.q_cyc_ratio = r.number("cyclic_stress_ratio", 0, 0, 5, true);
+        else
+            t.q_cyc = r.number("q_cyc_kPa", 0, 0, 1e6, true) * kPa;
         t.max_cycles = r.integer("max_cycles", t.max_cycles, 1, 1000000);
         t.liquefaction_p_ratio =
             r.number("liquefaction_p_ratio", t.liquefaction_p_ratio, 0, 1, true, true);
@@ -310,6 +321,9 @@ nlohmann::json canonical_spec(const JobSpec& s) {
         case SampleSource::id:
             sample = {{"id", t.sample.id}};
             break;
+        case SampleSource::job:
+            sample = {{"job", t.sample.id}};
+            break;
         case SampleSource::generate:
             sample = {{"generate", generation_json(t.sample.generate)}};
             break;
@@ -336,7 +350,10 @@ nlohmann::json canonical_spec(const JobSpec& s) {
             j["collapse_strain"] = t.collapse_strain;
             break;
         case TestKind::cyclic_undrained:
-            j["q_cyc_kPa"] = t.q_cyc / kPa;
+            if (t.q_cyc_ratio > 0)
+                j["cyclic_stress_ratio"] = t.q_cyc_ratio;
+            else
+                j["q_cyc_kPa"] = t.q_cyc / kPa;
             j["max_cycles"] = t.max_cycles;
             j["liquefaction_p_ratio"] = t.liquefaction_p_ratio;
             j["liquefaction_double_amplitude"] = t.liquefaction_double_amplitude;

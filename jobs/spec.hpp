@@ -51,11 +51,13 @@ struct GenerationSpec {
     Equilibrium equilibrium;
 };
 
-enum class SampleSource { id, generate, packing };
+/// Where a test's sample comes from: a stored sample, a generation run first, an imported
+/// packing, or the sample that another job (a generation job of a campaign) produces.
+enum class SampleSource { id, generate, packing, job };
 
 struct SampleRef {
     SampleSource source = SampleSource::generate;
-    std::int64_t id = 0;
+    std::int64_t id = 0; ///< sample id, or job id for SampleSource::job
     GenerationSpec generate;
     std::string packing; ///< packing text (imported, then consolidated to p0)
 };
@@ -77,7 +79,8 @@ struct TestSpec {
     double collapse_strain_rate_factor = 20; ///< collapse when eps1 rate exceeds this x reference
     double collapse_strain = 0.01; ///< ... or when eps1 grew this much past the dilation peak
     // cyclic_undrained
-    double q_cyc = 0; ///< Pa
+    double q_cyc = 0;       ///< Pa; 0 when given as cyclic_stress_ratio
+    double q_cyc_ratio = 0; ///< q_cyc / (2 p0), resolved against the test's p0 when it starts
     long long max_cycles = 100;
     double liquefaction_p_ratio = 0.05;
     double liquefaction_double_amplitude = 0; ///< if > 0, also stop at this DA axial strain

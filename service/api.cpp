@@ -4,6 +4,7 @@
 #include "engine/checkpoint.hpp"
 #include "engine/packing_io.hpp"
 #include "service/auth.hpp"
+#include "service/campaigns.hpp"
 #include "service/compare.hpp"
 #include "service/reference_csv.hpp"
 #include "service/submit.hpp"
@@ -82,6 +83,28 @@ bool wants_csv(const Request& r) {
     return accept.find("text/csv") != std::string::npos;
 }
 
+json body_json(const Request& r) {
+    try {
+        return json::parse(r.body);
+    } catch (const json::parse_error& e) {
+        throw ApiError(400, "invalid_json", "the body is not JSON: " + std::string(e.what()),
+                       {{"", e.what()}});
+    }
+}
+
+ApiError invalid_spec(const std::string& what, const std::vector<Problem>& problems) {
+    return ApiError(400, "invalid_spec",
+                    "the " + what + " spec has " + std::to_string(problems.size()) + " problem" +
+                        (problems.size() == 1 ? "" : "s"),
+                    problems);
+}
+
+db::CampaignRow require_campaign(db::Store& store, std::int64_t id) {
+    auto row = store.get_campaign(id);
+    if (!row) throw ApiError::not_found("no campaign with id " + std::to_string(id));
+    return *row;
+}
+
 db::JobRow require_job(db::Store& store, std::int64_t id) {
     auto job = store.get_job(id);
     if (!job) throw ApiError::not_found("no job with id " + std::to_string(id));
@@ -149,21 +172,11 @@ struct Api::Handlers {
     Response submit_job(const Request& r) const {
         check_body_size(r, options.max_spec_bytes);
         const std::int64_t priority = int_param(r, "priority", 0, -1'000'000, 1'000'000);
-        json spec;
-        try {
-            spec = json::parse(r.body);
-        } catch (const json::parse_error& e) {
-            throw ApiError(400, "invalid_json", "the body is not JSON: " + std::string(e.what()),
-                           {{"", e.what()}});
-        }
+        const json spec = body_json(r);
         auto store = stores.acquire();
         std::vector<Problem> problems;
         const Submission s = check_submission(*store, spec, problems);
-        if (!problems.empty())
-            throw ApiError(400, "invalid_spec",
-                           "the job spec has " + std::to_string(problems.size()) + " problem" +
-                               (problems.size() == 1 ? "" : "s"),
-                           problems);
+        if (!problems.empty()) throw invalid_spec("job", problems);
         const std::int64_t id = queue_job(*store, s, priority);
         Response res = json_response(
             201, {{"id", id}, {"state", "queued"}, {"kind", s.spec.kind}, {"spec", s.canonical}});
@@ -288,6 +301,47 @@ struct Api::Handlers {
                                    {"columns", data->columns},
                                    {"rows", data->data.empty() ? 0 : data->data[0].size()},
                                    {"data", data->data}});
+    }
+
+    Response submit_campaign(const Request& r) const {
+        check_body_size(r, options.max_spec_bytes);
+        const json spec = body_json(r);
+        auto store = stores.acquire();
+        std::vector<Problem> problems;
+        const jobs::CampaignPlan plan = check_campaign(*store, spec, problems);
+        if (!problems.empty()) throw invalid_spec("campaign", problems);
+        const QueuedCampaign q = queue_campaign(*store, plan);
+        Response res = json_response(201, {{"id", q.id},
+                                           {"kind", jobs::to_string(plan.kind)},
+                                           {"state", "queued"},
+                                           {"jobs", q.jobs},
+                                           {"spec", plan.canonical}});
+        res.headers["Location"] = "/api/campaigns/" + std::to_string(q.id);
+        return res;
+    }
+
+    Response list_campaigns(const Request& r) const {
+        const std::int64_t offset = int_param(r, "offset", 0, 0, INT64_MAX);
+        const std::int64_t limit = int_param(r, "limit", 50, 1, 500);
+        auto store = stores.acquire();
+        json list = json::array();
+        for (const db::CampaignRow& row : store->list_campaigns(offset, limit))
+            list.push_back(campaign_view(*store, row, false));
+        return json_response(200, {{"campaigns", list}, {"offset", offset}, {"limit", limit}});
+    }
+
+    Response get_campaign(const Request& r) const {
+        auto store = stores.acquire();
+        return json_response(200,
+                             campaign_view(*store, require_campaign(*store, path_id(r)), true));
+    }
+
+    Response cancel_campaign_jobs(const Request& r) const {
+        const std::int64_t id = path_id(r);
+        auto store = stores.acquire();
+        require_campaign(*store, id);
+        const std::int64_t asked = cancel_campaign(*store, id);
+        return json_response(202, {{"id", id}, {"state", "cancelled"}, {"jobs_cancelled", asked}});
     }
 
     Response get_sample(const Request& r) const {
@@ -523,6 +577,10 @@ Api::Api(ApiOptions options)
     add("GET", "/api/jobs/{id}", &Handlers::get_job);
     add("DELETE", "/api/jobs/{id}", &Handlers::cancel_job);
     add("GET", "/api/jobs/{id}/series", &Handlers::job_series);
+    add("POST", "/api/campaigns", &Handlers::submit_campaign);
+    add("GET", "/api/campaigns", &Handlers::list_campaigns);
+    add("GET", "/api/campaigns/{id}", &Handlers::get_campaign);
+    add("DELETE", "/api/campaigns/{id}", &Handlers::cancel_campaign_jobs);
     add("GET", "/api/samples/{id}", &Handlers::get_sample);
     add("POST", "/api/references", &Handlers::post_reference);
     add("GET", "/api/references", &Handlers::list_references);

@@ -3,6 +3,7 @@
 #include "jobs/stability_study.hpp"
 #include "service/api.hpp"
 #include "service/auth.hpp"
+#include "service/campaigns.hpp"
 #include "service/execution.hpp"
 #include "service/http_server.hpp"
 #include "service/reference_csv.hpp"
@@ -44,6 +45,9 @@ usage:
   vsl show ID [--db PATH] [--csv SERIES [--columns a,b]]
                                        a job's state and summary, or one series as CSV
   vsl validate SPEC.json               check a spec: every problem, or the canonical spec
+  vsl campaign CAMPAIGN.json [--db PATH] [--workers K] [--json FILE]
+                                       queue a campaign (liquefaction curve or sweep), run it
+                                       here on K workers, print its table and regression
   vsl study stability [--full] [--json FILE]
                                        stiff/extreme cases: each runs with a closed energy
                                        balance or stops with a named cause (reduced by default)
@@ -566,6 +570,83 @@ int cmd_demo(const Args& a) {
     return rc;
 }
 
+/// Columns padded to their widest cell; strings bare, numbers as JSON writes them.
+void print_table(const json& table) {
+    auto cell = [](const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); };
+    const json& columns = table["columns"];
+    std::vector<std::size_t> width;
+    for (const json& c : columns) width.push_back(cell(c).size());
+    for (const json& row : table["rows"])
+        for (std::size_t i = 0; i < row.size() && i < width.size(); ++i)
+            width[i] = std::max(width[i], std::min<std::size_t>(cell(row[i]).size(), 60));
+    auto print_row = [&](const json& row) {
+        for (std::size_t i = 0; i < row.size() && i < width.size(); ++i)
+            std::printf("%s%-*s", i ? "  " : "", int(width[i]), cell(row[i]).substr(0, 60).c_str());
+        std::printf("\n");
+    };
+    print_row(columns);
+    for (const json& row : table["rows"]) print_row(row);
+}
+
+/// `vsl campaign FILE`: queues a campaign in the database and runs it on K local workers.
+int cmd_campaign(const Args& a) {
+    if (a.positional.size() != 1) throw UsageError("campaign needs one CAMPAIGN.json");
+    auto spec = read_spec_file(a.positional[0]);
+    if (!spec) return 2;
+    const std::string db_path = a.get("db", "vsl.db");
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int workers = int_option(a, "workers", cores, 1, 256);
+    db::Store store(db_path);
+    std::vector<Problem> problems;
+    const jobs::CampaignPlan plan = check_campaign(store, *spec, problems);
+    if (!problems.empty()) {
+        print_problems(a.positional[0], problems);
+        return 2;
+    }
+    SignalWaiter signals;
+    const QueuedCampaign q = queue_campaign(store, plan);
+    std::fprintf(stderr, "vsl: campaign %lld (%s, %zu jobs) in %s on %d worker%s\n",
+                 static_cast<long long>(q.id), jobs::to_string(plan.kind).c_str(), q.jobs.size(),
+                 db_path.c_str(), workers, workers == 1 ? "" : "s");
+    Supervisor supervisor(SupervisorOptions{.db_path = db_path, .workers = workers});
+    supervisor.start();
+    ProgressPrinter bar("campaign " + std::to_string(q.id));
+    json view;
+    while (true) {
+        view = campaign_view(store, *store.get_campaign(q.id), false);
+        const std::string state = view["state"];
+        const auto& c = view["counts"];
+        bar.update(view["progress"].get<double>(), -1,
+                   state + ": " + c["done"].dump() + " done, " + c["running"].dump() +
+                       " running, " + c["queued"].dump() + " queued, " + c["failed"].dump() +
+                       " failed");
+        if (state != "queued" && state != "running" && state != "cancelling") break;
+        if (signals.wait_for(std::chrono::milliseconds(500))) {
+            cancel_campaign(store, q.id);
+            std::fprintf(stderr, "\nvsl: cancelling campaign %lld\n", static_cast<long long>(q.id));
+        }
+    }
+    bar.done();
+    supervisor.stop();
+    view = campaign_view(store, *store.get_campaign(q.id), true);
+    print_table(view["table"]);
+    if (view.contains("liquefaction")) {
+        const json& reg = view["liquefaction"]["regression"];
+        if (reg.is_object())
+            std::printf("\nq_cyc/(2 p0) = %.4f %+.4f log10 N  (r2 %.3f, %s liquefied runs; "
+                        "paper: slope -0.0365 model, -0.0299 experiments)\n",
+                        reg["intercept"].get<double>(), reg["slope"].get<double>(),
+                        reg["r2"].get<double>(), reg["points"].dump().c_str());
+        else
+            std::printf("\nno regression: %s\n",
+                        view["liquefaction"]["regression_note"].get<std::string>().c_str());
+    }
+    if (a.options.count("json")) std::ofstream(a.options.at("json")) << view.dump(1) << "\n";
+    std::fprintf(stderr, "vsl: campaign %lld %s\n", static_cast<long long>(q.id),
+                 view["state"].get<std::string>().c_str());
+    return view["state"] == "done" ? 0 : 1;
+}
+
 /// `vsl study stability [--full] [--json FILE]`: the stiff and extreme cases, one line each.
 int cmd_study(const Args& a) {
     if (a.positional.size() != 1 || a.positional[0] != "stability")
@@ -618,6 +699,8 @@ int cli_main(int argc, char** argv) {
         if (cmd == "run") return cmd_run(parse_args(argc, argv, 2, {"db"}, {}));
         if (cmd == "show") return cmd_show(parse_args(argc, argv, 2, {"db", "csv", "columns"}, {}));
         if (cmd == "validate") return cmd_validate(parse_args(argc, argv, 2, {}, {}));
+        if (cmd == "campaign")
+            return cmd_campaign(parse_args(argc, argv, 2, {"db", "workers", "json"}, {}));
         if (cmd == "study") return cmd_study(parse_args(argc, argv, 2, {"json"}, {"full"}));
         if (cmd == "serve")
             return cmd_serve(parse_args(argc, argv, 2,

@@ -136,6 +136,11 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
         s.meta = nlohmann::json::parse(row->metadata_json);
         return s;
     };
+    hooks.load_job_sample = [&](std::int64_t job_id) {
+        const auto ids = store.samples_of_job(job_id);
+        if (ids.empty()) throw std::out_of_range("job " + std::to_string(job_id) + " made none");
+        return hooks.load_sample(ids.front());
+    };
 
     if (resume) spdlog::info("job {}: resuming from its checkpoint (attempt {})", id, job.attempts);
     try {

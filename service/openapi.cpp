@@ -118,6 +118,50 @@ constexpr const char* kDocument = R"json(
         }
       }
     },
+    "/api/campaigns": {
+      "post": {
+        "summary": "Queue a campaign: a liquefaction curve or a parameter sweep",
+        "description": "A liquefaction curve: {\"kind\":\"liquefaction_curve\",\"sample\":{\"generate\":{...}} or {\"id\":N},\"test\":{cyclic_undrained fields},\"amplitudes\":[q_cyc/(2 p0), ...],\"seeds\":[1,2],\"max_cycles\":50}: one generation job per seed, then one cyclic undrained job per amplitude on that sample (each waits for its generation). A sweep: {\"kind\":\"sweep\",\"base\":{job spec},\"rows\":[{\"contact.mu_max\":0.5}, ...]}: one job per row, the base with the row's dotted-path overrides. Every job is validated before anything is queued; problems name the campaign's fields. The campaign and its jobs are queued in one transaction.",
+        "requestBody": {"required": true, "content": {"application/json": {"schema": {"type": "object"}}}},
+        "responses": {
+          "201": {"description": "Queued", "headers": {"Location": {"schema": {"type": "string"}}},
+                  "content": {"application/json": {"schema": {"type": "object", "properties": {"id": {"type": "integer"}, "kind": {"type": "string"}, "state": {"type": "string"}, "jobs": {"type": "array", "items": {"type": "integer"}}, "spec": {"type": "object"}}}}}},
+          "400": {"$ref": "#/components/responses/Error"},
+          "401": {"$ref": "#/components/responses/Error"},
+          "413": {"$ref": "#/components/responses/Error"}
+        }
+      },
+      "get": {
+        "summary": "List campaigns with their state, job counts and progress",
+        "parameters": [
+          {"name": "offset", "in": "query", "schema": {"type": "integer", "default": 0}},
+          {"name": "limit", "in": "query", "schema": {"type": "integer", "default": 50, "maximum": 500}}
+        ],
+        "responses": {
+          "200": {"description": "A page of campaigns", "content": {"application/json": {"schema": {"type": "object", "properties": {"campaigns": {"type": "array", "items": {"$ref": "#/components/schemas/Campaign"}}}}}}},
+          "400": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    },
+    "/api/campaigns/{id}": {
+      "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}}],
+      "get": {
+        "summary": "One campaign: state (queued, running, done, partial, failed, cancelling, cancelled), its jobs, its table; for a liquefaction curve N_liq per run (null: no liquefaction within the cap), mean and spread per amplitude, and the regression of q_cyc/(2 p0) on log10 N (capped runs left out)",
+        "responses": {
+          "200": {"description": "OK", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Campaign"}}}},
+          "400": {"$ref": "#/components/responses/Error"},
+          "404": {"$ref": "#/components/responses/Error"}
+        }
+      },
+      "delete": {
+        "summary": "Cancel a campaign: every job of it that has not ended",
+        "responses": {
+          "202": {"description": "Cancel requested", "content": {"application/json": {}}},
+          "401": {"$ref": "#/components/responses/Error"},
+          "404": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    },
     "/api/samples/{id}": {
       "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}}],
       "get": {
@@ -210,6 +254,13 @@ constexpr const char* kDocument = R"json(
       },
       "JobSpec": {"type": "object", "required": ["kind"], "additionalProperties": true,
         "properties": {"kind": {"type": "string", "enum": ["generate", "drained", "undrained", "q_constant", "cyclic_undrained", "proportional", "circular"]}, "name": {"type": "string"}, "campaign_id": {"type": "integer"}}},
+      "Campaign": {"type": "object", "properties": {
+        "id": {"type": "integer"}, "kind": {"type": "string", "enum": ["liquefaction_curve", "sweep"]},
+        "name": {"type": "string"}, "executor": {"type": "string"}, "state": {"type": "string"},
+        "counts": {"type": "object"}, "jobs_total": {"type": "integer"}, "progress": {"type": "number"},
+        "spec": {"type": "object"}, "jobs": {"type": "array", "items": {"type": "object"}},
+        "table": {"type": "object", "properties": {"columns": {"type": "array", "items": {"type": "string"}}, "rows": {"type": "array", "items": {"type": "array"}}}},
+        "liquefaction": {"type": "object", "properties": {"runs": {"type": "array"}, "per_amplitude": {"type": "array"}, "regression": {"type": "object", "nullable": true, "properties": {"slope": {"type": "number"}, "intercept": {"type": "number"}, "r2": {"type": "number"}, "points": {"type": "integer"}}}}}}},
       "Job": {"type": "object", "properties": {
         "id": {"type": "integer"}, "kind": {"type": "string"},
         "state": {"type": "string", "enum": ["queued", "running", "done", "failed", "cancelled"]},

@@ -14,6 +14,23 @@ bool row_exists(db::Store& store, const char* sql, std::int64_t id) {
     return found;
 }
 
+/// A test on the sample another job makes waits for that job; it must be able to make one.
+void check_sample_job(db::Store& store, Submission& s, std::vector<jobs::Problem>& problems) {
+    const std::int64_t id = s.spec.test->sample.id;
+    const std::string name = "job " + std::to_string(id);
+    const auto job = store.get_job(id);
+    if (!job) {
+        problems.push_back({"sample.job", "no " + name + " in this database"});
+    } else if (job->state == db::JobState::failed || job->state == db::JobState::cancelled) {
+        problems.push_back({"sample.job", name + " is " + std::string(db::to_string(job->state)) +
+                                              ": it will make no sample"});
+    } else if (job->state == db::JobState::done && store.samples_of_job(id).empty()) {
+        problems.push_back({"sample.job", name + " made no sample"});
+    } else {
+        s.depends_on = id;
+    }
+}
+
 } // namespace
 
 Submission check_submission(db::Store& store, const nlohmann::json& spec,
@@ -30,6 +47,8 @@ Submission check_submission(db::Store& store, const nlohmann::json& spec,
             {"sample.id", "no sample with id " + std::to_string(s.spec.test->sample.id) +
                               " in this database (GET /api/samples/{id} lists what a job made)"});
     }
+    if (s.spec.test && s.spec.test->sample.source == jobs::SampleSource::job)
+        check_sample_job(store, s, problems);
     if (auto it = spec.find("campaign_id"); it != spec.end()) {
         if (!it->is_number_integer()) {
             problems.push_back({"campaign_id", "must be an integer campaign id"});
@@ -50,6 +69,7 @@ std::int64_t queue_job(db::Store& store, const Submission& s, std::int64_t prior
     job.spec_json = s.canonical.dump();
     job.priority = priority;
     job.campaign_id = s.campaign_id;
+    job.depends_on = s.depends_on;
     return store.insert_job(job);
 }
 

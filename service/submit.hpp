@@ -17,6 +17,7 @@ struct Submission {
     jobs::JobSpec spec;
     nlohmann::json canonical; ///< canonical_spec(spec): what is stored and what runs
     std::optional<std::int64_t> campaign_id;
+    std::optional<std::int64_t> depends_on; ///< the job making the sample of {"job": N}
 };
 
 /// Every problem at once (empty: `Submission` is valid).

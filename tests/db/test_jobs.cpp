@@ -231,3 +231,42 @@ TEST_CASE("campaigns CRUD", "[db][campaigns]") {
     CHECK_FALSE(kept->campaign_id);
     CHECK_FALSE(store.set_campaign_state(id, "x"));
 }
+
+TEST_CASE("a job waits for the job it depends on, and fails when that one cannot finish",
+          "[db][jobs][depends]") {
+    test::TempDb tmp;
+    Store store(tmp.path());
+    const auto gen = store.insert_job({.kind = "generate", .priority = 0});
+    const auto test = store.insert_job({.kind = "drained", .priority = 5, .depends_on = gen});
+    const auto next = store.insert_job({.kind = "drained", .priority = 5, .depends_on = test});
+    CHECK(store.get_job(test)->depends_on == gen);
+
+    // The higher priority waits: the generation is claimed first, then nothing until it is done.
+    auto first = store.claim_next_job("w");
+    REQUIRE(first);
+    CHECK(first->id == gen);
+    CHECK_FALSE(store.claim_next_job("w"));
+    REQUIRE(store.finish_job(gen, "{}"));
+    auto second = store.claim_next_job("w");
+    REQUIRE(second);
+    CHECK(second->id == test);
+
+    // The test fails: the job waiting on it fails too, naming it; nothing more is claimable.
+    REQUIRE(store.fail_job(test, "energy balance broke"));
+    const auto waiting = store.get_job(next);
+    CHECK(waiting->state == JobState::failed);
+    CHECK(waiting->error.value_or("").find("job " + std::to_string(test)) != std::string::npos);
+    CHECK(waiting->error.value_or("").find("energy balance broke") != std::string::npos);
+    CHECK_FALSE(store.claim_next_job("w"));
+
+    // Cancelling a queued job fails the chain waiting on it.
+    const auto a = store.insert_job({.kind = "generate"});
+    const auto b = store.insert_job({.kind = "drained", .depends_on = a});
+    const auto c = store.insert_job({.kind = "drained", .depends_on = b});
+    CHECK(store.request_cancel(a) == JobState::cancelled);
+    CHECK(store.get_job(b)->state == JobState::failed);
+    CHECK(store.get_job(c)->state == JobState::failed);
+    for (auto id : {b, c}) // c waits through b: both name the job that will never be done
+        CHECK(store.get_job(id)->error.value_or("") ==
+              "job " + std::to_string(a) + ", which this job waits for, was cancelled");
+}

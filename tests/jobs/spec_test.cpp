@@ -34,7 +34,7 @@ TEST_CASE("every problem is reported at once, naming the field and range", "[job
     j["colour"] = "blue";
     j["contact"] = {{"mu_min", 0.9}, {"mu_max", 0.5}};
     const auto p = problems_of(j);
-    CHECK(names(p, "spheres", "[1, 200000]"));
+    CHECK(names(p, "spheres", "[50, 200000]"));
     CHECK(names(p, "target_porosity", "(0, 1)"));
     CHECK(names(p, "adhesion_kPa", "[0,"));
     CHECK(names(p, "colour", "unknown field"));
@@ -45,14 +45,24 @@ TEST_CASE("every problem is reported at once, naming the field and range", "[job
 TEST_CASE("sphere count above the limit, bad kinds and test fields", "[jobs][spec]") {
     auto j = generation(0.4, 0);
     j["spheres"] = 10000000;
-    CHECK(names(problems_of(j), "spheres", "[1, 200000]"));
+    CHECK(names(problems_of(j), "spheres", "[50, 200000]"));
     CHECK(names(problems_of({{"kind", "shear_box"}}), "kind", "allowed"));
     CHECK(names(problems_of(nlohmann::json::object()), "kind", "required"));
     auto c = test_spec("cyclic_undrained", 1);
     c["q_cyc_kPa"] = -10;
     CHECK(names(problems_of(c), "q_cyc_kPa", "(0,"));
     auto d = test_spec("cyclic_undrained", 1);
-    CHECK(names(problems_of(d), "q_cyc_kPa", "required"));
+    CHECK(names(problems_of(d), "q_cyc_kPa",
+                "exactly one of q_cyc_kPa (kPa) and cyclic_stress_ratio"));
+    d["cyclic_stress_ratio"] = 6;
+    CHECK(names(problems_of(d), "cyclic_stress_ratio", "(0, 5]"));
+    d["cyclic_stress_ratio"] = 0.1;
+    CHECK(problems_of(d).empty());
+    d["q_cyc_kPa"] = 60;
+    CHECK(names(problems_of(d), "q_cyc_kPa", "exactly one"));
+    auto by_job = test_spec("drained", 1);
+    by_job["sample"] = {{"job", 0}};
+    CHECK(names(problems_of(by_job), "sample.job", "[1,"));
     auto e = test_spec("drained", 1);
     e["sample"] = {{"id", 1}, {"generate", generation(0.4, 0)}};
     CHECK(names(problems_of(e), "sample", "exactly one"));

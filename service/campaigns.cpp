@@ -1,0 +1,161 @@
+#include "service/campaigns.hpp"
+
+#include "service/submit.hpp"
+
+#include <map>
+#include <stdexcept>
+
+namespace vsl::service {
+
+namespace {
+
+using nlohmann::json;
+
+bool ended(db::JobState s) {
+    return s == db::JobState::done || s == db::JobState::failed || s == db::JobState::cancelled;
+}
+
+/// The plan of a stored campaign: its spec was checked when it was queued.
+jobs::CampaignPlan stored_plan(const db::CampaignRow& row) {
+    std::vector<jobs::Problem> problems;
+    jobs::CampaignPlan plan = jobs::plan_campaign(json::parse(row.spec_json), problems);
+    if (!problems.empty())
+        throw std::runtime_error("campaign " + std::to_string(row.id) +
+                                 ": its stored spec no "
+                                 "longer plans (" +
+                                 problems.front().field + ": " + problems.front().message + ")");
+    return plan;
+}
+
+/// queued -> running -> done | partial (some failed) | failed (none done) | cancelled.
+std::string campaign_state(const std::map<std::string, std::int64_t>& counts, std::int64_t total,
+                           bool cancel_asked) {
+    auto n = [&](const char* s) { return counts.count(s) ? counts.at(s) : 0; };
+    const std::int64_t open = n("queued") + n("running");
+    if (cancel_asked) return open > 0 ? "cancelling" : "cancelled";
+    if (n("queued") == total) return "queued";
+    if (open > 0) return "running";
+    if (n("done") == total) return "done";
+    return n("done") > 0 ? "partial" : "failed";
+}
+
+} // namespace
+
+jobs::CampaignPlan check_campaign(db::Store& store, const json& spec,
+                                  std::vector<jobs::Problem>& problems) {
+    jobs::CampaignPlan plan = jobs::plan_campaign(spec, problems);
+    if (!problems.empty()) return plan;
+    // Jobs on a stored sample: the store checks that it exists (once: they share it).
+    for (const jobs::PlannedJob& pj : plan.jobs) {
+        if (pj.sample_of) continue;
+        std::vector<jobs::Problem> own;
+        check_submission(store, pj.spec, own);
+        for (auto& p : own)
+            if (p.field.rfind("sample", 0) == 0) problems.push_back(p);
+        break;
+    }
+    if (!problems.empty()) plan.jobs.clear();
+    return plan;
+}
+
+QueuedCampaign queue_campaign(db::Store& store, const jobs::CampaignPlan& plan) {
+    QueuedCampaign q;
+    auto tx = store.transaction();
+    q.id = store.insert_campaign(
+        {.kind = jobs::to_string(plan.kind), .spec_json = plan.canonical.dump(), .state = "open"});
+    for (const jobs::PlannedJob& pj : plan.jobs) {
+        json spec = pj.spec;
+        if (pj.sample_of) spec["sample"] = {{"job", q.jobs.at(*pj.sample_of)}};
+        spec["campaign_id"] = q.id;
+        std::vector<jobs::Problem> problems;
+        const Submission s = check_submission(store, spec, problems);
+        if (!problems.empty())
+            throw std::logic_error("campaign job rejected after planning: " +
+                                   problems.front().field + ": " + problems.front().message);
+        q.jobs.push_back(queue_job(store, s));
+    }
+    tx.commit();
+    return q;
+}
+
+json campaign_view(db::Store& store, const db::CampaignRow& row, bool with_results) {
+    const jobs::CampaignPlan plan = stored_plan(row);
+    std::vector<db::JobRow> rows;
+    {
+        db::ReadTransaction snapshot(store.connection());
+        rows = store.list_jobs({.campaign_id = row.id});
+    }
+    std::map<std::string, std::int64_t> counts = {
+        {"queued", 0}, {"running", 0}, {"done", 0}, {"failed", 0}, {"cancelled", 0}};
+    double progress = 0;
+    bool all_ended = true;
+    for (const db::JobRow& j : rows) {
+        ++counts[std::string(db::to_string(j.state))];
+        progress += (ended(j.state) ? 1.0 : j.progress) / double(rows.size());
+        all_ended = all_ended && ended(j.state);
+    }
+    const bool cancel_asked = row.state == "cancelled";
+    const std::string state = campaign_state(counts, std::int64_t(rows.size()), cancel_asked);
+    json view = {{"id", row.id},
+                 {"kind", row.kind},
+                 {"name", plan.name},
+                 {"executor", plan.executor},
+                 {"state", state},
+                 {"counts", counts},
+                 {"jobs_total", rows.size()},
+                 {"progress", progress},
+                 {"created_ms", row.created_ms},
+                 {"updated_ms", row.updated_ms},
+                 {"spec", plan.canonical}};
+    if (!with_results) return view;
+
+    if (rows.size() != plan.jobs.size()) {
+        view["problem"] = "the campaign plans " + std::to_string(plan.jobs.size()) +
+                          " jobs but the store holds " + std::to_string(rows.size()) +
+                          " (jobs were deleted): no summary";
+        return view;
+    }
+    std::vector<jobs::CampaignRun> runs;
+    json jobs = json::array();
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        const db::JobRow& j = rows[i];
+        jobs::CampaignRun run{j.id, std::string(db::to_string(j.state)), nullptr, j.error};
+        if (j.state == db::JobState::done)
+            if (auto s = store.get_summary(j.id)) run.summary = json::parse(*s);
+        runs.push_back(std::move(run));
+        jobs.push_back({{"id", j.id},
+                        {"kind", j.kind},
+                        {"state", runs.back().state},
+                        {"progress", j.progress},
+                        {"eta_s", j.eta_s ? json(*j.eta_s) : json(nullptr)},
+                        {"stage", j.stage},
+                        {"tags", plan.jobs[i].tags}});
+    }
+    view["jobs"] = jobs;
+    const json summary = jobs::summarise_campaign(plan, runs);
+    for (auto it = summary.begin(); it != summary.end(); ++it) view[it.key()] = it.value();
+    if (all_ended && !row.summary_json) {
+        auto tx = store.transaction();
+        store.set_campaign_summary(row.id, summary.dump());
+        if (!cancel_asked) store.set_campaign_state(row.id, state);
+        tx.commit();
+    }
+    return view;
+}
+
+std::int64_t cancel_campaign(db::Store& store, std::int64_t id) {
+    std::int64_t asked = 0;
+    auto tx = store.transaction();
+    store.set_campaign_state(id, "cancelled");
+    // Newest first: a test is cancelled before the generation it waits for, which would
+    // otherwise fail it ("the job it waits for was cancelled").
+    for (const db::JobRow& j :
+         store.list_jobs({.states = {db::JobState::queued, db::JobState::running},
+         .campaign_id = id,
+         .newest_first = true}))
+        if (store.request_cancel(j.id)) ++asked;
+    tx.commit();
+    return asked;
+}
+
+} // namespace vsl::service

@@ -1,0 +1,151 @@
+// Campaigns through the HTTP API on live workers: a liquefaction curve of 3 amplitudes x 2 seeds
+// runs to its summary (N per run, regression slope), a sweep gives its table, a cancel reaches
+// every job, and bad campaigns are refused naming their fields.
+#include "service_fixtures.hpp"
+
+#include <cmath>
+
+using namespace vsl::service::test;
+using nlohmann::json;
+
+namespace {
+
+/// Loose small samples (about 1 s to generate, a few seconds per cyclic test on one core).
+json small_liquefaction_curve() {
+    return json::parse(R"({"kind":"liquefaction_curve","name":"small loose",
+        "sample":{"generate":{"spheres":300,"target_porosity":0.46,"adhesion_kPa":3000,
+                  "p0_kPa":300,"numerics":{"inertial_number":0.01,"density_scale":100}}},
+        "test":{"numerics":{"inertial_number":0.005,"records":100}},
+        "amplitudes":[0.08,0.12,0.16],"seeds":[1,2],"max_cycles":30})");
+}
+
+json wait_campaign(Client& c, std::int64_t id, std::chrono::seconds timeout) {
+    json view;
+    wait_until(
+        [&] {
+            view = c.get("/api/campaigns/" + std::to_string(id)).body;
+            const std::string s = view.value("state", "");
+            return s != "queued" && s != "running" && s != "cancelling";
+        },
+        timeout, std::chrono::milliseconds(200));
+    return view;
+}
+
+} // namespace
+
+TEST_CASE("a liquefaction campaign of 3 amplitudes x 2 seeds runs to its regression",
+          "[service][campaign]") {
+    LiveService service(2);
+    Client c = service.client();
+    const Reply posted = c.post("/api/campaigns", small_liquefaction_curve().dump());
+    INFO(posted.text);
+    REQUIRE(posted.status == 201);
+    const std::int64_t id = posted.body["id"];
+    CHECK(posted.body["jobs"].size() == 8); // a generation per seed, a test per amplitude
+
+    const json view = wait_campaign(c, id, std::chrono::seconds(300));
+    INFO(view.dump(1));
+    REQUIRE(view["state"] == "done");
+    CHECK(view["counts"]["done"] == 8);
+    const json& liq = view.at("liquefaction");
+    REQUIRE(liq["runs"].size() == 6);
+    int liquefied = 0;
+    for (const json& run : liq["runs"]) {
+        REQUIRE(run["state"] == "done");
+        REQUIRE(run["liquefied"].is_boolean());
+        if (run["liquefied"]) {
+            ++liquefied;
+            CHECK(run["N_liq"].get<double>() > 0);
+            CHECK(run["N_liq"].get<double>() <= 30);
+        } else {
+            CHECK(run["N_liq"].is_null()); // reached the cap: "no liquefaction", not N = 30
+        }
+    }
+    // Each test ran on its seed's sample, made by the campaign's generation job.
+    for (const json& j : view["jobs"]) {
+        if (j["kind"] != "cyclic_undrained") continue;
+        const json job = c.job(j["id"]);
+        const std::int64_t gen = job["spec"]["sample"]["job"];
+        CHECK(c.job(gen)["spec"]["seed"] == j["tags"]["seed"]);
+        CHECK(job["summary"]["cyclic_stress_ratio"].get<double>() ==
+              Approx(j["tags"]["amplitude"].get<double>()));
+    }
+    const json& reg = liq.at("regression");
+    REQUIRE(reg.is_object());
+    CHECK(reg["points"] == liquefied);
+    CHECK(std::isfinite(reg["slope"].get<double>()));
+    CHECK(reg["slope"].get<double>() < 0); // a larger amplitude liquefies in fewer cycles
+    CHECK(liq["per_amplitude"].size() == 3);
+    CHECK(view["table"]["rows"].size() == 6);
+
+    // The finished campaign's state and summary are stored with it.
+    auto store = service.store();
+    const auto row = store.get_campaign(id);
+    REQUIRE(row->summary_json);
+    CHECK(row->state == "done");
+    const json listed = c.get("/api/campaigns").body;
+    REQUIRE(listed["campaigns"].size() == 1);
+    CHECK(listed["campaigns"][0]["state"] == "done");
+}
+
+TEST_CASE("a sweep's table has a row per override set; a cancel reaches every job",
+          "[service][campaign]") {
+    LiveService service(1);
+    Client c = service.client();
+    const json sweep = {{"kind", "sweep"},
+                        {"base", small_spec()},
+                        {"rows", {{{"contact.mu_max", 0.6}}, {{"contact.mu_max", 1.22}}}}};
+    const Reply posted = c.post("/api/campaigns", sweep.dump());
+    INFO(posted.text);
+    REQUIRE(posted.status == 201);
+    const json view = wait_campaign(c, posted.body["id"], std::chrono::seconds(120));
+    INFO(view.dump(1));
+    REQUIRE(view["state"] == "done");
+    const json& columns = view["table"]["columns"];
+    const auto col = [&](const std::string& name) {
+        return std::size_t(std::find(columns.begin(), columns.end(), name) - columns.begin());
+    };
+    REQUIRE(col("contact.mu_max") < columns.size());
+    REQUIRE(col("q_peak_kPa") < columns.size());
+    const json& rows = view["table"]["rows"];
+    CHECK(rows[0][col("contact.mu_max")] == 0.6);
+    // more friction, more strength
+    CHECK(rows[0][col("q_peak_kPa")].get<double>() < rows[1][col("q_peak_kPa")].get<double>());
+
+    json big = small_liquefaction_curve();
+    big["seeds"] = {1, 2, 3};
+    const Reply queued = c.post("/api/campaigns", big.dump());
+    REQUIRE(queued.status == 201);
+    const std::int64_t id = queued.body["id"];
+    const Reply cancelled = c.del("/api/campaigns/" + std::to_string(id));
+    CHECK(cancelled.status == 202);
+    const json after = wait_campaign(c, id, std::chrono::seconds(60));
+    CHECK(after["state"] == "cancelled");
+    CHECK(after["counts"]["cancelled"] == 12);
+    CHECK(after["counts"]["failed"] == 0);
+}
+
+TEST_CASE("bad campaigns are refused naming their fields", "[service][campaign]") {
+    LiveService service(0);
+    Client c = service.client();
+    json bad = small_liquefaction_curve();
+    bad["amplitudes"] = {0.1, 7};
+    bad["test"]["q_cyc_kPa"] = 50;
+    Reply r = c.post("/api/campaigns", bad.dump());
+    CHECK(r.status == 400);
+    check_error_shape(r.body, "invalid_spec");
+    const std::string text = r.body.dump();
+    CHECK(text.find("amplitudes[1]") != std::string::npos);
+    CHECK(text.find("test.q_cyc_kPa") != std::string::npos);
+
+    json stored = small_liquefaction_curve();
+    stored["sample"] = {{"id", 99}};
+    stored.erase("seeds");
+    r = c.post("/api/campaigns", stored.dump());
+    CHECK(r.status == 400);
+    CHECK(r.body.dump().find("no sample with id 99") != std::string::npos);
+    CHECK(c.get("/api/campaigns/5").status == 404);
+    CHECK(c.post("/api/campaigns", "{nope").status == 400);
+    // nothing was queued by the refusals
+    CHECK(service.store().count_jobs() == 0);
+}
