@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <set>
+#include <stdexcept>
 
 namespace vsl::jobs {
 
@@ -207,6 +209,89 @@ void plan_sweep(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& problem
     plan.canonical["rows"] = rows;
 }
 
+// ---- accuracy study ----------------------------------------------------------------------
+
+void plan_accuracy(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& problems) {
+    const json& tests = r.raw("tests");
+    const json& ladders = r.raw("ladders");
+    const json seeds = r.has("seeds") ? r.raw("seeds") : json::array({2, 3});
+    if (!tests.is_array() || tests.empty() || tests.size() > 20)
+        r.problem("tests", "must be a list of 1 to 20 {\"label\": ..., \"spec\": job spec}");
+    if (!ladders.is_object() || ladders.empty())
+        r.problem("ladders", "must map a dotted setting (e.g. numerics.inertial_number) to its "
+                             "values from cheap to costly; the last is the reference");
+    if (!seeds.is_array() || seeds.size() > 20)
+        r.problem("seeds", "must be a list of up to 20 extra seeds for the scatter");
+    if (!problems.empty()) return;
+    for (auto it = ladders.begin(); it != ladders.end(); ++it)
+        if (!it.value().is_array() || it.value().size() < 2)
+            r.problem("ladders." + it.key(), "must list at least two values, cheap to costly");
+    for (std::size_t i = 0; i < seeds.size(); ++i)
+        if (!seeds[i].is_number_integer() || seeds[i].get<long long>() < 0)
+            r.problem("seeds[" + std::to_string(i) + "]", "must be an integer in [0, 2^62]");
+    if (!problems.empty()) return;
+
+    std::set<std::string> seen;
+    std::map<std::string, std::size_t> generation_of; // one generation per distinct sample
+    for (std::size_t t = 0; t < tests.size(); ++t) {
+        const std::string field = "tests[" + std::to_string(t) + "]";
+        const json& entry = tests[t];
+        const json& base = entry.is_object() ? entry.value("spec", json()) : json();
+        const std::string label = entry.is_object() && entry.value("label", json()).is_string()
+                                      ? entry["label"].get<std::string>()
+                                      : "test " + std::to_string(t + 1);
+        if (!base.is_object() || !base.contains("sample") || !base["sample"].contains("generate")) {
+            problems.push_back({field + ".spec", "must be a test spec whose sample is "
+                                                 "{\"generate\": {...}} (seeds vary it)"});
+            continue;
+        }
+        json reference = base;
+        for (auto it = ladders.begin(); it != ladders.end(); ++it)
+            if (!set_path(reference, it.key(), it.value().back()))
+                problems.push_back({"ladders." + it.key(), "is not a dotted path into the spec"});
+        std::vector<std::pair<json, json>> variants = {{"reference", nullptr}};
+        for (auto it = ladders.begin(); it != ladders.end(); ++it)
+            for (std::size_t k = 0; k + 1 < it.value().size(); ++k)
+                variants.push_back({it.key(), it.value()[k]});
+        for (const json& seed : seeds) variants.push_back({"seed", seed});
+        for (const auto& [factor, value] : variants) {
+            json spec = reference;
+            if (factor == "seed")
+                spec["sample"]["generate"]["seed"] = value;
+            else if (factor != "reference")
+                set_path(spec, factor.get<std::string>(), value);
+            spec["name"] =
+                label + ": " +
+                (factor == "reference" ? std::string("reference")
+                                       : factor.get<std::string>() + " = " + value.dump());
+            json gen = spec["sample"]["generate"];
+            gen["kind"] = "generate";
+            const std::string key = gen.dump();
+            if (!generation_of.count(key)) {
+                gen["name"] = label + ": sample";
+                check_job(gen, problems, seen, [&](const std::string& f) {
+                    return field + ".spec.sample.generate." + f;
+                });
+                generation_of[key] = plan.jobs.size();
+                plan.jobs.push_back({gen, std::nullopt, {{"role", "sample"}, {"test", label}}});
+            }
+            spec["sample"] = {{"job", placeholder_job}};
+            check_job(spec, problems, seen, [&](const std::string& f) {
+                return factor == "reference" || factor == "seed"
+                           ? field + ".spec." + f
+                           : "ladders." + factor.get<std::string>() + " (" + f + ")";
+            });
+            plan.jobs.push_back(
+                {spec,
+                 generation_of[key],
+                 {{"test", label}, {"test_index", t}, {"factor", factor}, {"value", value}}});
+        }
+    }
+    plan.canonical["tests"] = tests;
+    plan.canonical["ladders"] = ladders;
+    plan.canonical["seeds"] = seeds;
+}
+
 // ---- summaries ---------------------------------------------------------------------------
 
 /// Scalar leaves of a summary as dotted keys, in document order.
@@ -359,14 +444,24 @@ json summarise_sweep(const CampaignPlan& plan, const std::vector<CampaignRun>& r
 } // namespace
 
 std::string to_string(CampaignKind k) {
-    return k == CampaignKind::liquefaction_curve ? "liquefaction_curve" : "sweep";
+    switch (k) {
+    case CampaignKind::liquefaction_curve:
+        return "liquefaction_curve";
+    case CampaignKind::sweep:
+        return "sweep";
+    case CampaignKind::accuracy_study:
+        return "accuracy_study";
+    }
+    return "?";
 }
 
 CampaignPlan plan_campaign(const json& spec, std::vector<Problem>& problems) {
     CampaignPlan plan;
     SpecReader r(spec, "", problems);
-    const std::string kind = r.choice("kind", "", {"liquefaction_curve", "sweep"});
-    if (!r.has("kind")) r.problem("kind", "is required: liquefaction_curve or sweep");
+    const std::string kind =
+        r.choice("kind", "", {"liquefaction_curve", "sweep", "accuracy_study"});
+    if (!r.has("kind"))
+        r.problem("kind", "is required: liquefaction_curve, sweep or accuracy_study");
     plan.name = r.optional_string("name").value_or("");
     plan.executor = r.choice("executor", "local", {"local", "slurm"});
     plan.canonical = {{"kind", kind}, {"executor", plan.executor}};
@@ -377,6 +472,9 @@ CampaignPlan plan_campaign(const json& spec, std::vector<Problem>& problems) {
     } else if (kind == "sweep") {
         plan.kind = CampaignKind::sweep;
         plan_sweep(r, plan, problems);
+    } else if (kind == "accuracy_study") {
+        plan.kind = CampaignKind::accuracy_study;
+        plan_accuracy(r, plan, problems);
     }
     r.finish();
     if (plan.jobs.size() > max_campaign_jobs)
@@ -391,6 +489,9 @@ json summarise_campaign(const CampaignPlan& plan, const std::vector<CampaignRun>
         throw std::invalid_argument("summarise_campaign: " + std::to_string(runs.size()) +
                                     " runs for " + std::to_string(plan.jobs.size()) +
                                     " planned jobs");
+    if (plan.kind == CampaignKind::accuracy_study)
+        throw std::invalid_argument("summarise_campaign: an accuracy study is summarised from "
+                                    "its curves (service/accuracy.hpp)");
     return plan.kind == CampaignKind::liquefaction_curve ? summarise_liquefaction(plan, runs)
                                                          : summarise_sweep(plan, runs);
 }

@@ -4,7 +4,10 @@
 // A liquefaction curve (section 6.3, Fig. 15) is a sample generated once per seed, then one
 // cyclic undrained test per amplitude q_cyc / (2 p0) on each; its summary is N_liq per run, the
 // mean and spread per amplitude and the regression of the amplitude against log10 N. A sweep is
-// a base spec and a table of overrides, one job per row (like yade-batch parameter tables).
+// a base spec and a table of overrides, one job per row (like yade-batch parameter tables). An
+// accuracy study runs each test at its costliest settings (the reference), then with one setting
+// at a time moved down its ladder toward cheaper, and at the reference with other seeds (the
+// scatter an error is read against); service/accuracy.hpp measures the errors.
 //
 // plan_campaign() is pure: the same campaign spec always gives the same jobs in the same order,
 // so the store keeps only the spec and its jobs (ascending ids in plan order), and the plan is
@@ -20,7 +23,7 @@
 
 namespace vsl::jobs {
 
-enum class CampaignKind { liquefaction_curve, sweep };
+enum class CampaignKind { liquefaction_curve, sweep, accuracy_study };
 
 inline constexpr std::size_t max_campaign_jobs = 10000;
 
@@ -50,11 +53,13 @@ struct CampaignRun {
     std::string state;      ///< queued, running, done, failed, cancelled
     nlohmann::json summary; ///< null until done
     std::optional<std::string> error;
+    double wall_s = 0; ///< from the last claim to the finish (done runs)
 };
 
-/// The campaign's result so far: {"table": {"columns", "rows"}} for every kind, and for a
-/// liquefaction curve also {"liquefaction": {"runs", "per_amplitude", "regression"}}.
-/// `runs` is in plan order (one per planned job).
+/// The campaign's result so far for a liquefaction curve or a sweep (an accuracy study needs the
+/// curves: service/accuracy.hpp): {"table": {"columns", "rows"}}, and for a liquefaction curve
+/// {"liquefaction": {"runs", "per_amplitude", "regression"}}. `runs` is in plan order (one per
+/// planned job).
 nlohmann::json summarise_campaign(const CampaignPlan& plan, const std::vector<CampaignRun>& runs);
 
 /// Least squares fit of y = intercept + slope x.

@@ -1,5 +1,6 @@
 #include "service/campaigns.hpp"
 
+#include "service/accuracy.hpp"
 #include "service/submit.hpp"
 
 #include <map>
@@ -37,6 +38,20 @@ std::string campaign_state(const std::map<std::string, std::int64_t>& counts, st
     if (open > 0) return "running";
     if (n("done") == total) return "done";
     return n("done") > 0 ? "partial" : "failed";
+}
+
+/// The curves of the finished tests of a study (generation jobs have none).
+std::vector<std::optional<TestCurves>> test_curves(db::Store& store, const jobs::CampaignPlan& plan,
+                                                   const std::vector<jobs::CampaignRun>& runs) {
+    std::vector<std::optional<TestCurves>> curves(runs.size());
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+        if (runs[i].state != "done" || plan.jobs[i].spec.value("kind", "") == "generate") continue;
+        const auto s =
+            store.read_series(runs[i].job_id, "main", {"eps1", "q_kPa", "eps_v", "p_kPa"});
+        if (!s) continue;
+        curves[i] = TestCurves{s->data[0], s->data[1], s->data[2], s->data[3]};
+    }
+    return curves;
 }
 
 } // namespace
@@ -120,6 +135,8 @@ json campaign_view(db::Store& store, const db::CampaignRow& row, bool with_resul
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const db::JobRow& j = rows[i];
         jobs::CampaignRun run{j.id, std::string(db::to_string(j.state)), nullptr, j.error};
+        if (j.started_ms && j.finished_ms)
+            run.wall_s = double(*j.finished_ms - *j.started_ms) / 1e3;
         if (j.state == db::JobState::done)
             if (auto s = store.get_summary(j.id)) run.summary = json::parse(*s);
         runs.push_back(std::move(run));
@@ -132,7 +149,9 @@ json campaign_view(db::Store& store, const db::CampaignRow& row, bool with_resul
                         {"tags", plan.jobs[i].tags}});
     }
     view["jobs"] = jobs;
-    const json summary = jobs::summarise_campaign(plan, runs);
+    const json summary = plan.kind == jobs::CampaignKind::accuracy_study
+                             ? summarise_accuracy(plan, runs, test_curves(store, plan, runs))
+                             : jobs::summarise_campaign(plan, runs);
     for (auto it = summary.begin(); it != summary.end(); ++it) view[it.key()] = it.value();
     if (all_ended && !row.summary_json) {
         auto tx = store.transaction();

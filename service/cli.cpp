@@ -1,5 +1,6 @@
 #include "service/cli.hpp"
 
+#include "jobs/accuracy_study.hpp"
 #include "jobs/stability_study.hpp"
 #include "service/api.hpp"
 #include "service/auth.hpp"
@@ -9,6 +10,7 @@
 #include "service/reference_csv.hpp"
 #include "service/submit.hpp"
 #include "service/supervisor.hpp"
+#include "service/svg_plot.hpp"
 #include "service/text_plot.hpp"
 #include "service/worker.hpp"
 
@@ -51,6 +53,10 @@ usage:
   vsl study stability [--full] [--json FILE]
                                        stiff/extreme cases: each runs with a closed energy
                                        balance or stops with a named cause (reduced by default)
+  vsl study accuracy [--full] [--db PATH] [--workers K] [--json FILE] [--svg FILE]
+                                       error against wall time of cheaper settings, against
+                                       the seed scatter (reduced by default; stored as a
+                                       campaign, served by `vsl serve`)
   vsl serve [--db PATH] [--host 127.0.0.1] [--port 8080] [--workers K] [--web DIR]
                                        the batch service: REST API + K worker processes
   vsl demo [--db PATH] [--port 8080] [--workers K] [--no-serve]
@@ -570,9 +576,19 @@ int cmd_demo(const Args& a) {
     return rc;
 }
 
-/// Columns padded to their widest cell; strings bare, numbers as JSON writes them.
+/// Columns padded to their widest cell; strings bare, fractions to 4 digits.
+std::string cell_text(const json& v) {
+    if (v.is_string()) return v.get<std::string>();
+    if (v.is_number_float()) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.4g", v.get<double>());
+        return buf;
+    }
+    return v.dump();
+}
+
 void print_table(const json& table) {
-    auto cell = [](const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); };
+    const auto cell = cell_text;
     const json& columns = table["columns"];
     std::vector<std::size_t> width;
     for (const json& c : columns) width.push_back(cell(c).size());
@@ -588,22 +604,11 @@ void print_table(const json& table) {
     for (const json& row : table["rows"]) print_row(row);
 }
 
-/// `vsl campaign FILE`: queues a campaign in the database and runs it on K local workers.
-int cmd_campaign(const Args& a) {
-    if (a.positional.size() != 1) throw UsageError("campaign needs one CAMPAIGN.json");
-    auto spec = read_spec_file(a.positional[0]);
-    if (!spec) return 2;
-    const std::string db_path = a.get("db", "vsl.db");
-    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    const int workers = int_option(a, "workers", cores, 1, 256);
+/// Queues a checked campaign in the database and runs it on K local workers until it ends
+/// (Ctrl-C cancels it); returns its final view.
+json run_campaign_here(const std::string& db_path, const jobs::CampaignPlan& plan, int workers,
+                       SignalWaiter& signals) {
     db::Store store(db_path);
-    std::vector<Problem> problems;
-    const jobs::CampaignPlan plan = check_campaign(store, *spec, problems);
-    if (!problems.empty()) {
-        print_problems(a.positional[0], problems);
-        return 2;
-    }
-    SignalWaiter signals;
     const QueuedCampaign q = queue_campaign(store, plan);
     std::fprintf(stderr, "vsl: campaign %lld (%s, %zu jobs) in %s on %d worker%s\n",
                  static_cast<long long>(q.id), jobs::to_string(plan.kind).c_str(), q.jobs.size(),
@@ -611,9 +616,8 @@ int cmd_campaign(const Args& a) {
     Supervisor supervisor(SupervisorOptions{.db_path = db_path, .workers = workers});
     supervisor.start();
     ProgressPrinter bar("campaign " + std::to_string(q.id));
-    json view;
     while (true) {
-        view = campaign_view(store, *store.get_campaign(q.id), false);
+        const json view = campaign_view(store, *store.get_campaign(q.id), false);
         const std::string state = view["state"];
         const auto& c = view["counts"];
         bar.update(view["progress"].get<double>(), -1,
@@ -621,14 +625,46 @@ int cmd_campaign(const Args& a) {
                        " running, " + c["queued"].dump() + " queued, " + c["failed"].dump() +
                        " failed");
         if (state != "queued" && state != "running" && state != "cancelling") break;
-        if (signals.wait_for(std::chrono::milliseconds(500))) {
+        if (signals.wait_for(std::chrono::milliseconds(500)) &&
+            store.get_campaign(q.id)->state != "cancelled") {
             cancel_campaign(store, q.id);
             std::fprintf(stderr, "\nvsl: cancelling campaign %lld\n", static_cast<long long>(q.id));
         }
     }
     bar.done();
     supervisor.stop();
-    view = campaign_view(store, *store.get_campaign(q.id), true);
+    return campaign_view(store, *store.get_campaign(q.id), true);
+}
+
+int cores() {
+    return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+void write_text(const std::string& path, const std::string& text) {
+    std::ofstream out(path);
+    out << text;
+    if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+/// `vsl campaign FILE`: a campaign run here; its table, and a liquefaction curve's regression.
+int cmd_campaign(const Args& a) {
+    if (a.positional.size() != 1) throw UsageError("campaign needs one CAMPAIGN.json");
+    auto spec = read_spec_file(a.positional[0]);
+    if (!spec) return 2;
+    const std::string db_path = a.get("db", "vsl.db");
+    const int workers = int_option(a, "workers", cores(), 1, 256);
+    jobs::CampaignPlan plan;
+    {
+        db::Store store(db_path);
+        std::vector<Problem> problems;
+        plan = check_campaign(store, *spec, problems);
+        if (!problems.empty()) {
+            print_problems(a.positional[0], problems);
+            return 2;
+        }
+    }
+    SignalWaiter signals;
+    const json view = run_campaign_here(db_path, plan, workers, signals);
     print_table(view["table"]);
     if (view.contains("liquefaction")) {
         const json& reg = view["liquefaction"]["regression"];
@@ -641,16 +677,73 @@ int cmd_campaign(const Args& a) {
             std::printf("\nno regression: %s\n",
                         view["liquefaction"]["regression_note"].get<std::string>().c_str());
     }
-    if (a.options.count("json")) std::ofstream(a.options.at("json")) << view.dump(1) << "\n";
-    std::fprintf(stderr, "vsl: campaign %lld %s\n", static_cast<long long>(q.id),
+    if (a.options.count("json")) write_text(a.options.at("json"), view.dump(1) + "\n");
+    std::fprintf(stderr, "vsl: campaign %lld %s\n",
+                 static_cast<long long>(view["id"].get<std::int64_t>()),
+                 view["state"].get<std::string>().c_str());
+    return view["state"] == "done" ? 0 : 1;
+}
+
+/// The error-against-wall-time charts of an accuracy study's view, one per test.
+std::vector<SvgChart> accuracy_charts(const json& view) {
+    const json& plot = view["accuracy"]["plot"];
+    std::vector<SvgChart> charts;
+    for (const json& s : plot["series"]) {
+        const std::string test = s["test"];
+        if (charts.empty() || charts.back().title != test)
+            charts.push_back({test, plot["x"], plot["y"], true, true, {}});
+        SvgSeries series{s["label"], {}, 0};
+        if (s.contains("points"))
+            for (const json& p : s["points"])
+                series.points.emplace_back(p[0].get<double>(), p[1].get<double>());
+        else if (s["level"].is_number())
+            series.level = s["level"].get<double>();
+        charts.back().series.push_back(std::move(series));
+    }
+    return charts;
+}
+
+/// `vsl study accuracy`: the error of cheaper settings against the costliest, and the seed
+/// scatter it is read against; stored as a campaign in --db, like any other.
+int cmd_study_accuracy(const Args& a) {
+    const std::string db_path = a.get("db", "vsl.db");
+    const int workers = int_option(a, "workers", cores(), 1, 256);
+    const json spec = jobs::accuracy_study_spec(!a.has("full"));
+    jobs::CampaignPlan plan;
+    {
+        db::Store store(db_path);
+        std::vector<Problem> problems;
+        plan = check_campaign(store, spec, problems);
+        if (!problems.empty()) {
+            print_problems("the built-in accuracy study", problems);
+            return 1;
+        }
+    }
+    SignalWaiter signals;
+    const json view = run_campaign_here(db_path, plan, workers, signals);
+    print_table(view["table"]);
+    for (const json& t : view["accuracy"]["tests"]) {
+        std::printf("\n%s: reference %s s; seed scatter:", t["label"].get<std::string>().c_str(),
+                    t.value("reference_wall_s", json()).dump().c_str());
+        const json scatter = t.value("scatter", json::object());
+        for (auto it = scatter.begin(); it != scatter.end(); ++it)
+            std::printf(" %s %s", it.key().c_str(), cell_text(it.value()).c_str());
+        std::printf("\n  cheapest below the scatter: %s\n",
+                    t.value("recommended", json::object()).dump().c_str());
+    }
+    if (a.options.count("json")) write_text(a.options.at("json"), view.dump(1) + "\n");
+    if (a.options.count("svg")) write_text(a.options.at("svg"), render_svg(accuracy_charts(view)));
+    std::fprintf(stderr, "vsl: accuracy study stored as campaign %lld in %s (%s)\n",
+                 static_cast<long long>(view["id"].get<std::int64_t>()), db_path.c_str(),
                  view["state"].get<std::string>().c_str());
     return view["state"] == "done" ? 0 : 1;
 }
 
 /// `vsl study stability [--full] [--json FILE]`: the stiff and extreme cases, one line each.
 int cmd_study(const Args& a) {
+    if (a.positional.size() == 1 && a.positional[0] == "accuracy") return cmd_study_accuracy(a);
     if (a.positional.size() != 1 || a.positional[0] != "stability")
-        throw UsageError("study needs a study name: stability");
+        throw UsageError("study needs a study name: stability or accuracy");
     const bool full = a.has("full");
     json table = json::array();
     int unexpected = 0;
@@ -701,7 +794,8 @@ int cli_main(int argc, char** argv) {
         if (cmd == "validate") return cmd_validate(parse_args(argc, argv, 2, {}, {}));
         if (cmd == "campaign")
             return cmd_campaign(parse_args(argc, argv, 2, {"db", "workers", "json"}, {}));
-        if (cmd == "study") return cmd_study(parse_args(argc, argv, 2, {"json"}, {"full"}));
+        if (cmd == "study")
+            return cmd_study(parse_args(argc, argv, 2, {"json", "svg", "db", "workers"}, {"full"}));
         if (cmd == "serve")
             return cmd_serve(parse_args(argc, argv, 2,
                                         {"db", "host", "port", "workers", "web", "port-file"}, {}));

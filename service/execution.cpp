@@ -161,6 +161,9 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
         return fail(e.what());
     } catch (const db::Error& e) {
         return fail(std::string("store error: ") + e.what());
+    } catch (const std::invalid_argument& e) {
+        // The engine refuses a setup it cannot run (e.g. a cell too small for its spheres).
+        return fail(std::string("the engine refused the setup: ") + e.what());
     } catch (const std::exception& e) {
         return fail(std::string("internal error: ") + e.what());
     }

@@ -1,0 +1,55 @@
+#include "jobs/accuracy_study.hpp"
+
+namespace vsl::jobs {
+
+namespace {
+
+using nlohmann::json;
+
+/// A test of Table 1's calibration on a generated sample (section 4.1 preparation).
+json paper_test(const std::string& kind, double n_t, double adhesion_kpa, double p0_kpa,
+                int spheres, double axial_strain) {
+    return {{"kind", kind},
+            {"sample",
+             {{"generate",
+               {{"spheres", spheres},
+                {"seed", 1},
+                {"target_porosity", n_t},
+                {"adhesion_kPa", adhesion_kpa},
+                {"p0_kPa", p0_kpa},
+                // Generation is not what is studied: it runs fast and density-scaled.
+                {"numerics", {{"inertial_number", 0.01}, {"density_scale", 100}}}}}}},
+            {"axial_strain_max", axial_strain},
+            {"numerics", {{"records", 200}}}};
+}
+
+} // namespace
+
+json accuracy_study_spec(bool reduced) {
+    const int spheres = reduced ? 300 : 2000;
+    const double strain = reduced ? 0.1 : 0.15;
+    json tests = {{{"label", "drained dense"},
+                   {"spec", paper_test("drained", 0.37, 0, 300, spheres, strain)}},
+                  {{"label", "drained loose"},
+                   {"spec", paper_test("drained", 0.46, 3000, 300, spheres, strain)}},
+                  {{"label", "undrained loose"},
+                   {"spec", paper_test("undrained", 0.46, 3000, 200, spheres, strain)}}};
+    // Cheap to costly; the last value of each is the reference's.
+    json ladders = reduced ? json{{"numerics.inertial_number", {0.02, 0.005}},
+                                  {"numerics.dt_safety", {0.9, 0.5}},
+                                  {"sample.generate.spheres", {200, 300}},
+                                  {"numerics.damping", {0.4, 0.2}},
+                                  {"numerics.density_scale", {100, 1}}}
+                           : json{{"numerics.inertial_number", {0.03, 0.01, 0.003, 0.001}},
+                                  {"numerics.dt_safety", {0.9, 0.7, 0.5, 0.3}},
+                                  {"sample.generate.spheres", {500, 1000, 2000}},
+                                  {"numerics.damping", {0.4, 0.3, 0.2, 0.1}},
+                                  {"numerics.density_scale", {1000, 100, 10, 1}}};
+    return {{"kind", "accuracy_study"},
+            {"name", reduced ? "accuracy study (reduced)" : "accuracy study"},
+            {"tests", tests},
+            {"ladders", ladders},
+            {"seeds", reduced ? json{2} : json{2, 3, 4}}};
+}
+
+} // namespace vsl::jobs

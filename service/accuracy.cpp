@@ -1,0 +1,202 @@
+#include "service/accuracy.hpp"
+
+#include "service/compare.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+namespace vsl::service {
+
+namespace {
+
+using nlohmann::json;
+
+// The metrics of issue 7, in table order. "second" is eps_v (drained) or p' (otherwise).
+const std::vector<std::string> kMetrics = {"q_peak",     "second_at_5pct", "second_at_10pct",
+                                           "q_residual", "q_rms",          "second_rms"};
+
+bool drained_kind(const json& spec) {
+    return spec.value("kind", "") == "drained";
+}
+
+const std::vector<double>& second_of(const TestCurves& c, bool drained) {
+    return drained ? c.eps_v : c.p_kPa;
+}
+
+/// y at x (curves rising in x), std::nullopt beyond the curve's range.
+std::optional<double> value_at(const std::vector<double>& x, const std::vector<double>& y,
+                               double at) {
+    if (x.size() < 2 || at < x.front() || at > x.back()) return std::nullopt;
+    return resample(x, y, {at})[0];
+}
+
+/// The errors of `run` against `ref`. Relative for stresses (to the reference's value or
+/// peak), absolute for eps_v (a strain near zero has no useful relative error).
+json errors_of(const TestCurves& run, const TestCurves& ref, bool drained) {
+    json e = json::object();
+    const auto& s_run = second_of(run, drained);
+    const auto& s_ref = second_of(ref, drained);
+    const double qp_ref = *std::max_element(ref.q_kPa.begin(), ref.q_kPa.end());
+    const double qp = *std::max_element(run.q_kPa.begin(), run.q_kPa.end());
+    e["q_peak"] = (qp - qp_ref) / qp_ref;
+    for (auto [key, at] : {std::pair{"second_at_5pct", 0.05}, std::pair{"second_at_10pct", 0.10}}) {
+        const auto a = value_at(run.eps1, s_run, at), b = value_at(ref.eps1, s_ref, at);
+        e[key] = a && b ? json(drained ? *a - *b : (*a - *b) / *b) : json(nullptr);
+    }
+    try {
+        const std::vector<Curve> q = {{"ref", ref.eps1, ref.q_kPa}, {"run", run.eps1, run.q_kPa}};
+        const Comparison cq = compare_curves(q, 0, 200);
+        const double end = cq.grid.back();
+        e["q_residual"] = (cq.y[1].back() - cq.y[0].back()) / cq.y[0].back();
+        e["q_rms"] = cq.metrics[1].rms / qp_ref;
+        const std::vector<Curve> s = {{"ref", ref.eps1, s_ref}, {"run", run.eps1, s_run}};
+        const Comparison cs = compare_curves(s, 0, 200);
+        double scale = 0;
+        for (double v : cs.y[0]) scale = std::max(scale, std::abs(v));
+        e["second_rms"] = scale > 0 ? json(cs.metrics[1].rms / scale) : json(nullptr);
+        e["common_eps1"] = end;
+    } catch (const std::invalid_argument& ex) {
+        e["curve_problem"] = ex.what();
+    }
+    return e;
+}
+
+/// The typical difference between two seeds: RMS over the other seeds of their errors.
+json scatter_of(const std::vector<json>& seed_errors) {
+    json s = json::object();
+    for (const std::string& m : kMetrics) {
+        double sum = 0;
+        int n = 0;
+        for (const json& e : seed_errors)
+            if (e.contains(m) && e[m].is_number()) {
+                sum += e[m].get<double>() * e[m].get<double>();
+                ++n;
+            }
+        s[m] = n ? json(std::sqrt(sum / n)) : json(nullptr);
+    }
+    return s;
+}
+
+bool below(const json& errors, const json& scatter) {
+    for (const std::string& m : kMetrics) {
+        if (!errors.contains(m) || !errors[m].is_number()) continue;
+        if (!scatter[m].is_number()) return false;
+        if (std::abs(errors[m].get<double>()) > scatter[m].get<double>()) return false;
+    }
+    return true;
+}
+
+json cell(const json& errors, const std::string& m) {
+    return errors.contains(m) ? errors[m] : json(nullptr);
+}
+
+} // namespace
+
+json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::CampaignRun>& runs,
+                        const std::vector<std::optional<TestCurves>>& curves) {
+    if (runs.size() != plan.jobs.size() || curves.size() != plan.jobs.size())
+        throw std::invalid_argument("summarise_accuracy: one run and one curve set per job");
+    const json& tests_spec = plan.canonical["tests"];
+    json tests = json::array();
+    json table_rows = json::array();
+    json plot_series = json::array();
+    for (std::size_t t = 0; t < tests_spec.size(); ++t) {
+        std::vector<std::size_t> members;
+        std::optional<std::size_t> ref;
+        for (std::size_t i = 0; i < plan.jobs.size(); ++i) {
+            const json& tags = plan.jobs[i].tags;
+            if (tags.value("test_index", json()) != json(t)) continue;
+            members.push_back(i);
+            if (tags["factor"] == "reference") ref = i;
+        }
+        const std::string label = plan.jobs[members.front()].tags["test"];
+        const bool drained = drained_kind(plan.jobs[members.front()].spec);
+        json test = {{"label", label}, {"second", drained ? "eps_v" : "p_kPa"}};
+        if (!ref || !curves[*ref]) {
+            test["note"] = "the reference run has not finished: no errors yet";
+            tests.push_back(test);
+            continue;
+        }
+        const double ref_wall = runs[*ref].wall_s;
+        std::vector<json> seed_errors;
+        std::map<std::size_t, json> errors;
+        for (std::size_t i : members) {
+            if (!curves[i]) continue;
+            errors[i] = errors_of(*curves[i], *curves[*ref], drained);
+            if (plan.jobs[i].tags["factor"] == "seed") seed_errors.push_back(errors[i]);
+        }
+        const json scatter = scatter_of(seed_errors);
+        json rows = json::array();
+        std::map<std::string, json> series;                      // factor -> [[wall_s, q_rms], ...]
+        std::map<std::string, std::pair<double, json>> cheapest; // factor -> (wall, value)
+        for (std::size_t i : members) {
+            const json& tags = plan.jobs[i].tags;
+            const std::string factor = tags["factor"];
+            json row = {{"job_id", runs[i].job_id},
+                        {"factor", factor},
+                        {"value", tags["value"]},
+                        {"state", runs[i].state}};
+            if (errors.count(i)) {
+                const json& e = errors[i];
+                row["wall_s"] = runs[i].wall_s;
+                row["speedup"] = runs[i].wall_s > 0 ? json(ref_wall / runs[i].wall_s) : json();
+                row["errors"] = e;
+                const bool ok = factor == "reference" || below(e, scatter);
+                row["below_scatter"] = ok;
+                if (factor != "reference" && factor != "seed") {
+                    if (e["q_rms"].is_number() && e["q_rms"].get<double>() > 0)
+                        series[factor].push_back(
+                            json::array({runs[i].wall_s, e["q_rms"], tags["value"]}));
+                    if (ok && (!cheapest.count(factor) || runs[i].wall_s < cheapest[factor].first))
+                        cheapest[factor] = {runs[i].wall_s, tags["value"]};
+                }
+            }
+            json trow = {label, factor, tags["value"], runs[i].state, row.value("wall_s", json())};
+            for (const std::string& m : kMetrics)
+                trow.push_back(errors.count(i) ? cell(errors[i], m) : json());
+            trow.push_back(row.value("below_scatter", json()));
+            table_rows.push_back(trow);
+            rows.push_back(std::move(row));
+        }
+        json recommended = json::object();
+        for (const auto& [factor, pick] : cheapest) recommended[factor] = pick.second;
+        for (auto& [factor, points] : series)
+            plot_series.push_back({{"test", label}, {"label", factor}, {"points", points}});
+        plot_series.push_back({{"test", label},
+                               {"label", "seed scatter"},
+                               {"level", scatter["q_rms"]},
+                               {"reference_wall_s", ref_wall}});
+        test["reference_job"] = runs[*ref].job_id;
+        test["reference_wall_s"] = ref_wall;
+        test["scatter"] = scatter;
+        test["runs"] = rows;
+        test["recommended"] = recommended;
+        tests.push_back(std::move(test));
+    }
+    json columns = {"test", "factor", "value", "state", "wall_s"};
+    for (const std::string& m : kMetrics) columns.push_back(m);
+    columns.push_back("below_scatter");
+    return {{"table", {{"columns", columns}, {"rows", table_rows}}},
+            {"accuracy",
+             {{"tests", tests},
+              {"metrics",
+               {{"q_peak", "relative error of the peak deviator stress"},
+                {"second_at_5pct", "eps_v error (absolute; drained) or relative p' error "
+                                   "(undrained) at eps1 = 5 %"},
+                {"second_at_10pct", "the same at eps1 = 10 %"},
+                {"q_residual", "relative error of q at the end of the common strain range"},
+                {"q_rms", "RMS of the q curve's error over the common range / reference peak q"},
+                {"second_rms", "RMS of the eps_v (or p') curve's error / its largest magnitude"},
+                {"scatter", "RMS over the other seeds of their errors against the reference "
+                            "seed, at the reference setting"}}},
+              {"plot",
+               {{"x", "wall time of the test, s"},
+                {"y", "q curve RMS error / reference peak q"},
+                {"log_x", true},
+                {"log_y", true},
+                {"series", plot_series}}}}}};
+}
+
+} // namespace vsl::service

@@ -1,0 +1,119 @@
+// The accuracy study: its errors on made-up curves (exact values), and the reduced study of the
+// paper's setups run end to end by `vsl study accuracy` (the CI form of issue 7's study).
+#include "service_fixtures.hpp"
+
+#include "jobs/accuracy_study.hpp"
+#include "service/accuracy.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+using namespace vsl::service;
+using namespace vsl::service::test;
+using nlohmann::json;
+
+namespace {
+
+json tiny_study() {
+    return json::parse(R"({"kind":"accuracy_study","tests":[{"label":"dense","spec":
+        {"kind":"drained","sample":{"generate":{"spheres":300,"seed":1}},"axial_strain_max":0.12}}],
+        "ladders":{"numerics.inertial_number":[0.01,0.001]},"seeds":[2]})");
+}
+
+/// q = scale * 100 * eps1 / (0.01 + eps1), eps_v = 0.1 * eps1 + shift.
+TestCurves made_up(double scale, double shift) {
+    TestCurves c;
+    for (int i = 0; i <= 120; ++i) {
+        const double e = 0.001 * i;
+        c.eps1.push_back(e);
+        c.q_kPa.push_back(scale * 100 * e / (0.01 + e));
+        c.eps_v.push_back(0.1 * e + shift);
+        c.p_kPa.push_back(300);
+    }
+    return c;
+}
+
+} // namespace
+
+TEST_CASE("accuracy errors on made-up curves are the expected ones", "[service][accuracy]") {
+    std::vector<vsl::jobs::Problem> problems;
+    const auto plan = vsl::jobs::plan_campaign(tiny_study(), problems);
+    REQUIRE(problems.empty());
+    // generation (seed 1), reference, inertial_number 0.01, generation (seed 2), seed 2
+    REQUIRE(plan.jobs.size() == 5);
+    std::vector<vsl::jobs::CampaignRun> runs;
+    for (std::size_t i = 0; i < plan.jobs.size(); ++i)
+        runs.push_back({std::int64_t(i + 1), "done", json::object(), std::nullopt, 10.0 / (i + 1)});
+    std::vector<std::optional<TestCurves>> curves(5);
+    curves[1] = made_up(1.0, 0);      // the reference
+    curves[2] = made_up(1.02, 0.001); // the cheaper rung: 2 % stronger, eps_v off by 0.001
+    curves[4] = made_up(1.05, 0.003); // the other seed: 5 %, 0.003
+    const json s = summarise_accuracy(plan, runs, curves);
+    const json& test = s["accuracy"]["tests"][0];
+    const json& rung = test["runs"][1];
+    REQUIRE(rung["factor"] == "numerics.inertial_number");
+    CHECK(rung["errors"]["q_peak"].get<double>() == Approx(0.02));
+    CHECK(rung["errors"]["q_residual"].get<double>() == Approx(0.02));
+    CHECK(rung["errors"]["second_at_5pct"].get<double>() == Approx(0.001));
+    CHECK(rung["errors"]["second_at_10pct"].get<double>() == Approx(0.001));
+    CHECK(rung["speedup"].get<double>() == Approx((10.0 / 2) / (10.0 / 3)));
+    CHECK(test["scatter"]["q_peak"].get<double>() == Approx(0.05));
+    CHECK(rung["below_scatter"] == true); // 2 % against a 5 % seed scatter
+    CHECK(test["recommended"]["numerics.inertial_number"] == 0.01);
+    CHECK(test["runs"][0]["errors"]["q_rms"].get<double>() == 0); // the reference itself
+}
+
+TEST_CASE("vsl study accuracy runs the reduced study of the paper's setups end to end",
+          "[service][accuracy][study]") {
+    TempDir dir;
+    const std::string cmd = vsl_binary() + " study accuracy --workers 2 --db " +
+                            dir.file("study.db") + " --json " + dir.file("study.json") + " --svg " +
+                            dir.file("study.svg") + " > " + dir.file("out.txt") + " 2> " +
+                            dir.file("err.txt");
+    const int rc = std::system(cmd.c_str());
+    std::ifstream out(dir.file("out.txt")), err(dir.file("err.txt"));
+    std::stringstream text;
+    text << out.rdbuf() << err.rdbuf();
+    INFO(text.str().substr(text.str().size() > 4000 ? text.str().size() - 4000 : 0));
+    REQUIRE(rc == 0);
+    json view;
+    std::ifstream(dir.file("study.json")) >> view;
+    CHECK(view["kind"] == "accuracy_study");
+    CHECK(view["state"] == "done");
+    const json& tests = view["accuracy"]["tests"];
+    REQUIRE(tests.size() == 3); // drained dense, drained loose, undrained loose
+    for (const json& t : tests) {
+        INFO(t["label"]);
+        CHECK(t["second"] == (t["label"] == "undrained loose" ? "p_kPa" : "eps_v"));
+        for (const char* m : {"q_peak", "q_rms", "second_rms"}) {
+            REQUIRE(t["scatter"][m].is_number());
+            CHECK(t["scatter"][m].get<double>() > 0); // another seed is another sample
+        }
+        REQUIRE(t["runs"].size() == 7); // reference, one cheaper rung of 5 ladders, one seed
+        for (const json& r : t["runs"]) {
+            REQUIRE(r["state"] == "done");
+            CHECK(r["wall_s"].get<double>() > 0);
+            for (const char* m : {"q_peak", "second_at_5pct", "second_at_10pct", "q_residual",
+                                  "q_rms", "second_rms"})
+                CHECK(r["errors"][m].is_number());
+        }
+    }
+    // Drained dense: a 4x faster loading moves q by less than another sample does.
+    for (const json& r : tests[0]["runs"])
+        if (r["factor"] == "numerics.inertial_number")
+            CHECK(std::abs(r["errors"]["q_peak"].get<double>()) <
+                  tests[0]["scatter"]["q_peak"].get<double>());
+    // Stored and served like a campaign.
+    vsl::db::Store store(dir.file("study.db"));
+    const auto row = store.get_campaign(view["id"]);
+    REQUIRE(row);
+    CHECK(row->kind == "accuracy_study");
+    CHECK(row->summary_json);
+    std::ifstream svg_file(dir.file("study.svg"));
+    const std::string svg((std::istreambuf_iterator<char>(svg_file)), {});
+    CHECK(svg.rfind("<svg", 0) == 0);
+    CHECK(svg.find("drained loose") != std::string::npos);
+    CHECK(svg.find("<circle") != std::string::npos);
+}
