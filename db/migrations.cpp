@@ -112,6 +112,12 @@ CREATE TABLE reference_columns (
 );
 )sql";
 
+// A job may wait for another (a campaign's tests wait for the generation of their sample).
+constexpr std::string_view kDependencySchema = R"sql(
+ALTER TABLE jobs ADD COLUMN depends_on INTEGER REFERENCES jobs (id) ON DELETE SET NULL;
+CREATE INDEX jobs_depends_on ON jobs (depends_on) WHERE depends_on IS NOT NULL;
+)sql";
+
 // Which executor runs a job: 'local' (the service's worker processes claim it) or 'slurm' (the
 // Slurm executor submits it as a task of a job array). external_id is the job's name in its
 // executor while it has one there (Slurm: "<array job id>_<task id>"), so that the service can
@@ -128,7 +134,8 @@ CREATE INDEX jobs_external ON jobs (external_id) WHERE external_id IS NOT NULL;
 constexpr Migration kMigrations[] = {
     {1, "jobs, campaigns, checkpoints, summaries, samples", kJobsSchema},
     {2, "series and reference data", kDataSchema},
-    {3, "executor and external id of jobs", kExecutorSchema},
+    {3, "job dependencies", kDependencySchema},
+    {4, "executor and external id of jobs", kExecutorSchema},
 };
 
 } // namespace

@@ -32,6 +32,8 @@ struct NewJob {
     std::string spec_json = "{}";
     std::int64_t priority = 0; ///< higher runs first
     std::optional<std::int64_t> campaign_id{};
+    /// Not claimed before this job is done; failed when that job fails or is cancelled.
+    std::optional<std::int64_t> depends_on{};
     std::string executor = "local"; ///< "local" or "slurm": who runs it
 };
 
@@ -54,7 +56,8 @@ struct JobRow {
     std::optional<std::string> error{};
     bool cancel_requested = false;
     bool has_checkpoint = false; ///< load it with Store::load_checkpoint
-    std::string executor = "local";         ///< "local" or "slurm"
+    std::optional<std::int64_t> depends_on{};
+    std::string executor = "local";           ///< "local" or "slurm"
     std::optional<std::string> external_id{}; ///< its id in the executor (Slurm: "4711_3")
 };
 

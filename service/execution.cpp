@@ -135,6 +135,11 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
         s.meta = nlohmann::json::parse(row->metadata_json);
         return s;
     };
+    hooks.load_job_sample = [&](std::int64_t job_id) {
+        const auto ids = store.samples_of_job(job_id);
+        if (ids.empty()) throw std::out_of_range("job " + std::to_string(job_id) + " made none");
+        return hooks.load_sample(ids.front());
+    };
 
     if (resume) spdlog::info("job {}: resuming from its checkpoint (attempt {})", id, job.attempts);
     try {
@@ -153,6 +158,9 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
         return fail(e.what());
     } catch (const db::Error& e) {
         return fail(std::string("store error: ") + e.what());
+    } catch (const std::invalid_argument& e) {
+        // The engine refuses a setup it cannot run (e.g. a cell too small for its spheres).
+        return fail(std::string("the engine refused the setup: ") + e.what());
     } catch (const std::exception& e) {
         return fail(std::string("internal error: ") + e.what());
     }

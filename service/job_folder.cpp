@@ -38,6 +38,10 @@ fs::path JobFolder::sample(std::int64_t sample_id) const {
     return dir / ("sample-" + std::to_string(sample_id) + ".bin");
 }
 
+fs::path JobFolder::job_sample(std::int64_t job_id) const {
+    return dir / ("sample-of-job-" + std::to_string(job_id) + ".bin");
+}
+
 void write_file_atomic(const fs::path& path, const std::string& bytes) {
     const fs::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -132,8 +136,7 @@ jobs::Progress read_progress(const std::string& text) {
 }
 
 std::string progress_text(const jobs::Progress& p) {
-    return nlohmann::json{{"fraction", p.fraction}, {"eta_s", p.eta_s}, {"stage", p.stage}}
-        .dump();
+    return nlohmann::json{{"fraction", p.fraction}, {"eta_s", p.eta_s}, {"stage", p.stage}}.dump();
 }
 
 } // namespace vsl::service

@@ -20,11 +20,12 @@ struct JobFolder {
     /// The job folder of job `id` under the executor's shared root.
     static JobFolder of_job(const std::filesystem::path& root, std::int64_t id);
 
-    std::filesystem::path spec() const { return dir / "spec.json"; }     ///< in: canonical spec
-    std::filesystem::path sample(std::int64_t sample_id) const;          ///< in: a stored sample
+    std::filesystem::path spec() const { return dir / "spec.json"; } ///< in: canonical spec
+    std::filesystem::path sample(std::int64_t sample_id) const;      ///< in: a stored sample
+    std::filesystem::path job_sample(std::int64_t job_id) const;     ///< in: the sample a job made
     std::filesystem::path checkpoint() const { return dir / "checkpoint.bin"; }
     std::filesystem::path progress() const { return dir / "progress.json"; }
-    std::filesystem::path result() const { return dir / "result.bin"; }   ///< out: done
+    std::filesystem::path result() const { return dir / "result.bin"; }    ///< out: done
     std::filesystem::path failure() const { return dir / "failure.json"; } ///< out: failed
     std::filesystem::path starts() const { return dir / "starts"; } ///< one line per task start
     std::filesystem::path lock() const { return dir / "lock"; }     ///< held by the running task

@@ -29,7 +29,8 @@ TaskPhase task_phase(std::string_view state) {
     for (const char* w : {"PENDING", "REQUEUED", "REQUEUE_FED", "REQUEUE_HOLD", "RESV_DEL_HOLD",
                           "CONFIGURING", "RESIZING"})
         if (s == w) return TaskPhase::waiting;
-    for (const char* r : {"RUNNING", "COMPLETING", "SUSPENDED", "STOPPED", "SIGNALING", "STAGE_OUT"})
+    for (const char* r :
+         {"RUNNING", "COMPLETING", "SUSPENDED", "STOPPED", "SIGNALING", "STAGE_OUT"})
         if (s == r) return TaskPhase::running;
     if (s == "COMPLETED") return TaskPhase::completed;
     for (const char* f : {"TIMEOUT", "OUT_OF_MEMORY", "DEADLINE", "SPECIAL_EXIT"})
@@ -41,17 +42,14 @@ TaskPhase task_phase(std::string_view state) {
 std::vector<std::string> sbatch_command(const SlurmSettings& s, const std::filesystem::path& script,
                                         std::size_t tasks, const std::filesystem::path& log_dir,
                                         const std::filesystem::path& work_dir) {
-    std::vector<std::string> c = {"sbatch",
-                                  "--parsable",
-                                  "--job-name=" + s.job_name,
-                                  "--array=0-" + std::to_string(tasks - 1),
-                                  // back in the queue after a node failure or pre-emption
-                                  "--requeue",
-                                  // a requeued task adds to its log instead of erasing it
-                                  "--open-mode=append",
-                                  "--output=" + (log_dir / "%A_%a.log").string(),
-                                  "--chdir=" + work_dir.string(),
-                                  "--cpus-per-task=" + std::to_string(s.cpus_per_task)};
+    std::vector<std::string> c = {
+        "sbatch", "--parsable", "--job-name=" + s.job_name,
+        "--array=0-" + std::to_string(tasks - 1),
+        // back in the queue after a node failure or pre-emption
+        "--requeue",
+        // a requeued task adds to its log instead of erasing it
+        "--open-mode=append", "--output=" + (log_dir / "%A_%a.log").string(),
+        "--chdir=" + work_dir.string(), "--cpus-per-task=" + std::to_string(s.cpus_per_task)};
     if (!s.time_limit.empty()) c.push_back("--time=" + s.time_limit);
     if (!s.partition.empty()) c.push_back("--partition=" + s.partition);
     if (!s.account.empty()) c.push_back("--account=" + s.account);
@@ -68,8 +66,8 @@ std::optional<std::string> parse_sbatch_job_id(const std::string& out) {
 }
 
 std::vector<std::string> squeue_command(const std::string& job_name) {
-    return {"squeue", "--noheader", "--array", "--states=all",
-            "--name=" + job_name, "--format=%i|%T|%r|%N"};
+    return {"squeue",       "--noheader",         "--array",
+            "--states=all", "--name=" + job_name, "--format=%i|%T|%r|%N"};
 }
 
 std::vector<SlurmTask> parse_squeue(const std::string& out) {

@@ -18,7 +18,7 @@ struct SlurmSettings {
     std::string time_limit{}; ///< --time, Slurm's format ("4:00:00", "2-00:00:00"); empty: default
     int cpus_per_task = 1;    ///< --cpus-per-task
     std::vector<std::string> extra_args{}; ///< more sbatch options, passed as given
-    std::string job_name{};   ///< names every array of this service (squeue --name)
+    std::string job_name{};                ///< names every array of this service (squeue --name)
 };
 
 /// One task of a job array as squeue lists it.

@@ -94,6 +94,18 @@ struct SlurmExecutor::Impl {
 
     // ---- 1. submission --------------------------------------------------------------------
 
+    /// The stored sample as a file of the folder, unless it is there already.
+    std::string export_sample(const fs::path& path, std::optional<db::SampleRow> row,
+                              const std::string& what) {
+        if (fs::exists(path)) return {};
+        if (!row) return "no sample " + what;
+        jobs::SampleOutput s;
+        s.state.assign(row->packing.begin(), row->packing.end());
+        s.meta = json::parse(row->metadata_json);
+        write_file_atomic(path, encode_sample(s));
+        return {};
+    }
+
     /// The job's folder with its spec (and the stored sample it starts from). A folder from an
     /// earlier attempt keeps its checkpoint. Returns the problem, empty when ready.
     std::string prepare_folder(const db::JobRow& job) {
@@ -103,18 +115,25 @@ struct SlurmExecutor::Impl {
         std::vector<jobs::Problem> problems;
         const jobs::JobSpec spec = jobs::parse_spec(json::parse(job.spec_json), problems);
         if (!problems.empty()) return "stored spec is invalid: " + problems_text(problems);
-        if (spec.test && spec.test->sample.source == jobs::SampleSource::id) {
-            const std::int64_t sid = spec.test->sample.id;
-            if (!fs::exists(folder.sample(sid))) {
-                auto row = db().get_sample(sid);
-                if (!row) return "no sample " + std::to_string(sid);
-                jobs::SampleOutput s;
-                s.state.assign(row->packing.begin(), row->packing.end());
-                s.meta = json::parse(row->metadata_json);
-                write_file_atomic(folder.sample(sid), encode_sample(s));
-            }
+        if (!spec.test) return {};
+        const std::int64_t id = spec.test->sample.id;
+        if (spec.test->sample.source == jobs::SampleSource::id)
+            return export_sample(folder.sample(id), db().get_sample(id),
+                                 "with id " + std::to_string(id));
+        if (spec.test->sample.source == jobs::SampleSource::job) {
+            const auto made = db().samples_of_job(id);
+            return export_sample(folder.job_sample(id),
+                                 made.empty() ? std::nullopt : db().get_sample(made.front()),
+                                 "made by job " + std::to_string(id));
         }
         return {};
+    }
+
+    /// False while the job it waits for (a campaign's generation) is not done.
+    bool may_start(const db::JobRow& job) {
+        if (!job.depends_on) return true;
+        const auto dep = db().get_job(*job.depends_on);
+        return !dep || dep->state == db::JobState::done;
     }
 
     void submit_queued() {
@@ -123,7 +142,7 @@ struct SlurmExecutor::Impl {
         f.executor = "slurm";
         std::vector<db::JobRow> batch;
         for (db::JobRow& j : db().list_jobs(f)) {
-            if (j.external_id || j.cancel_requested) continue;
+            if (j.external_id || j.cancel_requested || !may_start(j)) continue;
             std::string problem;
             try {
                 problem = prepare_folder(j);
@@ -191,8 +210,10 @@ struct SlurmExecutor::Impl {
         if (it != scancelled.end() && now - it->second < std::chrono::seconds(10)) return;
         scancelled[task] = now;
         const CommandResult r = o.run(scancel_command(task));
-        if (r.status != 0) note_error("scancel " + task + " failed: " + first_line(r.err));
-        else spdlog::info("slurm executor: task {} cancelled", task);
+        if (r.status != 0)
+            note_error("scancel " + task + " failed: " + first_line(r.err));
+        else
+            spdlog::info("slurm executor: task {} cancelled", task);
     }
 
     void copy_progress(const db::JobRow& job) {
@@ -222,8 +243,8 @@ struct SlurmExecutor::Impl {
             const jobs::JobSpec spec = jobs::parse_spec(json::parse(job.spec_json), problems);
             result = job_result(out, spec, job.id);
         } catch (const std::exception& e) {
-            db().fail_job(job.id, std::string("slurm: the task's result file is unreadable: ") +
-                                      e.what());
+            db().fail_job(job.id,
+                          std::string("slurm: the task's result file is unreadable: ") + e.what());
             return;
         }
         auto tx = db().transaction();
@@ -256,9 +277,8 @@ struct SlurmExecutor::Impl {
         }
         if (state.empty()) return "task " + task + " is no longer known to Slurm";
         std::string details;
-        for (const std::string& d :
-             {reason, exit_code.empty() ? "" : "exit code " + exit_code,
-              node.empty() ? "" : "on " + node})
+        for (const std::string& d : {reason, exit_code.empty() ? "" : "exit code " + exit_code,
+                                     node.empty() ? "" : "on " + node})
             if (!d.empty()) details += (details.empty() ? "" : ", ") + d;
         return "task " + task + " " + state + (details.empty() ? "" : " (" + details + ")");
     }
@@ -267,7 +287,8 @@ struct SlurmExecutor::Impl {
     void judge_end(const db::JobRow& job, const std::optional<SlurmTask>& seen) {
         const auto now = Clock::now();
         const auto since = ended_since.try_emplace(job.id, now).first->second;
-        if (now - since < o.settle) return;
+        // A task asked to stop has ended as asked: no requeue or late file to wait for.
+        if (!job.cancel_requested && now - since < o.settle) return;
         ended_since.erase(job.id);
         const std::string task = *job.external_id;
         std::string state;
@@ -281,11 +302,11 @@ struct SlurmExecutor::Impl {
         }
         const JobFolder folder = folder_of(job.id);
         if (phase == TaskPhase::fatal || phase == TaskPhase::cancelled) {
-            db().fail_job(job.id, "slurm: " + what +
-                                      (phase == TaskPhase::cancelled
-                                           ? ": cancelled outside the service"
-                                           : "; the last checkpoint is kept in " +
-                                                 folder.dir.string()));
+            db().fail_job(job.id,
+                          "slurm: " + what +
+                              (phase == TaskPhase::cancelled
+                                   ? ": cancelled outside the service"
+                                   : "; the last checkpoint is kept in " + folder.dir.string()));
             return;
         }
         std::string why = what;
@@ -302,8 +323,9 @@ struct SlurmExecutor::Impl {
         auto tx = db().transaction();
         db().requeue_job(job.id);
         db().set_external_id(job.id, std::nullopt);
-        db().set_stage(job.id, "slurm: " + why + "; submitted again, to resume from its "
-                                                 "last checkpoint");
+        db().set_stage(job.id, "slurm: " + why +
+                                   "; submitted again, to resume from its "
+                                   "last checkpoint");
         tx.commit();
         spdlog::warn("slurm executor: job {}: {}; submitting it again (attempt {} of {})", job.id,
                      why, job.attempts + 1, o.max_attempts);

@@ -46,8 +46,8 @@ void record_start(const JobFolder& folder, bool resumed) {
     const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
                         std::chrono::system_clock::now().time_since_epoch())
                         .count();
-    const std::string line = worker_name(::getpid()) + " " + std::to_string(ms) +
-                             (resumed ? " resumed\n" : " fresh\n");
+    const std::string line =
+        worker_name(::getpid()) + " " + std::to_string(ms) + (resumed ? " resumed\n" : " fresh\n");
     const int fd = ::open(folder.starts().c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
     if (fd < 0 || ::write(fd, line.data(), line.size()) != static_cast<ssize_t>(line.size()))
         spdlog::warn("task: cannot record its start in {}", folder.starts().string());
@@ -107,6 +107,11 @@ TaskResult run_task(const std::filesystem::path& dir, const TaskOptions& options
     hooks.load_sample = [&](std::int64_t sample_id) {
         const auto bytes = read_file_if_exists(folder.sample(sample_id));
         if (!bytes) throw std::out_of_range("no sample " + std::to_string(sample_id));
+        return decode_sample(*bytes);
+    };
+    hooks.load_job_sample = [&](std::int64_t job_id) {
+        const auto bytes = read_file_if_exists(folder.job_sample(job_id));
+        if (!bytes) throw std::out_of_range("job " + std::to_string(job_id) + " made none");
         return decode_sample(*bytes);
     };
 

@@ -303,7 +303,8 @@ TEST_CASE("a Slurm task is followed to done: its result equals a local worker's,
     CHECK(rig.store.integrity_check() == "ok");
 }
 
-TEST_CASE("a task that finished between two polls is ingested all the same", "[service][slurm_executor]") {
+TEST_CASE("a task that finished between two polls is ingested all the same",
+          "[service][slurm_executor]") {
     Rig rig;
     const auto id = rig.queue(small_spec());
     rig.poll();
@@ -352,7 +353,7 @@ TEST_CASE("a task killed and requeued within the settle time is followed, not re
     rig.poll();
     rig.slurm.set("100_0", "CANCELLED", "", "0:9"); // scancel --signal=KILL
     rig.poll();
-    CHECK(rig.job(id).state == JobState::running); // not judged yet
+    CHECK(rig.job(id).state == JobState::running);  // not judged yet
     rig.slurm.set("100_0", "PENDING", "BeginTime"); // scontrol requeue
     rig.poll();
     CHECK(rig.job(id).state == JobState::queued);

@@ -24,12 +24,14 @@ bool slurm_is_up() {
 
 int main(int argc, char** argv) {
     bool listing = false;
-    for (int i = 1; i < argc; ++i) listing = listing || std::string(argv[i]).rfind("--list", 0) == 0;
+    for (int i = 1; i < argc; ++i)
+        listing = listing || std::string(argv[i]).rfind("--list", 0) == 0;
     if (!listing && !slurm_is_up()) {
         const char* required = std::getenv("VSL_REQUIRE_SLURM");
         const bool must = required && std::string(required) == "1";
-        std::fprintf(stderr, "no Slurm is up here (sinfo shows no usable node): %s; "
-                             "scripts/slurm_local.sh starts one\n",
+        std::fprintf(stderr,
+                     "no Slurm is up here (sinfo shows no usable node): %s; "
+                     "scripts/slurm_local.sh starts one\n",
                      must ? "FAILED (VSL_REQUIRE_SLURM=1)" : "skipped");
         return must ? 1 : 77;
     }

@@ -35,8 +35,7 @@ void wait_running_with_checkpoint(Client& c, const JobFolder& folder, std::int64
 
 } // namespace
 
-TEST_CASE("a job run as a Slurm task stores the local executor's result, bit for bit",
-          "[slurm]") {
+TEST_CASE("a job run as a Slurm task stores the local executor's result, bit for bit", "[slurm]") {
     SlurmService service;
     Client c = service.client();
     const json spec = small_spec();
