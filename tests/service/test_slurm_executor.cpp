@@ -440,3 +440,46 @@ TEST_CASE("a test on a stored sample gets it in its folder, and the job's own fa
     CHECK(rig.job(id).state == JobState::failed);
     CHECK(rig.job(id).error == r.message);
 }
+
+TEST_CASE("a Slurm job waiting for another job's sample is submitted once that job is done",
+          "[service][slurm_executor]") {
+    Rig rig;
+    const auto gen = rig.queue(small_spec(), "local");
+    json spec = small_spec();
+    spec["sample"] = {{"job", gen}};
+    const auto test = rig.queue(spec);
+    CHECK(rig.job(test).depends_on == gen);
+    rig.poll();
+    CHECK(rig.slurm.sbatches.empty());
+    auto claimed = rig.store.claim_next_job("w");
+    REQUIRE(claimed->id == gen);
+    vsl::db::JobResult made;
+    vsl::db::NewSample sample;
+    sample.name = "made";
+    sample.packing = {4, 5};
+    made.sample = sample;
+    REQUIRE(rig.store.finish_job(gen, made));
+    rig.poll();
+    CHECK(rig.slurm.sbatches.size() == 1);
+    const auto bytes = read_file_if_exists(rig.folder(test).job_sample(gen));
+    REQUIRE(bytes);
+    CHECK(decode_sample(*bytes).state == std::string("\4\5"));
+}
+
+TEST_CASE("a service without the Slurm executor refuses Slurm jobs and campaigns",
+          "[service][slurm_executor]") {
+    LiveService service(0);
+    Client c = service.client();
+    const Reply job = c.post("/api/jobs?executor=slurm", small_spec().dump());
+    CHECK(job.status == 400);
+    check_error_shape(job.body, "bad_request");
+    CHECK(job.body["error"]["problems"][0]["field"] == "executor");
+    const Reply campaign = c.post("/api/campaigns", R"({"kind":"liquefaction_curve",
+        "sample":{"generate":{"spheres":300}},"amplitudes":[0.1],"seeds":[1],"executor":"slurm"})");
+    CHECK(campaign.status == 400);
+    CHECK(campaign.body["error"]["problems"][0]["field"] == "executor");
+    const Reply local = c.post("/api/jobs", small_spec().dump());
+    REQUIRE(local.status == 201);
+    CHECK(local.body["executor"] == "local");
+    CHECK(c.job(local.body["id"])["executor"] == "local");
+}
