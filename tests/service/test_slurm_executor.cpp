@@ -247,7 +247,7 @@ TEST_CASE("a task stopped mid-job resumes from its folder's checkpoint to the sa
     CHECK(run_task(split.dir).outcome == TaskOutcome::done);
 }
 
-TEST_CASE("queued Slurm jobs go to Slurm as one array; local workers never claim them",
+TEST_CASE("queued Slurm jobs go to Slurm as one array, and local workers never claim them",
           "[service][slurm_executor]") {
     Rig rig;
     const auto a = rig.queue(small_spec());

@@ -58,7 +58,7 @@ TEST_CASE("a job run as a Slurm task stores the local executor's result, bit for
     CHECK(store.integrity_check() == "ok");
 }
 
-TEST_CASE("a Slurm task killed with kill -9 resumes from its checkpoint; the result is unchanged",
+TEST_CASE("kill -9 of a Slurm task: it resumes from its checkpoint with its result unchanged",
           "[slurm]") {
     SlurmService service;
     Client c = service.client();
@@ -82,7 +82,7 @@ TEST_CASE("a Slurm task killed with kill -9 resumes from its checkpoint; the res
     CHECK(store.integrity_check() == "ok");
 }
 
-TEST_CASE("a Slurm task killed by scancel --signal=KILL and requeued resumes; result unchanged",
+TEST_CASE("scancel --signal=KILL and a requeue: the task resumes with its result unchanged",
           "[slurm]") {
     SlurmService service(1, 20s); // the requeue comes well within the settle time
     Client c = service.client();
