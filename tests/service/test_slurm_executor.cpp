@@ -483,3 +483,24 @@ TEST_CASE("a service without the Slurm executor refuses Slurm jobs and campaigns
     CHECK(local.body["executor"] == "local");
     CHECK(c.job(local.body["id"])["executor"] == "local");
 }
+
+TEST_CASE("a restarted service follows the Slurm tasks it submitted before",
+          "[service][slurm_executor]") {
+    Rig rig;
+    const auto id = rig.queue(small_spec());
+    rig.poll();
+    rig.slurm.set("100_0", "RUNNING");
+    rig.poll();
+    SlurmExecutorOptions o;
+    o.db_path = rig.dir.file("t.db");
+    o.root = rig.dir.path() / "shared";
+    o.vsl_binary = vsl_binary();
+    o.settle = 0ms;
+    o.run = [&rig](const std::vector<std::string>& argv) { return rig.slurm(argv); };
+    rig.executor = std::make_unique<SlurmExecutor>(o); // the old one is gone, with its memory
+    REQUIRE(run_task(rig.folder(id).dir).outcome == TaskOutcome::done);
+    rig.slurm.set("100_0", "COMPLETED");
+    rig.poll();
+    CHECK(rig.job(id).state == JobState::done);
+    CHECK(rig.slurm.sbatches.size() == 1);
+}
