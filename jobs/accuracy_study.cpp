@@ -26,7 +26,8 @@ json paper_test(const std::string& kind, double n_t, double adhesion_kpa, double
 } // namespace
 
 json accuracy_study_spec(bool reduced) {
-    const int spheres = reduced ? 300 : 2000;
+    // The paper used 10 000 spheres; by hand here, 1000 (a 2-core machine, an hour).
+    const int spheres = reduced ? 300 : 1000;
     const double strain = reduced ? 0.1 : 0.15;
     json tests = {{{"label", "drained dense"},
                    {"spec", paper_test("drained", 0.37, 0, 300, spheres, strain)}},
@@ -40,11 +41,11 @@ json accuracy_study_spec(bool reduced) {
                                   {"sample.generate.spheres", {200, 300}},
                                   {"numerics.damping", {0.4, 0.2}},
                                   {"numerics.density_scale", {100, 1}}}
-                           : json{{"numerics.inertial_number", {0.03, 0.01, 0.003, 0.001}},
-                                  {"numerics.dt_safety", {0.9, 0.7, 0.5, 0.3}},
-                                  {"sample.generate.spheres", {500, 1000, 2000}},
-                                  {"numerics.damping", {0.4, 0.3, 0.2, 0.1}},
-                                  {"numerics.density_scale", {1000, 100, 10, 1}}};
+                           : json{{"numerics.inertial_number", {0.01, 0.003, 0.001}},
+                                  {"numerics.dt_safety", {0.9, 0.6, 0.3}},
+                                  {"sample.generate.spheres", {250, 500, 1000}},
+                                  {"numerics.damping", {0.4, 0.3, 0.2}},
+                                  {"numerics.density_scale", {100, 10, 1}}};
     return {{"kind", "accuracy_study"},
             {"name", reduced ? "accuracy study (reduced)" : "accuracy study"},
             {"tests", tests},
