@@ -1,0 +1,118 @@
+// Campaigns (GET /api/campaigns): their list, and one campaign's jobs, table and, for a
+// liquefaction campaign, its curve CSR = q_cyc / (2 p0) against N with the service's regression.
+// A service without the campaign routes (404) is told, not treated as an error.
+import { api, ApiError } from './api.js';
+import { ChartView, colour } from './chart_view.js';
+import { download, el, fmt } from './dom.js';
+import { lineOver } from './liquefaction.js';
+
+const POLL_MS = 2000;
+const STATES = ['queued', 'running', 'done', 'failed', 'cancelled'];
+
+function countsText(c = {}) {
+    return STATES.filter((s) => c[s]).map((s) => `${c[s]} ${s}`).join(', ') || 'no jobs';
+}
+
+function dataTable(columns, rows) {
+    return el('table', { class: 'campaign-table' },
+        el('thead', {}, el('tr', {}, columns.map((c) => el('th', {}, c)))),
+        el('tbody', {}, rows.map((r) => el('tr', {}, r.map((v) => el('td', {}, typeof v === 'number' ? fmt(v) : v ?? '–'))))));
+}
+
+export class CampaignsView {
+    /// `onPlotJobs(ids)` opens jobs in the curve viewer.
+    constructor(root, { onPlotJobs }) {
+        this.root = root;
+        this.onPlotJobs = onPlotJobs;
+        this.current = null;
+        this.timer = null;
+        root.replaceChildren(
+            el('div', { id: 'campaign-list' }),
+            el('div', { id: 'campaign-detail', hidden: true },
+                el('h3', { id: 'campaign-title' }),
+                el('p', { id: 'campaign-summary' }),
+                el('div', { class: 'campaign-actions' },
+                    el('button', { class: 'small', id: 'campaign-cancel', onclick: () => this.cancel() }, 'cancel campaign'),
+                    el('button', { class: 'small', id: 'campaign-plot', onclick: () => this.onPlotJobs(this.current?.jobs.map((j) => j.id) || []) }, 'plot its jobs'),
+                    el('button', { class: 'small', id: 'campaign-png', onclick: () => download(`campaign-${this.current.id}-liquefaction.png`, this.chart.png()) }, 'Export PNG')),
+                el('div', { class: 'campaign-body' },
+                    el('div', { id: 'campaign-tables' }),
+                    el('div', { class: 'chart-box small', id: 'campaign-chart-box' }, el('canvas', { id: 'campaign-chart' })))));
+        this.chart = new ChartView(root.querySelector('#campaign-chart'));
+    }
+
+    async refresh() {
+        clearTimeout(this.timer);
+        const list = this.root.querySelector('#campaign-list');
+        let campaigns;
+        try {
+            campaigns = (await api.campaigns()).campaigns;
+        } catch (e) {
+            if (e instanceof ApiError && (e.status === 404 || e.status === 405)) {
+                list.replaceChildren(el('p', { class: 'note', id: 'campaigns-unavailable' }, 'This service has no campaigns (GET /api/campaigns is not there).'));
+                return;
+            }
+            throw e;
+        }
+        list.replaceChildren(campaigns.length
+            ? el('table', { class: 'campaigns' },
+                el('thead', {}, el('tr', {}, ['id', 'kind', 'name', 'state', 'jobs', ''].map((h) => el('th', {}, h)))),
+                el('tbody', {}, campaigns.map((c) => el('tr', { dataset: { campaign: c.id } },
+                    el('td', {}, String(c.id)), el('td', {}, c.kind), el('td', {}, c.name || ''),
+                    el('td', {}, el('span', { class: 'state ' + c.state }, c.state)), el('td', {}, countsText(c.counts)),
+                    el('td', {}, el('button', { class: 'small', onclick: () => this.open(c.id) }, 'open'))))))
+            : el('p', { class: 'note' }, 'No campaigns yet (POST /api/campaigns starts one).'));
+        if (this.current) await this.open(this.current.id);
+        const active = campaigns.some((c) => c.state === 'queued' || c.state === 'running');
+        if (active) this.timer = setTimeout(() => this.refresh(), POLL_MS);
+    }
+
+    async open(id) {
+        const c = await api.campaign(id);
+        this.current = c;
+        const detail = this.root.querySelector('#campaign-detail');
+        detail.hidden = false;
+        this.root.querySelector('#campaign-title').textContent = `campaign ${c.id}: ${c.name || c.kind}`;
+        this.root.querySelector('#campaign-summary').textContent = `${c.kind}, ${c.state}: ${countsText(c.counts)}`;
+        this.root.querySelector('#campaign-cancel').hidden = !(c.state === 'queued' || c.state === 'running');
+        const parts = [];
+        if (c.table?.columns?.length) parts.push(el('h4', {}, 'table'), dataTable(c.table.columns, c.table.rows));
+        const liq = c.liquefaction;
+        if (liq) {
+            parts.push(el('h4', {}, 'per amplitude'), dataTable(['amplitude q_cyc/(2p0)', 'runs', 'liquefied', 'mean N', 'min N', 'max N'],
+                (liq.per_amplitude || []).map((a) => [a.amplitude, a.runs, a.liquefied, a.mean_N, a.min_N, a.max_N])));
+            if (liq.regression) {
+                const r = liq.regression;
+                parts.push(el('p', { id: 'campaign-slope' }, `regression: slope ${fmt(r.slope)} per decade of N, intercept ${fmt(r.intercept)}, r² ${fmt(r.r2, 3)}`));
+            }
+        }
+        this.root.querySelector('#campaign-tables').replaceChildren(...parts);
+        this.root.querySelector('#campaign-chart-box').hidden = !liq;
+        this.root.querySelector('#campaign-png').hidden = !liq;
+        if (liq) this.drawLiquefaction(liq);
+    }
+
+    /// The runs (liquefied: filled; not by max_cycles: open triangles at max_cycles) and the
+    /// service's regression, CSR = intercept + slope log10(N).
+    drawLiquefaction(liq) {
+        const runs = liq.runs || [];
+        const liquefied = runs.filter((r) => r.liquefied && r.N_liq > 0).map((r) => ({ x: r.N_liq, y: r.amplitude }));
+        const cap = this.current.max_cycles;
+        const runouts = runs.filter((r) => !r.liquefied && cap > 0).map((r) => ({ x: cap, y: r.amplitude }));
+        const datasets = [{ key: 'liquefied', label: 'liquefied', points: liquefied, colour: colour(0), style: 'markers' }];
+        if (runouts.length) datasets.push({ key: 'runouts', label: 'no liquefaction by max_cycles', points: runouts, colour: '#7f7f7f', style: 'markers', pointStyle: 'triangle' });
+        let subtitle = '';
+        const r = liq.regression;
+        if (r && liquefied.length) {
+            const xs = liquefied.map((p) => p.x);
+            datasets.push({ key: 'regression', label: `regression: slope ${fmt(r.slope)}`, points: lineOver(r, Math.min(...xs), Math.max(...xs)), colour: colour(0), style: 'regression' });
+            subtitle = `slope ${fmt(r.slope)} per decade of N (r² = ${fmt(r.r2, 3)})`;
+        }
+        this.chart.draw({ title: 'liquefaction curve', subtitle, xLabel: 'cycles to liquefaction N (log)', yLabel: 'q_cyc / (2 p0)', xLog: true, datasets });
+    }
+
+    async cancel() {
+        await api.cancelCampaign(this.current.id);
+        await this.refresh();
+    }
+}

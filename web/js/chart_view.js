@@ -1,0 +1,87 @@
+// One Chart.js chart of x-y curves (Chart is the UMD global of web/vendor/chart.umd.min.js).
+// What it holds is also written on its canvas (data-points: points per dataset, by key) so
+// that a test, or a curious reader, can check the chart against the API without reading pixels.
+
+const PALETTE = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22'];
+
+export function colour(i) {
+    return PALETTE[i % PALETTE.length];
+}
+
+// Exported PNGs get a white background (a canvas is transparent where nothing was drawn).
+const whiteBackground = {
+    id: 'whiteBackground',
+    beforeDraw(chart) {
+        const { ctx, width, height } = chart;
+        ctx.save();
+        ctx.globalCompositeOperation = 'destination-over';
+        ctx.fillStyle = '#ffffff';
+        ctx.fillRect(0, 0, width, height);
+        ctx.restore();
+    },
+};
+
+function datasetOptions(d) {
+    const base = { label: d.label, data: d.points, borderColor: d.colour, backgroundColor: d.colour, parsing: false };
+    if (d.style === 'markers') return { ...base, showLine: false, pointRadius: 4, pointStyle: d.pointStyle || 'circle' };
+    if (d.style === 'regression') return { ...base, showLine: true, pointRadius: 0, borderWidth: 2, borderDash: [8, 4] };
+    return { ...base, showLine: true, pointRadius: 1.5, borderWidth: 1.8, borderDash: d.dash || [] };
+}
+
+export class ChartView {
+    constructor(canvas) {
+        this.canvas = canvas;
+        this.datasets = [];
+        this.chart = null;
+        window.vslCharts = window.vslCharts || {};
+        window.vslCharts[canvas.id] = this;
+    }
+
+    /// Replaces the chart: axes, titles and datasets [{label, points: [{x, y}], colour, style}].
+    draw({ title, subtitle, xLabel, yLabel, xLog = false, datasets }) {
+        this.datasets = datasets;
+        this.xLabel = xLabel;
+        this.yLabel = yLabel;
+        if (this.chart) this.chart.destroy();
+        this.chart = new Chart(this.canvas, {
+            type: 'scatter',
+            data: { datasets: datasets.map(datasetOptions) },
+            plugins: [whiteBackground],
+            options: {
+                animation: false,
+                responsive: true,
+                maintainAspectRatio: false,
+                interaction: { mode: 'nearest', intersect: false },
+                plugins: {
+                    title: { display: Boolean(title), text: title, font: { size: 15 } },
+                    subtitle: { display: Boolean(subtitle), text: subtitle || '' },
+                    legend: { position: 'bottom' },
+                },
+                scales: {
+                    x: { type: xLog ? 'logarithmic' : 'linear', title: { display: true, text: xLabel } },
+                    y: { type: 'linear', title: { display: true, text: yLabel } },
+                },
+            },
+        });
+        const counts = Object.fromEntries(datasets.map((d) => [d.key || d.label, d.points.length]));
+        this.canvas.dataset.points = JSON.stringify(counts);
+        this.canvas.dataset.totalPoints = String(datasets.reduce((n, d) => n + d.points.length, 0));
+    }
+
+    clear() {
+        this.draw({ title: '', xLabel: '', yLabel: '', datasets: [] });
+    }
+
+    png() {
+        return this.chart.toBase64Image('image/png', 1);
+    }
+
+    /// The plotted data, one row per point: dataset label, x, y.
+    csv() {
+        const quote = (s) => (/[",\n]/.test(s) ? `"${s.replace(/"/g, '""')}"` : s);
+        const lines = [['curve', this.xLabel, this.yLabel].map(quote).join(',')];
+        for (const d of this.datasets)
+            for (const p of d.points) lines.push([quote(d.label), p.x, p.y].join(','));
+        return lines.join('\n') + '\n';
+    }
+}

@@ -1,0 +1,308 @@
+// The curve viewer: several jobs and uploaded reference curves overlaid on one of the plots of
+// plots.js, each compared curve's error metrics (GET /api/compare) beside the chart, and the
+// plotted data as CSV or the chart as PNG.
+import { api, ApiError } from './api.js';
+import { ChartView, colour } from './chart_view.js';
+import { download, el, fmt } from './dom.js';
+import { fitLogLine, jobLiquefactionPoint, lineOver } from './liquefaction.js';
+import { PLOTS, SERIES_COLUMNS, plotById } from './plots.js';
+
+const MAIN = 'main';
+// Reference CSVs of liquefaction curves may name their columns either way.
+const REF_N_COLUMNS = ['N_liq', 'N'];
+const REF_CSR_COLUMNS = ['CSR', 'q_cyc_2p0'];
+
+function rowsToPoints(xs, ys, xLog) {
+    const pts = [];
+    for (let i = 0; i < xs.length; ++i) {
+        const x = xs[i], y = ys[i];
+        if (x === null || y === null || !Number.isFinite(x) || !Number.isFinite(y)) continue;
+        if (xLog && x <= 0) continue;
+        pts.push({ x, y });
+    }
+    return pts;
+}
+
+export class CurveViewer {
+    constructor(root) {
+        this.root = root;
+        this.jobIds = [];
+        this.refIds = new Set();
+        this.plot = PLOTS[0];
+        this.against = ''; // '' = the service's default (first reference, else first job)
+        this.details = new Map(); // job id -> detail (kept once done)
+        this.series = new Map(); // job id -> {columns, data}
+        this.refData = new Map(); // reference id -> {name, columns, data}
+        this.references = [];
+        this.drawing = 0;
+        this.build();
+        this.chart = new ChartView(this.root.querySelector('#curve-chart'));
+    }
+
+    build() {
+        const plotButtons = PLOTS.map((p) => el('button', {
+            class: 'tab small', dataset: { plot: p.id }, onclick: () => this.setPlot(p.id),
+        }, p.title));
+        this.root.replaceChildren(
+            el('div', { class: 'plot-tabs' }, plotButtons),
+            el('div', { class: 'viewer' },
+                el('aside', { class: 'curve-list' },
+                    el('h3', {}, 'jobs'),
+                    el('ul', { id: 'viewer-jobs' }),
+                    el('form', { class: 'inline', onsubmit: (e) => { e.preventDefault(); this.addFromInput(); } },
+                        el('input', { id: 'viewer-add-id', type: 'text', inputmode: 'numeric', placeholder: 'job id', size: 6 }),
+                        el('button', { type: 'submit', class: 'small' }, 'add')),
+                    el('button', { class: 'small', onclick: () => this.addCyclicJobs() }, 'add all cyclic jobs'),
+                    el('h3', {}, 'references'),
+                    el('ul', { id: 'viewer-refs' }),
+                    el('p', { class: 'note' }, 'Upload one on the References tab.')),
+                el('div', { class: 'chart-box' }, el('canvas', { id: 'curve-chart' })),
+                el('aside', { class: 'metrics' },
+                    el('h3', {}, 'error metrics'),
+                    el('label', {}, 'against ', el('select', { id: 'metrics-against', onchange: (e) => { this.against = e.target.value; this.redraw(); } })),
+                    el('div', { id: 'metrics' }),
+                    el('div', { id: 'viewer-notes', class: 'note' }))),
+            el('div', { class: 'chart-actions' },
+                el('button', { id: 'export-csv', onclick: () => this.exportCsv() }, 'Export CSV'),
+                el('button', { id: 'export-png', onclick: () => this.exportPng() }, 'Export PNG')));
+        this.markPlot();
+    }
+
+    markPlot() {
+        for (const b of this.root.querySelectorAll('[data-plot]')) b.classList.toggle('active', b.dataset.plot === this.plot.id);
+    }
+
+    setPlot(id) {
+        this.plot = plotById(id);
+        this.against = '';
+        this.markPlot();
+        this.redraw();
+    }
+
+    addJob(id) {
+        if (!this.jobIds.includes(id)) this.jobIds.push(id);
+        return this.redraw();
+    }
+
+    addFromInput() {
+        const input = this.root.querySelector('#viewer-add-id');
+        const id = Number(input.value);
+        if (!Number.isInteger(id) || id <= 0) return;
+        input.value = '';
+        this.addJob(id);
+    }
+
+    async addCyclicJobs() {
+        const page = await api.listJobs('?kind=cyclic_undrained&state=done&limit=1000');
+        for (const j of page.jobs) if (!this.jobIds.includes(j.id)) this.jobIds.push(j.id);
+        this.setPlot('liquefaction');
+    }
+
+    removeJob(id) {
+        this.jobIds = this.jobIds.filter((j) => j !== id);
+        this.redraw();
+    }
+
+    toggleRef(id, on) {
+        if (on) this.refIds.add(id); else this.refIds.delete(id);
+        this.redraw();
+    }
+
+    async refreshReferences() {
+        this.references = (await api.references()).references;
+        const known = new Set(this.references.map((r) => r.id));
+        for (const id of this.refIds) if (!known.has(id)) this.refIds.delete(id);
+        this.renderLists();
+    }
+
+    async jobDetail(id) {
+        const cached = this.details.get(id);
+        if (cached && cached.state === 'done') return cached;
+        const d = await api.job(id);
+        this.details.set(id, d);
+        return d;
+    }
+
+    /// The job's main series, the columns the plots use (those it has).
+    async jobSeries(id, detail) {
+        const cached = this.series.get(id);
+        if (cached && cached.complete) return cached;
+        const info = detail.series.find((s) => s.name === MAIN);
+        if (!info) return null;
+        const cols = SERIES_COLUMNS.filter((c) => info.columns.includes(c));
+        const s = await api.series(id, MAIN, cols);
+        const out = { columns: s.columns, data: s.data, rows: s.rows, complete: detail.state === 'done' };
+        this.series.set(id, out);
+        return out;
+    }
+
+    async refCurve(id) {
+        if (!this.refData.has(id)) this.refData.set(id, await api.reference(id));
+        return this.refData.get(id);
+    }
+
+    renderLists() {
+        const jobs = this.jobIds.map((id, i) => {
+            const d = this.details.get(id);
+            const what = d ? `${d.kind}${d.spec?.name ? ' · ' + d.spec.name : ''}${d.state !== 'done' ? ' (' + d.state + ')' : ''}` : '';
+            return el('li', { dataset: { job: id } },
+                el('span', { class: 'swatch', style: `background:${colour(i)}` }),
+                `job ${id} `, el('span', { class: 'note' }, what),
+                el('button', { class: 'link', title: 'remove', onclick: () => this.removeJob(id) }, '×'));
+        });
+        this.root.querySelector('#viewer-jobs').replaceChildren(...jobs);
+        const refs = this.references.map((r, i) => el('li', {},
+            el('label', {},
+                el('input', { type: 'checkbox', checked: this.refIds.has(r.id), dataset: { ref: r.id }, onchange: (e) => this.toggleRef(r.id, e.target.checked) }),
+                el('span', { class: 'swatch ref', style: `border-color:${colour(this.jobIds.length + i)}` }),
+                `${r.name} `, el('span', { class: 'note' }, r.columns.join(', ')))));
+        this.root.querySelector('#viewer-refs').replaceChildren(...(refs.length ? refs : [el('li', { class: 'note' }, 'none yet')]));
+    }
+
+    /// Reloads what is selected and draws the current plot. Of overlapping calls, the last wins.
+    async redraw() {
+        const ticket = ++this.drawing;
+        const notes = [];
+        const details = await Promise.all(this.jobIds.map((id) => this.jobDetail(id).catch((e) => e)));
+        const jobs = [];
+        for (const [i, d] of details.entries()) {
+            if (d instanceof ApiError && d.status === 404) notes.push(`job ${this.jobIds[i]}: no such job`);
+            else if (d instanceof Error) throw d;
+            else jobs.push({ id: this.jobIds[i], detail: d, colour: colour(i) });
+        }
+        for (const j of jobs) j.series = await this.jobSeries(j.id, j.detail);
+        const refs = [];
+        const refIndex = new Map(this.references.map((r, i) => [r.id, i]));
+        for (const id of this.refIds) refs.push({ id, data: await this.refCurve(id), colour: colour(this.jobIds.length + refIndex.get(id)) });
+        if (ticket !== this.drawing) return;
+        this.renderLists();
+        const view = this.plot.liquefaction ? this.liquefactionView(jobs, refs, notes) : this.curveView(jobs, refs, notes);
+        this.chart.draw(view);
+        this.root.querySelector('#viewer-notes').replaceChildren(...notes.map((n) => el('div', {}, n)));
+        await this.showMetrics(view.compared || [], view.fit);
+    }
+
+    curveView(jobs, refs, notes) {
+        const p = this.plot;
+        const datasets = [];
+        const compared = [];
+        for (const j of jobs) {
+            const s = j.series;
+            if (!s) { notes.push(`job ${j.id}: no test series yet (${j.detail.kind}, ${j.detail.state})`); continue; }
+            const col = (c) => s.data[s.columns.indexOf(c)];
+            if (!s.columns.includes(p.x.col)) { notes.push(`job ${j.id}: no column ${p.x.col}`); continue; }
+            for (const y of p.y) {
+                if (!s.columns.includes(y.col)) { notes.push(`job ${j.id}: no column ${y.col}`); continue; }
+                const points = rowsToPoints(col(p.x.col), col(y.col), p.x.log);
+                const label = `job ${j.id}${y.name ? ' ' + y.name : ''}${j.detail.spec?.name ? ' · ' + j.detail.spec.name : ''}`;
+                datasets.push({ key: `job:${j.id}${y.name ? ':' + y.col : ''}`, label, points, colour: j.colour, dash: y.dash });
+            }
+            if (s.columns.includes(p.y[0].col)) compared.push({ type: 'job', id: j.id, colour: j.colour });
+        }
+        for (const r of refs) {
+            const cols = r.data.columns;
+            if (!cols.includes(p.x.col)) { notes.push(`reference ${r.data.name}: no column ${p.x.col}`); continue; }
+            for (const y of p.y) {
+                if (!cols.includes(y.col)) continue;
+                const points = rowsToPoints(r.data.data[cols.indexOf(p.x.col)], r.data.data[cols.indexOf(y.col)], p.x.log);
+                datasets.push({ key: `ref:${r.id}${y.name ? ':' + y.col : ''}`, label: `${r.data.name}${y.name ? ' ' + y.name : ''} (reference)`, points, colour: r.colour, style: 'markers', pointStyle: 'rectRot' });
+            }
+            if (cols.includes(p.y[0].col)) compared.push({ type: 'ref', id: r.id, colour: r.colour, name: r.data.name });
+            else notes.push(`reference ${r.data.name}: no column ${p.y[0].col}`);
+        }
+        if (!jobs.length && !refs.length) notes.push('Add a job (the "plot" button of the job list) or tick a reference.');
+        return { title: p.title, xLabel: p.x.label, yLabel: p.yLabel || p.y[0].label, xLog: Boolean(p.x.log), datasets, compared };
+    }
+
+    liquefactionView(jobs, refs, notes) {
+        const liquefied = [], runouts = [];
+        for (const j of jobs) {
+            const firstP = j.series?.data[j.series.columns.indexOf('p_kPa')]?.[0];
+            const pt = jobLiquefactionPoint(j.detail, firstP);
+            if (!pt) { notes.push(`job ${j.id}: not a finished cyclic test`); continue; }
+            (pt.liquefied ? liquefied : runouts).push({ x: pt.x, y: pt.y, job: j.id });
+        }
+        const datasets = [
+            { key: 'liquefied', label: 'simulated: liquefied', points: liquefied, colour: colour(0), style: 'markers' },
+        ];
+        if (runouts.length) datasets.push({ key: 'runouts', label: 'simulated: no liquefaction by max_cycles', points: runouts, colour: '#7f7f7f', style: 'markers', pointStyle: 'triangle' });
+        const fit = fitLogLine(liquefied);
+        let subtitle = 'needs two liquefied runs with different N for a regression';
+        if (fit) {
+            const xs = liquefied.map((p) => p.x);
+            datasets.push({ key: 'regression', label: `regression: slope ${fmt(fit.slope)} per decade of N`, points: lineOver(fit, Math.min(...xs), Math.max(...xs)), colour: colour(0), style: 'regression' });
+            subtitle = `CSR = ${fmt(fit.intercept)} ${fit.slope < 0 ? '−' : '+'} ${fmt(Math.abs(fit.slope))}·log10 N   (r² = ${fmt(fit.r2, 3)}, ${fit.n} runs)`;
+        }
+        for (const r of refs) {
+            const cols = r.data.columns;
+            const nc = REF_N_COLUMNS.find((c) => cols.includes(c)), yc = REF_CSR_COLUMNS.find((c) => cols.includes(c));
+            if (!nc || !yc) { notes.push(`reference ${r.data.name}: a liquefaction curve needs columns N_liq (or N) and CSR`); continue; }
+            datasets.push({ key: `ref:${r.id}`, label: `${r.data.name} (reference)`, points: rowsToPoints(r.data.data[cols.indexOf(nc)], r.data.data[cols.indexOf(yc)], true), colour: r.colour, style: 'markers', pointStyle: 'rectRot' });
+        }
+        if (!jobs.length) notes.push('Add cyclic undrained jobs ("add all cyclic jobs"), or open a campaign.');
+        return { title: 'liquefaction curve', subtitle, xLabel: this.plot.x.label, yLabel: this.plot.y[0].label, xLog: true, datasets, fit };
+    }
+
+    /// The metrics of each compared curve against the chosen one; needs two curves.
+    async showMetrics(compared, fit) {
+        const box = this.root.querySelector('#metrics');
+        const select = this.root.querySelector('#metrics-against');
+        if (this.plot.liquefaction) {
+            select.parentElement.hidden = true;
+            box.replaceChildren(fit
+                ? el('table', { class: 'kv' },
+                    el('tr', {}, el('th', {}, 'slope b'), el('td', { id: 'liq-slope' }, fmt(fit.slope))),
+                    el('tr', {}, el('th', {}, 'intercept a'), el('td', {}, fmt(fit.intercept))),
+                    el('tr', {}, el('th', {}, 'r²'), el('td', {}, fmt(fit.r2, 3))),
+                    el('tr', {}, el('th', {}, 'runs fitted'), el('td', {}, String(fit.n))))
+                : el('p', { class: 'note' }, 'no regression yet'));
+            return;
+        }
+        select.parentElement.hidden = compared.length < 2;
+        if (compared.length < 2) {
+            box.replaceChildren(el('p', { class: 'note' }, 'Overlay two curves (jobs or references) to see the error of each against one of them.'));
+            return;
+        }
+        const keyOf = (c) => `${c.type}:${c.id}`;
+        if (!compared.some((c) => keyOf(c) === this.against)) this.against = '';
+        select.replaceChildren(el('option', { value: '' }, 'default'), ...compared.map((c) =>
+            el('option', { value: keyOf(c), selected: keyOf(c) === this.against }, c.name ? `${c.name} (ref ${c.id})` : `job ${c.id}`)));
+        const jobs = compared.filter((c) => c.type === 'job').map((c) => c.id).join(',');
+        const refs = compared.filter((c) => c.type === 'ref').map((c) => c.id).join(',');
+        const q = new URLSearchParams({ x: this.plot.x.col, y: this.plot.y[0].col });
+        if (jobs) q.set('jobs', jobs);
+        if (refs) q.set('refs', refs);
+        if (this.against) q.set('reference', this.against);
+        let res;
+        try {
+            res = await api.compare(q.toString());
+        } catch (e) {
+            if (!(e instanceof ApiError) || e.status >= 500) throw e;
+            box.replaceChildren(el('p', { class: 'note' }, `no metrics for this plot: ${e.message}`));
+            return;
+        }
+        const colourOf = new Map(compared.map((c) => [keyOf(c), c.colour]));
+        const refKey = `${res.reference.type}:${res.reference.id}`;
+        const unit = this.plot.y[0].label.match(/\[(.*)\]/)?.[1] || '';
+        const rows = res.curves.map((c) => {
+            const key = `${c.type}:${c.id}`;
+            return el('tr', { dataset: { curve: key } },
+                el('td', {}, el('span', { class: 'swatch', style: `background:${colourOf.get(key)}` }), c.name || `job ${c.id}`),
+                ...(key === refKey
+                    ? [el('td', { colspan: 3, class: 'note' }, 'reference')]
+                    : [el('td', {}, fmt(c.rms, 3)), el('td', {}, fmt(c.max_abs, 3)), el('td', {}, fmt(c.error_at_peak, 3))]));
+        });
+        box.replaceChildren(el('table', { class: 'metrics-table' },
+            el('thead', {}, el('tr', {}, el('th', {}, 'curve'), el('th', {}, 'RMS'), el('th', {}, 'max |Δ|'), el('th', {}, 'Δ at peak'))),
+            el('tbody', {}, rows)),
+            el('p', { class: 'note' }, `${this.plot.y[0].col} [${unit}] on ${res.points} points of ${res.x} they share`));
+    }
+
+    exportCsv() {
+        download(`vsl-${this.plot.id}.csv`, this.chart.csv(), 'text/csv');
+    }
+
+    exportPng() {
+        download(`vsl-${this.plot.id}.png`, this.chart.png());
+    }
+}

@@ -1,0 +1,197 @@
+// The job form: every kind's fields (spec_fields.js), pre-filled with Table 1 and a preset, sent
+// to POST /api/jobs as is. The service's problems come back per field and are shown beside it.
+import { api, ApiError } from './api.js';
+import { el } from './dom.js';
+import {
+    GENERATION_FIELDS, NUMERICS_FIELDS, PRESETS, TABLE1_CONTACT, TEST_FIELDS, TEST_KINDS,
+} from './spec_fields.js';
+
+// Pre-filled numerics: fast enough to watch a test finish (the spec's own defaults are the
+// paper's slow loading, I = 1e-3, which an empty field still gets).
+const GENERATION_NUMERICS_PREFILL = { inertial_number: 0.01, density_scale: 100 };
+const TEST_NUMERICS_PREFILL = { inertial_number: 0.005, records: 200 };
+
+/// Where the generation fields sit: beside "kind" for a generation job, else in sample.generate.
+function generationPrefix(kind) {
+    return kind === 'generate' ? '' : 'sample.generate.';
+}
+
+function fieldRow(path, f, value) {
+    return el('div', { class: 'field', dataset: { path } },
+        el('label', { for: 'f-' + path }, f.label),
+        el('input', {
+            id: 'f-' + path, name: path, type: 'text', inputmode: f.list ? 'text' : 'decimal',
+            value: value ?? '', autocomplete: 'off', dataset: { list: f.list ? '1' : '' },
+        }),
+        el('span', { class: 'unit' }, f.unit === '-' ? '' : f.unit),
+        el('div', { class: 'problem', 'aria-live': 'polite' }));
+}
+
+function fieldset(legend, rows, extra = {}) {
+    return el('fieldset', extra, el('legend', {}, legend), ...rows);
+}
+
+/// The value a text field stands for: a number when it reads as one, a list for list fields,
+/// else the text itself (so that the service names what is wrong with it).
+function fieldValue(input) {
+    const text = input.value.trim();
+    if (input.dataset.list) {
+        const items = text.split(/[\s,;]+/).filter(Boolean);
+        const nums = items.map(Number);
+        return nums.every(Number.isFinite) ? nums : text;
+    }
+    if (input.name === 'name') return text;
+    const n = Number(text);
+    return text !== '' && Number.isFinite(n) ? n : text;
+}
+
+function setPath(obj, path, value) {
+    const keys = path.split('.');
+    let o = obj;
+    for (const k of keys.slice(0, -1)) o = o[k] ??= {};
+    o[keys.at(-1)] = value;
+}
+
+export class JobForm {
+    /// `onQueued(id)` is called after a job was accepted.
+    constructor(root, { onQueued }) {
+        this.root = root;
+        this.onQueued = onQueued;
+        this.values = new Map(); // path -> text, kept across kind changes
+        this.render('drained');
+        this.applyPreset('Hostun RF dense');
+    }
+
+    render(kind) {
+        for (const input of this.root.querySelectorAll('input[type=text]')) this.values.set(input.name, input.value);
+        const keep = (path, def) => (this.values.has(path) ? this.values.get(path) : def);
+        const kindSelect = el('select', { id: 'f-kind', name: 'kind', onchange: (e) => this.render(e.target.value) },
+            ['generate', ...TEST_KINDS].map((k) => el('option', { value: k, selected: k === kind }, k)));
+        const presetSelect = el('select', {
+            id: 'f-preset', onchange: (e) => e.target.value && this.applyPreset(e.target.value),
+        }, el('option', { value: '' }, '—'), Object.keys(PRESETS).map((p) => el('option', { value: p }, p)));
+
+        const gen = generationPrefix(kind);
+        const sampleSource = keep('sample_source', 'generate');
+        const parts = [
+            el('div', { class: 'form-head' },
+                el('label', {}, 'kind ', kindSelect),
+                el('label', {}, 'preset (Table 1) ', presetSelect),
+                fieldRow('name', { label: 'name', unit: '' }, keep('name', ''))),
+            el('div', { class: 'problem general', id: 'form-problems', 'aria-live': 'polite' }),
+        ];
+        if (kind !== 'generate') {
+            const radio = (value, label) => el('label', { class: 'radio' },
+                el('input', {
+                    type: 'radio', name: 'sample_source', value, checked: sampleSource === value,
+                    onchange: () => this.showSampleSource(value),
+                }), label);
+            parts.push(fieldset('sample', [
+                el('div', { class: 'radios' }, radio('generate', 'generate a new one'), radio('id', 'a stored sample')),
+                fieldRow('sample.id', { label: 'sample id', unit: '' }, keep('sample.id', '')),
+            ], { id: 'fs-sample' }));
+        }
+        parts.push(
+            fieldset(kind === 'generate' ? 'sample generation (section 4.1)' : 'new sample (section 4.1)',
+                GENERATION_FIELDS.map((f) => fieldRow(gen + f.key, f, keep(gen + f.key, f.value))),
+                { class: 'generation' }),
+            fieldset('contact law (Table 1)',
+                TABLE1_CONTACT.map((f) => fieldRow(gen + 'contact.' + f.key, f, keep(gen + 'contact.' + f.key, f.value))),
+                { class: 'generation' }),
+            fieldset('generation numerics',
+                NUMERICS_FIELDS.map((f) => fieldRow(gen + 'numerics.' + f.key, f,
+                    keep(gen + 'numerics.' + f.key, GENERATION_NUMERICS_PREFILL[f.key] ?? ''))),
+                { class: 'generation' }));
+        if (kind !== 'generate') {
+            parts.push(
+                fieldset(kind.replace('_', ' ') + ' test', [
+                    ...TEST_FIELDS[kind].map((f) => fieldRow(f.key, f, keep(f.key, f.value))),
+                    fieldRow('p0_kPa', { label: "p0 (empty: the sample's)", unit: 'kPa' }, keep('p0_kPa', '')),
+                ]),
+                fieldset('test numerics', NUMERICS_FIELDS.map((f) => fieldRow('numerics.' + f.key, f,
+                    keep('numerics.' + f.key, TEST_NUMERICS_PREFILL[f.key] ?? '')))));
+        }
+        parts.push(el('div', { class: 'form-actions' },
+            el('button', { type: 'submit', id: 'submit-job' }, 'Submit job'),
+            el('span', { class: 'note', id: 'submit-status', 'aria-live': 'polite' })));
+
+        const form = el('form', { id: 'job-form', novalidate: true, onsubmit: (e) => { e.preventDefault(); this.submit(); } }, parts);
+        this.root.replaceChildren(form);
+        this.kind = kind;
+        if (kind !== 'generate') this.showSampleSource(sampleSource);
+    }
+
+    /// A stored sample needs no generation fields; they stay filled for when the choice flips.
+    showSampleSource(source) {
+        this.values.set('sample_source', source);
+        for (const fs of this.root.querySelectorAll('fieldset.generation')) fs.hidden = source === 'id';
+        this.root.querySelector('[data-path="sample.id"]').hidden = source !== 'id';
+    }
+
+    applyPreset(name) {
+        const gen = generationPrefix(this.kind);
+        const set = (path, v) => { const i = this.root.querySelector(`input[name="${path}"]`); if (i) i.value = v; };
+        for (const f of TABLE1_CONTACT) set(gen + 'contact.' + f.key, f.value);
+        for (const [k, v] of Object.entries(PRESETS[name])) set(gen + k, v);
+        const select = this.root.querySelector('#f-preset');
+        if (select) select.value = name;
+    }
+
+    /// The spec the form stands for; empty fields are left out (the service's defaults apply).
+    spec() {
+        const spec = { kind: this.kind };
+        const fromId = this.kind !== 'generate' && this.values.get('sample_source') === 'id';
+        for (const input of this.root.querySelectorAll('input[type=text]')) {
+            if (input.closest('[hidden]') || input.value.trim() === '') continue;
+            if (fromId && input.name.startsWith('sample.generate.')) continue;
+            setPath(spec, input.name, fieldValue(input));
+        }
+        if (this.kind !== 'generate' && !spec.sample) spec.sample = fromId ? { id: '' } : { generate: {} };
+        return spec;
+    }
+
+    clearProblems() {
+        for (const f of this.root.querySelectorAll('.field.invalid')) f.classList.remove('invalid');
+        for (const p of this.root.querySelectorAll('.problem')) p.replaceChildren();
+    }
+
+    /// The field row a problem belongs to: its path, else the nearest enclosing path that has a
+    /// row ("strain_turning_points[2]" -> "strain_turning_points"), else none (shown on top).
+    rowFor(field) {
+        let path = field.replace(/\[\d+\]/g, '');
+        while (path) {
+            const row = this.root.querySelector(`.field[data-path="${CSS.escape(path)}"]`);
+            if (row && !row.closest('[hidden]')) return row;
+            path = path.includes('.') ? path.slice(0, path.lastIndexOf('.')) : '';
+        }
+        return null;
+    }
+
+    showProblems(problems) {
+        const general = this.root.querySelector('#form-problems');
+        for (const p of problems) {
+            const row = this.rowFor(p.field || '');
+            const text = row && row.dataset.path === p.field ? p.message : `${p.field || 'spec'}: ${p.message}`;
+            const target = row ? row.querySelector('.problem') : general;
+            target.append(el('div', {}, text));
+            if (row) row.classList.add('invalid');
+        }
+        const first = this.root.querySelector('.field.invalid input');
+        if (first) first.focus();
+    }
+
+    async submit() {
+        const status = this.root.querySelector('#submit-status');
+        this.clearProblems();
+        status.textContent = 'submitting…';
+        try {
+            const res = await api.submitJob(this.spec());
+            status.textContent = `job ${res.id} queued`;
+            this.onQueued(res.id);
+        } catch (e) {
+            if (!(e instanceof ApiError) || e.problems.length === 0) throw e;
+            status.textContent = e.message;
+            this.showProblems(e.problems);
+        }
+    }
+}

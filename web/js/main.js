@@ -1,0 +1,59 @@
+// The page: four tabs (run, curves, references, campaigns) over the REST API of `vsl serve`.
+// Whatever goes wrong that no view explains beside a field lands in the error banner.
+import { api } from './api.js';
+import { CampaignsView } from './campaigns_view.js';
+import { CurveViewer } from './curve_viewer.js';
+import { clearError, showError } from './dom.js';
+import { JobForm } from './job_form.js';
+import { JobList } from './job_list.js';
+import { ReferencesView } from './references_view.js';
+
+const TABS = ['run', 'curves', 'references', 'campaigns'];
+
+window.addEventListener('error', (e) => showError(e.message));
+window.addEventListener('unhandledrejection', (e) => showError(e.reason?.message || String(e.reason)));
+
+if (!window.Chart) showError('Chart.js is missing from web/vendor/: run scripts/build.sh (it installs it from npm)');
+
+function showTab(name) {
+    if (!TABS.includes(name)) name = 'run';
+    for (const t of TABS) {
+        document.getElementById('tab-' + t).hidden = t !== name;
+        document.querySelector(`nav [data-tab="${t}"]`).classList.toggle('active', t === name);
+    }
+    if (location.hash !== '#' + name) history.replaceState(null, '', '#' + name);
+    onTab[name]?.();
+}
+
+const viewer = new CurveViewer(document.getElementById('tab-curves'));
+const jobList = new JobList(document.getElementById('job-list'), {
+    onPlot: (id) => { showTab('curves'); viewer.addJob(id); },
+});
+new JobForm(document.getElementById('job-form-box'), { onQueued: () => jobList.refresh() });
+const references = new ReferencesView(document.getElementById('tab-references'), {
+    onChange: () => viewer.refreshReferences(),
+});
+const campaigns = new CampaignsView(document.getElementById('tab-campaigns'), {
+    onPlotJobs: (ids) => { showTab('curves'); ids.forEach((id) => viewer.addJob(id)); },
+});
+const onTab = {
+    curves: () => viewer.refreshReferences().then(() => viewer.redraw()),
+    references: () => references.refresh(),
+    campaigns: () => campaigns.refresh(),
+};
+
+for (const b of document.querySelectorAll('nav [data-tab]')) b.addEventListener('click', () => showTab(b.dataset.tab));
+document.getElementById('error-close').addEventListener('click', clearError);
+window.addEventListener('hashchange', () => showTab(location.hash.slice(1)));
+
+async function showHealth() {
+    const h = await api.health();
+    const w = h.workers;
+    document.getElementById('health').textContent =
+        `${h.jobs.running} running · ${h.jobs.queued} queued${w ? ` · ${w.alive} of ${w.configured} workers` : ''}`;
+}
+
+jobList.start();
+showTab(location.hash.slice(1));
+showHealth();
+setInterval(showHealth, 5000);
