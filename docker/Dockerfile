@@ -9,7 +9,7 @@ WORKDIR /src
 COPY . .
 RUN bash scripts/setup.sh && bash scripts/build.sh
 RUN install -D -m 0755 build/vsl /out/usr/local/bin/vsl && mkdir -p /out/opt/vsl/web \
- && if [ -d web ]; then cp -r web/. /out/opt/vsl/web/; fi
+ && if [ -d web ]; then cp -r web/. /out/opt/vsl/web/ && rm -rf /out/opt/vsl/web/node_modules; fi
 
 # Stage 2: only the runtime libraries of the binary.
 FROM debian:12-slim

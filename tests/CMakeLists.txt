@@ -23,3 +23,18 @@ endif()
 if(TARGET vsl_service)
     vsl_layer_tests(service vsl_service)
 endif()
+
+# The web page end to end (tests/web/e2e.mjs): the service on a fresh database, Debian's chromium
+# headless driven by playwright-core, a small drained test submitted through the form and checked
+# in the chart; its screenshot is build/web-e2e.png. scripts/build_web.sh installs its packages.
+find_program(VSL_NODE node)
+if(VSL_NODE)
+    add_test(NAME web:e2e
+             COMMAND ${VSL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/e2e.mjs --vsl $<TARGET_FILE:vsl>
+                     --web ${PROJECT_SOURCE_DIR}/web --out ${PROJECT_BINARY_DIR})
+else()
+    # Missing node fails the test, loudly, rather than leaving it out.
+    add_test(NAME web:e2e
+             COMMAND sh -c "echo 'web:e2e: node is missing: bash scripts/setup.sh installs it'; exit 1")
+endif()
+set_tests_properties(web:e2e PROPERTIES LABELS web TIMEOUT 300)

@@ -27,8 +27,8 @@ export class CampaignsView {
         this.current = null;
         this.timer = null;
         root.replaceChildren(
-            el('div', { id: 'campaign-list' }),
-            el('div', { id: 'campaign-detail', hidden: true },
+            el('div', { id: 'campaign-list', class: 'card' }),
+            el('div', { id: 'campaign-detail', class: 'card', hidden: true },
                 el('h3', { id: 'campaign-title' }),
                 el('p', { id: 'campaign-summary' }),
                 el('div', { class: 'campaign-actions' },

@@ -28,6 +28,32 @@ function datasetOptions(d) {
     return { ...base, showLine: true, pointRadius: 1.5, borderWidth: 1.8, borderDash: d.dash || [] };
 }
 
+/// The nearest of 1, 2, 5 x 10^k below (or above) v > 0: a log axis labels its ends, so they
+/// had better be round.
+function niceLog(v, up) {
+    const k = Math.floor(Math.log10(v));
+    const steps = [1, 2, 5, 10].map((m) => m * 10 ** k);
+    return up ? steps.find((s) => s >= v * (1 - 1e-12)) : steps.reverse().find((s) => s <= v * (1 + 1e-12));
+}
+
+/// Axis bounds that Chart.js would get wrong: a y that does not vary (e of an undrained test)
+/// gets a visible range instead of ticks in the 12th digit, and a log x axis round ends with
+/// room around its extreme points (a run-out at max_cycles would sit on the border).
+function axisBounds(datasets, xLog) {
+    const xs = datasets.flatMap((d) => d.points.map((p) => p.x));
+    const ys = datasets.flatMap((d) => d.points.map((p) => p.y));
+    const bounds = { x: {}, y: {} };
+    if (ys.length) {
+        const lo = Math.min(...ys), hi = Math.max(...ys), mid = (lo + hi) / 2;
+        if (hi - lo <= 1e-9 * Math.max(Math.abs(mid), 1e-12)) {
+            const pad = Math.abs(mid) > 0 ? 0.01 * Math.abs(mid) : 1;
+            bounds.y = { suggestedMin: mid - pad, suggestedMax: mid + pad };
+        }
+    }
+    if (xLog && xs.length) bounds.x = { min: niceLog(Math.min(...xs) / 1.2, false), max: niceLog(Math.max(...xs) * 1.2, true) };
+    return bounds;
+}
+
 export class ChartView {
     constructor(canvas) {
         this.canvas = canvas;
@@ -43,6 +69,7 @@ export class ChartView {
         this.xLabel = xLabel;
         this.yLabel = yLabel;
         if (this.chart) this.chart.destroy();
+        const bounds = axisBounds(datasets, xLog);
         this.chart = new Chart(this.canvas, {
             type: 'scatter',
             data: { datasets: datasets.map(datasetOptions) },
@@ -55,11 +82,11 @@ export class ChartView {
                 plugins: {
                     title: { display: Boolean(title), text: title, font: { size: 15 } },
                     subtitle: { display: Boolean(subtitle), text: subtitle || '' },
-                    legend: { position: 'bottom' },
+                    legend: { position: 'bottom', labels: { usePointStyle: true } },
                 },
                 scales: {
-                    x: { type: xLog ? 'logarithmic' : 'linear', title: { display: true, text: xLabel } },
-                    y: { type: 'linear', title: { display: true, text: yLabel } },
+                    x: { type: xLog ? 'logarithmic' : 'linear', title: { display: true, text: xLabel }, ...bounds.x },
+                    y: { type: 'linear', title: { display: true, text: yLabel }, grace: '5%', ...bounds.y },
                 },
             },
         });

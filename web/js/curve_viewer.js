@@ -5,9 +5,8 @@ import { api, ApiError } from './api.js';
 import { ChartView, colour } from './chart_view.js';
 import { download, el, fmt } from './dom.js';
 import { fitLogLine, jobLiquefactionPoint, lineOver } from './liquefaction.js';
-import { PLOTS, SERIES_COLUMNS, plotById } from './plots.js';
+import { PLOTS, columnsOf, plotById, seriesOf } from './plots.js';
 
-const MAIN = 'main';
 // Reference CSVs of liquefaction curves may name their columns either way.
 const REF_N_COLUMNS = ['N_liq', 'N'];
 const REF_CSR_COLUMNS = ['CSR', 'q_cyc_2p0'];
@@ -31,7 +30,7 @@ export class CurveViewer {
         this.plot = PLOTS[0];
         this.against = ''; // '' = the service's default (first reference, else first job)
         this.details = new Map(); // job id -> detail (kept once done)
-        this.series = new Map(); // job id -> {columns, data}
+        this.series = new Map(); // "id/series name" -> {columns, data}
         this.refData = new Map(); // reference id -> {name, columns, data}
         this.references = [];
         this.drawing = 0;
@@ -123,16 +122,16 @@ export class CurveViewer {
         return d;
     }
 
-    /// The job's main series, the columns the plots use (those it has).
-    async jobSeries(id, detail) {
-        const cached = this.series.get(id);
+    /// A series of the job, the columns the plots use (those it has); null if it has none.
+    async jobSeries(id, detail, name) {
+        const cached = this.series.get(`${id}/${name}`);
         if (cached && cached.complete) return cached;
-        const info = detail.series.find((s) => s.name === MAIN);
+        const info = detail.series.find((s) => s.name === name);
         if (!info) return null;
-        const cols = SERIES_COLUMNS.filter((c) => info.columns.includes(c));
-        const s = await api.series(id, MAIN, cols);
-        const out = { columns: s.columns, data: s.data, rows: s.rows, complete: detail.state === 'done' };
-        this.series.set(id, out);
+        const cols = columnsOf(name).filter((c) => info.columns.includes(c));
+        const s = await api.series(id, name, cols);
+        const out = { name, columns: s.columns, data: s.data, rows: s.rows, complete: detail.state === 'done' };
+        this.series.set(`${id}/${name}`, out);
         return out;
     }
 
@@ -147,7 +146,7 @@ export class CurveViewer {
             const what = d ? `${d.kind}${d.spec?.name ? ' · ' + d.spec.name : ''}${d.state !== 'done' ? ' (' + d.state + ')' : ''}` : '';
             return el('li', { dataset: { job: id } },
                 el('span', { class: 'swatch', style: `background:${colour(i)}` }),
-                `job ${id} `, el('span', { class: 'note' }, what),
+                el('span', { class: 'curve-name' }, `job ${id}`), el('span', { class: 'note', title: what }, what),
                 el('button', { class: 'link', title: 'remove', onclick: () => this.removeJob(id) }, '×'));
         });
         this.root.querySelector('#viewer-jobs').replaceChildren(...jobs);
@@ -170,7 +169,9 @@ export class CurveViewer {
             else if (d instanceof Error) throw d;
             else jobs.push({ id: this.jobIds[i], detail: d, colour: colour(i) });
         }
-        for (const j of jobs) j.series = await this.jobSeries(j.id, j.detail);
+        // the liquefaction curve reads p0 from the start of the main series when the spec has none
+        const seriesName = this.plot.liquefaction ? 'main' : seriesOf(this.plot);
+        for (const j of jobs) j.series = await this.jobSeries(j.id, j.detail, seriesName);
         const refs = [];
         const refIndex = new Map(this.references.map((r, i) => [r.id, i]));
         for (const id of this.refIds) refs.push({ id, data: await this.refCurve(id), colour: colour(this.jobIds.length + refIndex.get(id)) });
@@ -188,7 +189,7 @@ export class CurveViewer {
         const compared = [];
         for (const j of jobs) {
             const s = j.series;
-            if (!s) { notes.push(`job ${j.id}: no test series yet (${j.detail.kind}, ${j.detail.state})`); continue; }
+            if (!s) { notes.push(`job ${j.id}: no series "${seriesOf(p)}" (${j.detail.kind}, ${j.detail.state})`); continue; }
             const col = (c) => s.data[s.columns.indexOf(c)];
             if (!s.columns.includes(p.x.col)) { notes.push(`job ${j.id}: no column ${p.x.col}`); continue; }
             for (const y of p.y) {
@@ -269,7 +270,7 @@ export class CurveViewer {
             el('option', { value: keyOf(c), selected: keyOf(c) === this.against }, c.name ? `${c.name} (ref ${c.id})` : `job ${c.id}`)));
         const jobs = compared.filter((c) => c.type === 'job').map((c) => c.id).join(',');
         const refs = compared.filter((c) => c.type === 'ref').map((c) => c.id).join(',');
-        const q = new URLSearchParams({ x: this.plot.x.col, y: this.plot.y[0].col });
+        const q = new URLSearchParams({ x: this.plot.x.col, y: this.plot.y[0].col, series: seriesOf(this.plot) });
         if (jobs) q.set('jobs', jobs);
         if (refs) q.set('refs', refs);
         if (this.against) q.set('reference', this.against);
@@ -283,7 +284,6 @@ export class CurveViewer {
         }
         const colourOf = new Map(compared.map((c) => [keyOf(c), c.colour]));
         const refKey = `${res.reference.type}:${res.reference.id}`;
-        const unit = this.plot.y[0].label.match(/\[(.*)\]/)?.[1] || '';
         const rows = res.curves.map((c) => {
             const key = `${c.type}:${c.id}`;
             return el('tr', { dataset: { curve: key } },
@@ -295,7 +295,7 @@ export class CurveViewer {
         box.replaceChildren(el('table', { class: 'metrics-table' },
             el('thead', {}, el('tr', {}, el('th', {}, 'curve'), el('th', {}, 'RMS'), el('th', {}, 'max |Δ|'), el('th', {}, 'Δ at peak'))),
             el('tbody', {}, rows)),
-            el('p', { class: 'note' }, `${this.plot.y[0].col} [${unit}] on ${res.points} points of ${res.x} they share`));
+            el('p', { class: 'note' }, `errors of ${res.y} on ${res.points} points over the range of ${res.x} all curves share`));
     }
 
     exportCsv() {

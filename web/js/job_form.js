@@ -16,12 +16,13 @@ function generationPrefix(kind) {
     return kind === 'generate' ? '' : 'sample.generate.';
 }
 
+/// One labelled input; its placeholder is the spec's default, which an empty field gets.
 function fieldRow(path, f, value) {
     return el('div', { class: 'field', dataset: { path } },
         el('label', { for: 'f-' + path }, f.label),
         el('input', {
             id: 'f-' + path, name: path, type: 'text', inputmode: f.list ? 'text' : 'decimal',
-            value: value ?? '', autocomplete: 'off', dataset: { list: f.list ? '1' : '' },
+            value: value ?? '', placeholder: f.required ? 'required' : f.value ?? '', autocomplete: 'off', dataset: { list: f.list ? '1' : '' },
         }),
         el('span', { class: 'unit' }, f.unit === '-' ? '' : f.unit),
         el('div', { class: 'problem', 'aria-live': 'polite' }));
@@ -69,7 +70,7 @@ export class JobForm {
             ['generate', ...TEST_KINDS].map((k) => el('option', { value: k, selected: k === kind }, k)));
         const presetSelect = el('select', {
             id: 'f-preset', onchange: (e) => e.target.value && this.applyPreset(e.target.value),
-        }, el('option', { value: '' }, '—'), Object.keys(PRESETS).map((p) => el('option', { value: p }, p)));
+        }, el('option', { value: '' }, '—'), Object.keys(PRESETS).map((p) => el('option', { value: p, selected: p === this.preset }, p)));
 
         const gen = generationPrefix(kind);
         const sampleSource = keep('sample_source', 'generate');
@@ -133,6 +134,7 @@ export class JobForm {
         const set = (path, v) => { const i = this.root.querySelector(`input[name="${path}"]`); if (i) i.value = v; };
         for (const f of TABLE1_CONTACT) set(gen + 'contact.' + f.key, f.value);
         for (const [k, v] of Object.entries(PRESETS[name])) set(gen + k, v);
+        this.preset = name;
         const select = this.root.querySelector('#f-preset');
         if (select) select.value = name;
     }

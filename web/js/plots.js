@@ -1,5 +1,6 @@
-// The plots of the curve viewer: which columns of a series (or of a reference CSV) go on which
-// axis. Column names are those of the tests' main series (jobs/state_point.cpp).
+// The plots of the curve viewer: which columns of which series of a job (or of a reference CSV)
+// go on which axis. Column names are those of the tests' series (jobs/state_point.cpp, and the
+// cyclic test's per-cycle table in jobs/runner.cpp); `series` defaults to "main".
 
 export const PLOTS = [
     {
@@ -19,10 +20,12 @@ export const PLOTS = [
         x: { col: 'p_kPa', label: "p' [kPa] (log)", log: true }, y: [{ col: 'e', label: 'void ratio e [-]' }],
     },
     {
-        id: 'cycles', title: "Δu and p' vs cycles",
+        // The main series' "cycle" counts whole half cycles (a staircase), so this plot uses the
+        // per-cycle table: the largest Δu and the smallest p' of each cycle.
+        id: 'cycles', title: "Δu and p' vs cycles", series: 'cycles',
         x: { col: 'cycle', label: 'cycles N' },
-        y: [{ col: 'du_kPa', label: 'Δu', name: 'Δu' }, { col: 'p_kPa', label: "p'", name: "p'", dash: [6, 4] }],
-        yLabel: "Δu, p' [kPa]",
+        y: [{ col: 'du_max_kPa', label: 'Δu max', name: 'Δu max' }, { col: 'p_min_kPa', label: "p' min", name: "p' min", dash: [6, 4] }],
+        yLabel: "Δu (max of the cycle), p' (min of the cycle) [kPa]",
     },
     {
         id: 'liquefaction', title: 'liquefaction curve',
@@ -36,6 +39,12 @@ export function plotById(id) {
     return PLOTS.find((p) => p.id === id);
 }
 
-/// The columns a job's main series must deliver for every plot but the liquefaction curve.
-export const SERIES_COLUMNS = [...new Set(PLOTS.filter((p) => !p.liquefaction)
-    .flatMap((p) => [p.x.col, ...p.y.map((y) => y.col)]))];
+export function seriesOf(plot) {
+    return plot.series || 'main';
+}
+
+/// The columns the plots read from a job's series `name`.
+export function columnsOf(name) {
+    return [...new Set(PLOTS.filter((p) => !p.liquefaction && seriesOf(p) === name)
+        .flatMap((p) => [p.x.col, ...p.y.map((y) => y.col)]))];
+}

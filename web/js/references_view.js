@@ -25,7 +25,7 @@ export class ReferencesView {
                 el('div', { class: 'form-actions' },
                     el('button', { type: 'submit', id: 'ref-upload' }, 'Upload'),
                     el('span', { class: 'note', id: 'ref-status' })),
-                el('p', { class: 'note' }, 'Columns named like the series (eps1, q_kPa, eps_v, p_kPa, e, cycle, du_kPa) overlay the matching plots; a liquefaction curve has columns N_liq and CSR. Lines starting with # are comments.')),
+                el('p', { class: 'note' }, 'Columns named like the series overlay the matching plots: eps1, q_kPa, eps_v, p_kPa, e; per cycle: cycle, du_max_kPa, p_min_kPa; a liquefaction curve: N_liq and CSR. Lines starting with # are comments.')),
             el('table', { class: 'refs' },
                 el('thead', {}, el('tr', {}, ['id', 'name', 'columns', 'rows', ''].map((h) => el('th', {}, h)))),
                 el('tbody', { id: 'ref-rows' })));

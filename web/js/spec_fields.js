@@ -1,5 +1,5 @@
 // The fields of every job kind, as the form shows them: a mirror of jobs/spec.cpp (names, units,
-// defaults). The form only collects values; the service validates them, and its messages are
+// and in `value` the spec's default, or for a required field an example). The form only collects values; the service validates them, and its messages are
 // what the page shows, so the two cannot disagree on what is allowed.
 
 /// Table 1 of Sibille, Benahmed & Darve (2021): the contact law's calibration (Hostun RF sand),
@@ -42,14 +42,14 @@ export const TEST_FIELDS = {
         { key: 'axial_strain_max', label: 'axial strain ε1 max', unit: '-', value: 0.2 },
     ],
     q_constant: [
-        { key: 'q_kPa', label: 'deviator q (held)', unit: 'kPa', value: 119 },
+        { key: 'q_kPa', label: 'deviator q (held)', unit: 'kPa', value: 119, required: true },
         { key: 'axial_strain_max', label: 'axial strain ε1 max', unit: '-', value: 0.2 },
         { key: 'stress_rate_kPa_s', label: 'stress rate c (< 0; 0: derived)', unit: 'kPa/s', value: 0 },
         { key: 'collapse_strain_rate_factor', label: 'collapse at ε1 rate ×', unit: '-', value: 20 },
         { key: 'collapse_strain', label: 'collapse strain past peak', unit: '-', value: 0.01 },
     ],
     cyclic_undrained: [
-        { key: 'q_cyc_kPa', label: 'cyclic amplitude q_cyc', unit: 'kPa', value: 60 },
+        { key: 'q_cyc_kPa', label: 'cyclic amplitude q_cyc', unit: 'kPa', value: 60, required: true },
         { key: 'max_cycles', label: 'max cycles', unit: '', value: 100, integer: true },
         { key: 'liquefaction_p_ratio', label: "liquefied at p'/p0 <", unit: '-', value: 0.05 },
         { key: 'liquefaction_double_amplitude', label: 'or DA strain ≥ (0: off)', unit: '-', value: 0 },
@@ -61,7 +61,7 @@ export const TEST_FIELDS = {
         { key: 'strain_turning_points', label: 'ε1 turning points', unit: 'list', value: '0.06, 0.022, 0.06, 0.022, 0.06', list: true },
     ],
     circular: [
-        { key: 'I2_kPa', label: 'I2 (radius)', unit: 'kPa', value: 420 },
+        { key: 'I2_kPa', label: 'I2 (radius)', unit: 'kPa', value: 420, required: true },
         { key: 'lode_start_deg', label: 'Lode angle start', unit: '°', value: -120 },
         { key: 'lode_end_deg', label: 'Lode angle end', unit: '°', value: 600 },
         { key: 'lode_rate_deg_s', label: 'Lode rate (0: derived)', unit: '°/s', value: 0 },
