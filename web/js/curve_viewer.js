@@ -10,6 +10,8 @@ import { PLOTS, columnsOf, plotById, seriesOf } from './plots.js';
 // Reference CSVs of liquefaction curves may name their columns either way.
 const REF_N_COLUMNS = ['N_liq', 'N'];
 const REF_CSR_COLUMNS = ['CSR', 'q_cyc_2p0'];
+// A job stores its series when it finishes: until then the viewer looks again this often.
+const UNFINISHED_POLL_MS = 2000;
 
 function rowsToPoints(xs, ys, xLog) {
     const pts = [];
@@ -180,6 +182,9 @@ export class CurveViewer {
         const view = this.plot.liquefaction ? this.liquefactionView(jobs, refs, notes) : this.curveView(jobs, refs, notes);
         this.chart.draw(view);
         this.root.querySelector('#viewer-notes').replaceChildren(...notes.map((n) => el('div', {}, n)));
+        clearTimeout(this.pending);
+        if (jobs.some((j) => j.detail.state === 'queued' || j.detail.state === 'running'))
+            this.pending = setTimeout(() => !this.root.hidden && this.redraw(), UNFINISHED_POLL_MS);
         await this.showMetrics(view.compared || [], view.fit);
     }
 

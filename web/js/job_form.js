@@ -16,13 +16,16 @@ function generationPrefix(kind) {
     return kind === 'generate' ? '' : 'sample.generate.';
 }
 
-/// One labelled input; its placeholder is the spec's default, which an empty field gets.
-function fieldRow(path, f, value) {
+/// One labelled input; its placeholder is the spec's default, which an empty field gets. `keep`
+/// names its value across kinds: the path it has in a test's spec (a generation job has the
+/// same generation fields one level up).
+function fieldRow(path, f, value, keep = path) {
     return el('div', { class: 'field', dataset: { path } },
         el('label', { for: 'f-' + path }, f.label),
         el('input', {
             id: 'f-' + path, name: path, type: 'text', inputmode: f.list ? 'text' : 'decimal',
-            value: value ?? '', placeholder: f.required ? 'required' : f.value ?? '', autocomplete: 'off', dataset: { list: f.list ? '1' : '' },
+            value: value ?? '', placeholder: f.required ? 'required' : f.value ?? '', autocomplete: 'off',
+            dataset: { list: f.list ? '1' : '', keep },
         }),
         el('span', { class: 'unit' }, f.unit === '-' ? '' : f.unit),
         el('div', { class: 'problem', 'aria-live': 'polite' }));
@@ -58,14 +61,14 @@ export class JobForm {
     constructor(root, { onQueued }) {
         this.root = root;
         this.onQueued = onQueued;
-        this.values = new Map(); // path -> text, kept across kind changes
+        this.values = new Map(); // keep name -> text, kept across kind changes
         this.render('drained');
         this.applyPreset('Hostun RF dense');
     }
 
     render(kind) {
-        for (const input of this.root.querySelectorAll('input[type=text]')) this.values.set(input.name, input.value);
-        const keep = (path, def) => (this.values.has(path) ? this.values.get(path) : def);
+        for (const input of this.root.querySelectorAll('input[type=text]')) this.values.set(input.dataset.keep, input.value);
+        const keep = (name, def) => (this.values.has(name) ? this.values.get(name) : def);
         const kindSelect = el('select', { id: 'f-kind', name: 'kind', onchange: (e) => this.render(e.target.value) },
             ['generate', ...TEST_KINDS].map((k) => el('option', { value: k, selected: k === kind }, k)));
         const presetSelect = el('select', {
@@ -73,6 +76,10 @@ export class JobForm {
         }, el('option', { value: '' }, '—'), Object.keys(PRESETS).map((p) => el('option', { value: p, selected: p === this.preset }, p)));
 
         const gen = generationPrefix(kind);
+        const genRow = (sub, f, def) => {
+            const name = 'sample.generate.' + sub + f.key;
+            return fieldRow(gen + sub + f.key, f, keep(name, def), name);
+        };
         const sampleSource = keep('sample_source', 'generate');
         const parts = [
             el('div', { class: 'form-head' },
@@ -94,14 +101,13 @@ export class JobForm {
         }
         parts.push(
             fieldset(kind === 'generate' ? 'sample generation (section 4.1)' : 'new sample (section 4.1)',
-                GENERATION_FIELDS.map((f) => fieldRow(gen + f.key, f, keep(gen + f.key, f.value))),
+                GENERATION_FIELDS.map((f) => genRow('', f, f.value)),
                 { class: 'generation' }),
             fieldset('contact law (Table 1)',
-                TABLE1_CONTACT.map((f) => fieldRow(gen + 'contact.' + f.key, f, keep(gen + 'contact.' + f.key, f.value))),
+                TABLE1_CONTACT.map((f) => genRow('contact.', f, f.value)),
                 { class: 'generation' }),
             fieldset('generation numerics',
-                NUMERICS_FIELDS.map((f) => fieldRow(gen + 'numerics.' + f.key, f,
-                    keep(gen + 'numerics.' + f.key, GENERATION_NUMERICS_PREFILL[f.key] ?? ''))),
+                NUMERICS_FIELDS.map((f) => genRow('numerics.', f, GENERATION_NUMERICS_PREFILL[f.key] ?? '')),
                 { class: 'generation' }));
         if (kind !== 'generate') {
             parts.push(

@@ -64,8 +64,11 @@ export class JobList {
         if (running && !j.cancel_requested)
             actions.push(el('button', { class: 'small', 'data-action': 'cancel', onclick: () => this.cancel(j.id) }, 'cancel'));
         if (j.state === 'done') {
-            actions.push(el('button', { class: 'small primary', 'data-action': 'plot', onclick: () => this.onPlot(j.id) }, 'plot'));
-            actions.push(el('a', { href: `/api/jobs/${j.id}/series?format=csv`, download: `job-${j.id}.csv` }, 'CSV'));
+            // a generation job has no test series to plot; its CSV is the generation's
+            const series = j.kind === 'generate' ? 'generation' : 'main';
+            if (j.kind !== 'generate')
+                actions.push(el('button', { class: 'small primary', 'data-action': 'plot', onclick: () => this.onPlot(j.id) }, 'plot'));
+            actions.push(el('a', { href: `/api/jobs/${j.id}/series?name=${series}&format=csv`, download: `job-${j.id}-${series}.csv` }, 'CSV'));
         }
         actions.push(el('a', { href: `/api/jobs/${j.id}`, target: '_blank' }, 'JSON'));
         return el('tr', { dataset: { job: j.id, state: j.state } },
@@ -77,7 +80,7 @@ export class JobList {
             el('td', {}, el('div', { class: 'bar', title: fmt(100 * j.progress, 3) + ' %' },
                 el('div', { class: 'fill ' + j.state, style: `width:${pct}%` })), el('span', { class: 'pct' }, pct + ' %')),
             el('td', {}, j.state === 'running' ? duration(j.eta_s) : ''),
-            el('td', {}, j.stage || ''),
+            el('td', {}, running ? j.stage || '' : ''), // a finished job keeps its last stage
             el('td', { class: 'actions' }, actions));
     }
 
