@@ -148,6 +148,7 @@ async function run() {
     await waitForJob(page, base, id);
     await checkClean('job list');
     fs.mkdirSync(outDir, { recursive: true });
+    await page.evaluate(() => window.scrollTo(0, 0)); // the job list sticks to the viewport
     await page.screenshot({ path: path.join(outDir, 'web-e2e-run.png'), fullPage: true });
 
     // The comparison view: the chart must hold every row of the job's series.

@@ -13,10 +13,16 @@ function countsText(c = {}) {
     return STATES.filter((s) => c[s]).map((s) => `${c[s]} ${s}`).join(', ') || 'no jobs';
 }
 
+function cellText(v) {
+    if (v === null || v === undefined) return '–';
+    if (typeof v === 'number') return fmt(v);
+    return typeof v === 'object' ? JSON.stringify(v) : String(v);
+}
+
 function dataTable(columns, rows) {
     return el('table', { class: 'campaign-table' },
         el('thead', {}, el('tr', {}, columns.map((c) => el('th', {}, c)))),
-        el('tbody', {}, rows.map((r) => el('tr', {}, r.map((v) => el('td', {}, typeof v === 'number' ? fmt(v) : v ?? '–'))))));
+        el('tbody', {}, rows.map((r) => el('tr', {}, r.map((v) => el('td', {}, cellText(v)))))));
 }
 
 export class CampaignsView {
@@ -76,6 +82,9 @@ export class CampaignsView {
         this.root.querySelector('#campaign-summary').textContent = `${c.kind}, ${c.state}: ${countsText(c.counts)}`;
         this.root.querySelector('#campaign-cancel').hidden = !(c.state === 'queued' || c.state === 'running');
         const parts = [];
+        if (c.jobs?.length)
+            parts.push(el('h4', {}, 'jobs'), dataTable(['job', 'state', 'progress'],
+                c.jobs.map((j) => [j.id, j.state, `${Math.round(100 * (j.state === 'done' ? 1 : j.progress || 0))} %`])));
         if (c.table?.columns?.length) parts.push(el('h4', {}, 'table'), dataTable(c.table.columns, c.table.rows));
         const liq = c.liquefaction;
         if (liq) {

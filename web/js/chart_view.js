@@ -24,7 +24,7 @@ const whiteBackground = {
 function datasetOptions(d) {
     const base = { label: d.label, data: d.points, borderColor: d.colour, backgroundColor: d.colour, parsing: false };
     if (d.style === 'markers') return { ...base, showLine: false, pointRadius: 4, pointStyle: d.pointStyle || 'circle' };
-    if (d.style === 'regression') return { ...base, showLine: true, pointRadius: 0, borderWidth: 2, borderDash: [8, 4] };
+    if (d.style === 'regression') return { ...base, showLine: true, pointRadius: 0, pointStyle: 'line', borderWidth: 2, borderDash: [8, 4] };
     return { ...base, showLine: true, pointRadius: 1.5, borderWidth: 1.8, borderDash: d.dash || [] };
 }
 
