@@ -93,6 +93,8 @@ export class CampaignsView {
             if (liq.regression) {
                 const r = liq.regression;
                 parts.push(el('p', { id: 'campaign-slope' }, `regression: slope ${fmt(r.slope)} per decade of N, intercept ${fmt(r.intercept)}, r² ${fmt(r.r2, 3)}`));
+            } else if (liq.regression_note) {
+                parts.push(el('p', { class: 'note' }, liq.regression_note));
             }
         }
         this.root.querySelector('#campaign-tables').replaceChildren(...parts);
@@ -101,13 +103,14 @@ export class CampaignsView {
         if (liq) this.drawLiquefaction(liq);
     }
 
-    /// The runs (liquefied: filled; not by max_cycles: open triangles at max_cycles) and the
-    /// service's regression, CSR = intercept + slope log10(N).
+    /// The runs (liquefied: dots; finished without liquefying: triangles at the cycles they ran)
+    /// and the service's regression, CSR = intercept + slope log10(N) (jobs/campaign.cpp).
     drawLiquefaction(liq) {
         const runs = liq.runs || [];
         const liquefied = runs.filter((r) => r.liquefied && r.N_liq > 0).map((r) => ({ x: r.N_liq, y: r.amplitude }));
-        const cap = this.current.max_cycles;
-        const runouts = runs.filter((r) => !r.liquefied && cap > 0).map((r) => ({ x: cap, y: r.amplitude }));
+        const cap = this.current.spec?.max_cycles;
+        const runouts = runs.filter((r) => r.liquefied === false && (r.cycles_run ?? cap) > 0)
+            .map((r) => ({ x: r.cycles_run ?? cap, y: r.amplitude }));
         const datasets = [{ key: 'liquefied', label: 'liquefied', points: liquefied, colour: colour(0), style: 'markers' }];
         if (runouts.length) datasets.push({ key: 'runouts', label: 'no liquefaction by max_cycles', points: runouts, colour: '#7f7f7f', style: 'markers', pointStyle: 'triangle' });
         let subtitle = '';
