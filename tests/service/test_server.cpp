@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fcntl.h>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <set>
 #include <sys/wait.h>
@@ -207,6 +208,11 @@ TEST_CASE("500 submissions from 16 concurrent clients: 500 distinct jobs", "[ser
         });
     }
     for (auto& t : threads) t.join();
+    std::map<int, int> histogram; // status -> count (-1: no answer), shown on a failure
+    for (int s : statuses) ++histogram[s];
+    std::string seen;
+    for (auto [s, n] : histogram) seen += std::to_string(s) + ": " + std::to_string(n) + "  ";
+    INFO("statuses " << seen);
     CHECK(std::count(statuses.begin(), statuses.end(), 201) == total);
     const std::set<std::int64_t> distinct(ids.begin(), ids.end());
     CHECK(distinct.size() == static_cast<std::size_t>(total));
