@@ -6,6 +6,7 @@
 #include "service/execution.hpp"
 #include "service/http_server.hpp"
 #include "service/reference_csv.hpp"
+#include "service/regress.hpp"
 #include "service/submit.hpp"
 #include "service/supervisor.hpp"
 #include "service/text_plot.hpp"
@@ -47,6 +48,10 @@ usage:
   vsl study stability [--full] [--json FILE]
                                        stiff/extreme cases: each runs with a closed energy
                                        balance or stops with a named cause (reduced by default)
+  vsl regress SUITE_DIR [--update] [--only NAME,...] [--threads N] [--report FILE]
+                                       run a suite of reference scenes and compare them with
+                                       their baselines: a table of every drift, exit 1 on drift,
+                                       2 on a suite error; --update records the baselines
   vsl serve [--db PATH] [--host 127.0.0.1] [--port 8080] [--workers K] [--web DIR]
                                        the batch service: REST API + K worker processes
   vsl demo [--db PATH] [--port 8080] [--workers K] [--no-serve]
@@ -595,6 +600,18 @@ int cmd_study(const Args& a) {
     return unexpected == 0 ? 0 : 1;
 }
 
+/// `vsl regress SUITE_DIR ...`: the suite runs in this process; regress.hpp does the work.
+int cmd_regress(const Args& a) {
+    if (a.positional.size() != 1) throw UsageError("regress needs one SUITE_DIR");
+    regress::RegressOptions o;
+    o.suite_dir = a.positional[0];
+    o.update = a.has("update");
+    if (a.options.count("only")) o.only = split_list(a.options.at("only"));
+    o.threads = int_option(a, "threads", 1, 1, 256);
+    o.report_file = a.get("report", "");
+    return regress::run_regress(o, stdout, stderr);
+}
+
 } // namespace
 
 std::string demo_spec_json() {
@@ -619,6 +636,9 @@ int cli_main(int argc, char** argv) {
         if (cmd == "show") return cmd_show(parse_args(argc, argv, 2, {"db", "csv", "columns"}, {}));
         if (cmd == "validate") return cmd_validate(parse_args(argc, argv, 2, {}, {}));
         if (cmd == "study") return cmd_study(parse_args(argc, argv, 2, {"json"}, {"full"}));
+        if (cmd == "regress")
+            return cmd_regress(
+                parse_args(argc, argv, 2, {"only", "threads", "report"}, {"update"}));
         if (cmd == "serve")
             return cmd_serve(parse_args(argc, argv, 2,
                                         {"db", "host", "port", "workers", "web", "port-file"}, {}));

@@ -1,6 +1,6 @@
 #pragma once
-// The `vsl` command line: run, show, serve, worker, demo, validate. apps/vsl_main.cpp only
-// calls cli_main.
+// The `vsl` command line: run, show, validate, study, regress, serve, demo, worker.
+// apps/vsl_main.cpp only calls cli_main.
 #include <string>
 
 namespace vsl::service {

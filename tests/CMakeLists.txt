@@ -23,3 +23,7 @@ endif()
 if(TARGET vsl_service)
     vsl_layer_tests(service vsl_service)
 endif()
+
+# The project's regression suite (regress/suite): every scene against its committed baseline.
+add_test(NAME regress:suite COMMAND vsl regress ${PROJECT_SOURCE_DIR}/regress/suite)
+set_tests_properties(regress:suite PROPERTIES LABELS regress TIMEOUT 600)
