@@ -49,7 +49,7 @@ json to_json(const SceneResult& r) {
 std::optional<jobs::JobOutput> run_scene(const Scene& scene, int threads, SceneResult& result) {
     const auto t0 = std::chrono::steady_clock::now();
     std::optional<jobs::JobOutput> out;
-    std::vector<jobs::Problem> problems;
+    std::vector<jobs::Problem> problems; // none: load_suite validated every scene
     const jobs::JobSpec spec = jobs::parse_spec(with_threads(scene.spec, threads), problems);
     try {
         out = jobs::run_job(spec, {});
@@ -103,9 +103,8 @@ std::string difference_table(const std::vector<SceneResult>& results) {
     for (const auto& r : results)
         for (const auto& c : r.checks) {
             if (c.pass) continue;
-            rows.push_back({r.scene, c.quantity,
-                            c.baseline.is_null() && !c.note.empty() ? "-" : value_text(c.baseline),
-                            c.now.is_null() && !c.note.empty() ? "-" : value_text(c.now),
+            rows.push_back({r.scene, c.quantity, c.in_baseline ? value_text(c.baseline) : "-",
+                            c.in_now ? value_text(c.now) : "-",
                             c.diff ? number_text(*c.diff, "%+.3g") : c.note,
                             c.allowed ? number_text(*c.allowed, "%.3g") : "exact"});
         }

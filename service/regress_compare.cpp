@@ -69,6 +69,7 @@ Check check_value(const std::string& key, const SummaryEntry& e, const json* now
     c.quantity = key;
     c.baseline = e.value;
     if (!now) {
+        c.in_now = false;
         c.pass = false;
         c.note = "no longer in the summary";
         return c;
@@ -137,6 +138,7 @@ std::vector<Check> compare(const Baseline& expected, const jobs::JobOutput& now,
         Check c;
         c.quantity = key;
         c.now = v;
+        c.in_baseline = false;
         c.pass = false;
         c.note = "not in the baseline";
         checks.push_back(c);

@@ -20,8 +20,9 @@ std::map<std::string, nlohmann::json> flatten(const nlohmann::json& summary);
 /// One compared quantity. Numbers carry diff and allowed; other values (bool, string, null,
 /// absent) pass only when equal, and then diff and allowed are empty.
 struct Check {
-    std::string quantity;         ///< a summary key, or "y(x=...)" of a curve point
-    nlohmann::json baseline, now; ///< null also stands for "absent" (see note)
+    std::string quantity; ///< a summary key, or "y(x=...)" of a curve point
+    nlohmann::json baseline, now;
+    bool in_baseline = true, in_now = true; ///< false: absent there (baseline or now is null)
     std::optional<double> diff, allowed;
     std::string note; ///< why a non-numeric check failed ("not in the baseline", ...)
     bool pass = true;
