@@ -100,7 +100,7 @@ TEST_CASE("regress: globs, tolerances and flattened summaries", "[service][regre
     CHECK(flat.count("peak") == 0);
 }
 
-TEST_CASE("regress: a baseline made from an output passes it; changes fail by kind",
+TEST_CASE("regress: a baseline made from an output passes it, and changes fail by kind",
           "[service][regress]") {
     Rules rules;
     rules.summary = {{"steps", true, {}, ""}, {"*", false, {0, 0.01, 0}, ""}};
