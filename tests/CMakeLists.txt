@@ -38,3 +38,7 @@ else()
              COMMAND sh -c "echo 'web:e2e: node is missing: bash scripts/setup.sh installs it'; exit 1")
 endif()
 set_tests_properties(web:e2e PROPERTIES LABELS web TIMEOUT 300)
+
+# The project's regression suite (regress/suite): every scene against its committed baseline.
+add_test(NAME regress:suite COMMAND vsl regress ${PROJECT_SOURCE_DIR}/regress/suite)
+set_tests_properties(regress:suite PROPERTIES LABELS regress TIMEOUT 600)
