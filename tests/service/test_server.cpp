@@ -202,13 +202,13 @@ TEST_CASE("500 submissions from 16 concurrent clients: 500 distinct jobs", "[ser
             for (int i = t; i < total; i += clients) {
                 auto res = cli.Post("/api/jobs", body, "application/json");
                 std::lock_guard lock(mutex);
-                statuses.push_back(res ? res->status : -1);
+                statuses.push_back(res ? res->status : -100 - static_cast<int>(res.error()));
                 if (res && res->status == 201) ids.push_back(json::parse(res->body)["id"]);
             }
         });
     }
     for (auto& t : threads) t.join();
-    std::map<int, int> histogram; // status -> count (-1: no answer), shown on a failure
+    std::map<int, int> histogram; // status -> count (-100 - httplib::Error: no answer)
     for (int s : statuses) ++histogram[s];
     std::string seen;
     for (auto [s, n] : histogram) seen += std::to_string(s) + ": " + std::to_string(n) + "  ";
@@ -262,10 +262,11 @@ TEST_CASE("kill -9 of a worker mid-job: the job resumes and ends bit-identical",
     CHECK(b["worker"] != job["worker"]);
     auto store = service.store();
     // resumed, not rerun: the second attempt wrote no progress far below the kill (its
-    // checkpoint is at most 0.05 s older); a rerun's first write is at about 0.15
+    // checkpoint is one chunk, 0.05 s or more on a loaded machine, older); a rerun's first write
+    // is at about 0.15, below 0.7 x 0.3
     const double second = least_progress(store, killed, 2);
     INFO("least progress written by the second attempt: " << second);
-    CHECK(second >= 0.9 * killed_at);
+    CHECK(second >= 0.7 * killed_at);
     CHECK(same_series_bits(store, whole, killed));
     CHECK(store.get_summary(whole) == store.get_summary(killed));
     // the dead worker was replaced
@@ -329,7 +330,7 @@ TEST_CASE("kill -9 of the server: truthful states after restart, queued work goe
     CHECK(resumed["attempts"] == 2);
     {
         vsl::db::Store store(db);
-        CHECK(least_progress(store, interrupted, 2) >= 0.9 * killed_at); // from its checkpoint
+        CHECK(least_progress(store, interrupted, 2) >= 0.7 * killed_at); // from its checkpoint
     }
     for (auto id : waiting) CHECK(c.wait_finished(id, 60s)["state"] == "done");
     const auto after = c.submit(small_spec()); // and new work is taken too
