@@ -12,10 +12,14 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
+#include <sstream>
 #include <string>
+#include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
 
@@ -51,6 +55,32 @@ class TempDir {
   private:
     std::filesystem::path path_;
 };
+
+/// What a `vsl` command printed and returned.
+struct Run {
+    int code = -1;
+    std::string out, err;
+};
+
+inline std::string slurp(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+/// Runs `vsl ARGS` in `dir` (shell words, already quoted), capturing both streams.
+inline Run run_vsl(const TempDir& dir, const std::string& args) {
+    const std::string out = dir.file("stdout"), err = dir.file("stderr");
+    const std::string cmd = "cd '" + dir.path().string() + "' && '" + vsl_binary() + "' " + args +
+                            " >'" + out + "' 2>'" + err + "' </dev/null";
+    const int status = std::system(cmd.c_str());
+    Run r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+}
 
 /// A drained test of about 0.7 s on one core (300 spheres to 2 % axial strain).
 inline json small_spec() {

@@ -6,9 +6,7 @@
 #include "service/accuracy.hpp"
 
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
-#include <sstream>
 
 using namespace vsl::service;
 using namespace vsl::service::test;
@@ -68,16 +66,10 @@ TEST_CASE("accuracy errors on made-up curves are the expected ones", "[service][
 TEST_CASE("vsl study accuracy runs the reduced study of the paper's setups end to end",
           "[service][accuracy][study]") {
     TempDir dir;
-    const std::string cmd = vsl_binary() + " study accuracy --workers 2 --db " +
-                            dir.file("study.db") + " --json " + dir.file("study.json") + " --svg " +
-                            dir.file("study.svg") + " > " + dir.file("out.txt") + " 2> " +
-                            dir.file("err.txt");
-    const int rc = std::system(cmd.c_str());
-    std::ifstream out(dir.file("out.txt")), err(dir.file("err.txt"));
-    std::stringstream text;
-    text << out.rdbuf() << err.rdbuf();
-    INFO(text.str().substr(text.str().size() > 4000 ? text.str().size() - 4000 : 0));
-    REQUIRE(rc == 0);
+    const Run r = run_vsl(dir, "study accuracy --workers 2 --db study.db --json study.json "
+                               "--svg study.svg");
+    INFO(r.out << r.err.substr(r.err.size() > 4000 ? r.err.size() - 4000 : 0));
+    REQUIRE(r.code == 0);
     json view;
     std::ifstream(dir.file("study.json")) >> view;
     CHECK(view["kind"] == "accuracy_study");
@@ -111,8 +103,7 @@ TEST_CASE("vsl study accuracy runs the reduced study of the paper's setups end t
     REQUIRE(row);
     CHECK(row->kind == "accuracy_study");
     CHECK(row->summary_json);
-    std::ifstream svg_file(dir.file("study.svg"));
-    const std::string svg((std::istreambuf_iterator<char>(svg_file)), {});
+    const std::string svg = slurp(dir.file("study.svg"));
     CHECK(svg.rfind("<svg", 0) == 0);
     CHECK(svg.find("drained loose") != std::string::npos);
     CHECK(svg.find("<circle") != std::string::npos);

@@ -12,31 +12,6 @@ using namespace vsl::service::test;
 
 namespace {
 
-struct Run {
-    int code = -1;
-    std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-/// Runs `vsl ARGS` in `dir` (shell words, already quoted), capturing both streams.
-Run run_vsl(const TempDir& dir, const std::string& args) {
-    const std::string out = dir.file("stdout"), err = dir.file("stderr");
-    const std::string cmd = "cd '" + dir.path().string() + "' && '" + vsl_binary() + "' " + args +
-                            " >'" + out + "' 2>'" + err + "' </dev/null";
-    const int status = std::system(cmd.c_str());
-    Run r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-}
-
 void write(const std::string& path, const std::string& text) {
     std::ofstream(path) << text;
 }

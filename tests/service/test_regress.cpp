@@ -11,35 +11,17 @@
 
 using namespace vsl::service::regress;
 using nlohmann::json;
+using vsl::service::test::Run;
+using vsl::service::test::slurp;
 using vsl::service::test::TempDir;
 namespace fs = std::filesystem;
 namespace jobs = vsl::jobs;
 
 namespace {
 
-struct Run {
-    int code = -1;
-    std::string out, err;
-};
-
-std::string slurp(const fs::path& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 /// `vsl regress ARGS` with both streams captured.
 Run regress(const TempDir& dir, const std::string& args) {
-    const std::string out = dir.file("stdout"), err = dir.file("stderr");
-    const std::string cmd = "'" + vsl::service::test::vsl_binary() + "' regress " + args + " >'" +
-                            out + "' 2>'" + err + "' </dev/null";
-    const int status = std::system(cmd.c_str());
-    Run r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
+    return vsl::service::test::run_vsl(dir, "regress " + args);
 }
 
 bool has(const std::string& text, const std::string& part) {
