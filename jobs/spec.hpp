@@ -18,7 +18,9 @@ inline constexpr long long max_spheres = 200000;
 
 /// Loading-rate and integrator settings shared by every job kind.
 struct Numerics {
-    double inertial_number = 1e-3; ///< target inertial number of the loading (sets strain rates)
+    /// Target inertial number of the loading (sets strain rates); 3e-3: the cheapest rung of the
+    /// accuracy study whose errors stay below the seed scatter in all three tests (docs/accuracy.md).
+    double inertial_number = 3e-3;
     double strain_rate = 0;        ///< if > 0, 1/s, used instead of inertial_number
     double damping = 0.2;
     double dt_safety = 0.5;

@@ -32,8 +32,10 @@ std::optional<double> value_at(const std::vector<double>& x, const std::vector<d
     return resample(x, y, {at})[0];
 }
 
-/// The errors of `run` against `ref`. Relative for stresses (to the reference's value or
-/// peak), absolute for eps_v (a strain near zero has no useful relative error).
+/// The errors of `run` against `ref`. q errors are relative to the reference's peak q and p'
+/// errors to its initial p' (a liquefying sample's p' and residual q go to zero, where a
+/// relative error means nothing); eps_v errors are absolute (a strain near zero has no useful
+/// relative error either).
 json errors_of(const TestCurves& run, const TestCurves& ref, bool drained) {
     json e = json::object();
     const auto& s_run = second_of(run, drained);
@@ -43,13 +45,13 @@ json errors_of(const TestCurves& run, const TestCurves& ref, bool drained) {
     e["q_peak"] = (qp - qp_ref) / qp_ref;
     for (auto [key, at] : {std::pair{"second_at_5pct", 0.05}, std::pair{"second_at_10pct", 0.10}}) {
         const auto a = value_at(run.eps1, s_run, at), b = value_at(ref.eps1, s_ref, at);
-        e[key] = a && b ? json(drained ? *a - *b : (*a - *b) / *b) : json(nullptr);
+        e[key] = a && b ? json(drained ? *a - *b : (*a - *b) / ref.p_kPa.front()) : json(nullptr);
     }
     try {
         const std::vector<Curve> q = {{"ref", ref.eps1, ref.q_kPa}, {"run", run.eps1, run.q_kPa}};
         const Comparison cq = compare_curves(q, 0, 200);
         const double end = cq.grid.back();
-        e["q_residual"] = (cq.y[1].back() - cq.y[0].back()) / cq.y[0].back();
+        e["q_residual"] = (cq.y[1].back() - cq.y[0].back()) / qp_ref;
         e["q_rms"] = cq.metrics[1].rms / qp_ref;
         const std::vector<Curve> s = {{"ref", ref.eps1, s_ref}, {"run", run.eps1, s_run}};
         const Comparison cs = compare_curves(s, 0, 200);
@@ -129,8 +131,8 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
         }
         const json scatter = scatter_of(seed_errors);
         json rows = json::array();
-        std::map<std::string, json> series;                      // factor -> [[wall_s, q_rms], ...]
-        std::map<std::string, std::pair<double, json>> cheapest; // factor -> (wall, value)
+        std::map<std::string, json> series; // factor -> [[wall_s, q_rms], ...]
+        std::map<std::string, std::vector<std::pair<json, bool>>> rungs; // factor -> (value, ok)
         for (std::size_t i : members) {
             const json& tags = plan.jobs[i].tags;
             const std::string factor = tags["factor"];
@@ -142,26 +144,44 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
                 const json& e = errors[i];
                 row["wall_s"] = runs[i].wall_s;
                 row["speedup"] = runs[i].wall_s > 0 ? json(ref_wall / runs[i].wall_s) : json();
+                // Steps x spheres: the cost a loaded machine's wall time cannot blur.
+                const json& sm = runs[i].summary;
+                if (sm.is_object() && sm.contains("steps")) {
+                    row["steps"] = sm["steps"];
+                    const double spheres = sm.value("sample", json::object()).value("spheres", 0.0);
+                    row["particle_steps"] = sm["steps"].get<double>() * spheres;
+                }
                 row["errors"] = e;
+                const bool varied = factor != "reference" && factor != "seed";
                 const bool ok = factor == "reference" || below(e, scatter);
-                row["below_scatter"] = ok;
-                if (factor != "reference" && factor != "seed") {
+                row["below_scatter"] = factor == "seed" ? json() : json(ok);
+                if (varied) {
                     if (e["q_rms"].is_number() && e["q_rms"].get<double>() > 0)
                         series[factor].push_back(
                             json::array({runs[i].wall_s, e["q_rms"], tags["value"]}));
-                    if (ok && (!cheapest.count(factor) || runs[i].wall_s < cheapest[factor].first))
-                        cheapest[factor] = {runs[i].wall_s, tags["value"]};
+                    rungs[factor].emplace_back(tags["value"], ok);
                 }
             }
-            json trow = {label, factor, tags["value"], runs[i].state, row.value("wall_s", json())};
+            json trow = {label,
+                         factor,
+                         tags["value"],
+                         runs[i].state,
+                         row.value("wall_s", json()),
+                         row.value("particle_steps", json())};
             for (const std::string& m : kMetrics)
                 trow.push_back(errors.count(i) ? cell(errors[i], m) : json());
             trow.push_back(row.value("below_scatter", json()));
             table_rows.push_back(trow);
             rows.push_back(std::move(row));
         }
+        // Per setting, the cheapest rung such that it and every costlier one are below the
+        // scatter (rungs are listed cheap to costly; the reference is the costliest).
         json recommended = json::object();
-        for (const auto& [factor, pick] : cheapest) recommended[factor] = pick.second;
+        for (const auto& [factor, list] : rungs) {
+            json pick = plan.canonical["ladders"][factor].back();
+            for (auto it = list.rbegin(); it != list.rend() && it->second; ++it) pick = it->first;
+            recommended[factor] = pick;
+        }
         for (auto& [factor, points] : series)
             plot_series.push_back({{"test", label}, {"label", factor}, {"points", points}});
         plot_series.push_back({{"test", label},
@@ -175,7 +195,7 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
         test["recommended"] = recommended;
         tests.push_back(std::move(test));
     }
-    json columns = {"test", "factor", "value", "state", "wall_s"};
+    json columns = {"test", "factor", "value", "state", "wall_s", "particle_steps"};
     for (const std::string& m : kMetrics) columns.push_back(m);
     columns.push_back("below_scatter");
     return {{"table", {{"columns", columns}, {"rows", table_rows}}},
@@ -183,10 +203,11 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
              {{"tests", tests},
               {"metrics",
                {{"q_peak", "relative error of the peak deviator stress"},
-                {"second_at_5pct", "eps_v error (absolute; drained) or relative p' error "
-                                   "(undrained) at eps1 = 5 %"},
+                {"second_at_5pct", "at eps1 = 5 %: eps_v error (absolute; drained) or p' error "
+                                   "/ initial p' (undrained)"},
                 {"second_at_10pct", "the same at eps1 = 10 %"},
-                {"q_residual", "relative error of q at the end of the common strain range"},
+                {"q_residual", "error of q at the end of the common strain range / reference "
+                               "peak q"},
                 {"q_rms", "RMS of the q curve's error over the common range / reference peak q"},
                 {"second_rms", "RMS of the eps_v (or p') curve's error / its largest magnitude"},
                 {"scatter", "RMS over the other seeds of their errors against the reference "

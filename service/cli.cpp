@@ -48,9 +48,10 @@ usage:
   vsl show ID [--db PATH] [--csv SERIES [--columns a,b]]
                                        a job's state and summary, or one series as CSV
   vsl validate SPEC.json               check a spec: every problem, or the canonical spec
-  vsl campaign CAMPAIGN.json [--db PATH] [--workers K] [--json FILE]
-                                       queue a campaign (liquefaction curve or sweep), run it
-                                       here on K workers, print its table and regression
+  vsl campaign CAMPAIGN.json [--db PATH] [--workers K] [--json FILE] [--svg FILE]
+                                       queue a campaign (liquefaction curve, sweep, accuracy
+                                       study), run it here on K workers, print its table and
+                                       regression; `vsl campaign show ID` prints a stored one
   vsl study stability [--full] [--json FILE]
                                        stiff/extreme cases: each runs with a closed energy
                                        balance or stops with a named cause (reduced by default)
@@ -651,44 +652,6 @@ void write_text(const std::string& path, const std::string& text) {
     if (!out) throw std::runtime_error("cannot write " + path);
 }
 
-/// `vsl campaign FILE`: a campaign run here; its table, and a liquefaction curve's regression.
-int cmd_campaign(const Args& a) {
-    if (a.positional.size() != 1) throw UsageError("campaign needs one CAMPAIGN.json");
-    auto spec = read_spec_file(a.positional[0]);
-    if (!spec) return 2;
-    const std::string db_path = a.get("db", "vsl.db");
-    const int workers = int_option(a, "workers", cores(), 1, 256);
-    jobs::CampaignPlan plan;
-    {
-        db::Store store(db_path);
-        std::vector<Problem> problems;
-        plan = check_campaign(store, *spec, problems);
-        if (!problems.empty()) {
-            print_problems(a.positional[0], problems);
-            return 2;
-        }
-    }
-    SignalWaiter signals;
-    const json view = run_campaign_here(db_path, plan, workers, signals);
-    print_table(view["table"]);
-    if (view.contains("liquefaction")) {
-        const json& reg = view["liquefaction"]["regression"];
-        if (reg.is_object())
-            std::printf("\nq_cyc/(2 p0) = %.4f %+.4f log10 N  (r2 %.3f, %s liquefied runs; "
-                        "paper: slope -0.0365 model, -0.0299 experiments)\n",
-                        reg["intercept"].get<double>(), reg["slope"].get<double>(),
-                        reg["r2"].get<double>(), reg["points"].dump().c_str());
-        else
-            std::printf("\nno regression: %s\n",
-                        view["liquefaction"]["regression_note"].get<std::string>().c_str());
-    }
-    if (a.options.count("json")) write_text(a.options.at("json"), view.dump(1) + "\n");
-    std::fprintf(stderr, "vsl: campaign %lld %s\n",
-                 static_cast<long long>(view["id"].get<std::int64_t>()),
-                 view["state"].get<std::string>().c_str());
-    return view["state"] == "done" ? 0 : 1;
-}
-
 /// The error-against-wall-time charts of an accuracy study's view, one per test.
 std::vector<SvgChart> accuracy_charts(const json& view) {
     const json& plot = view["accuracy"]["plot"];
@@ -706,6 +669,70 @@ std::vector<SvgChart> accuracy_charts(const json& view) {
         charts.back().series.push_back(std::move(series));
     }
     return charts;
+}
+
+/// Each test's reference, seed scatter and the cheapest settings below it.
+void print_accuracy(const json& view) {
+    for (const json& t : view["accuracy"]["tests"]) {
+        std::printf("\n%s: reference %s s; seed scatter:", t["label"].get<std::string>().c_str(),
+                    t.value("reference_wall_s", json()).dump().c_str());
+        const json scatter = t.value("scatter", json::object());
+        for (auto it = scatter.begin(); it != scatter.end(); ++it)
+            std::printf(" %s %s", it.key().c_str(), cell_text(it.value()).c_str());
+        std::printf("\n  cheapest below the scatter: %s\n",
+                    t.value("recommended", json::object()).dump().c_str());
+    }
+}
+
+/// `vsl campaign FILE`: a campaign run here; its table, and a liquefaction curve's regression.
+int cmd_campaign(const Args& a) {
+    const bool show = a.positional.size() == 2 && a.positional[0] == "show";
+    if (a.positional.size() != 1 && !show)
+        throw UsageError("campaign needs one CAMPAIGN.json, or: show ID");
+    const std::string db_path = a.get("db", "vsl.db");
+    json view;
+    if (show) {
+        db::Store store(db_path);
+        const auto row = store.get_campaign(std::stoll(a.positional[1]));
+        if (!row) throw std::runtime_error("no campaign " + a.positional[1] + " in " + db_path);
+        view = campaign_view(store, *row, true);
+    } else {
+        auto spec = read_spec_file(a.positional[0]);
+        if (!spec) return 2;
+        const int workers = int_option(a, "workers", cores(), 1, 256);
+        jobs::CampaignPlan plan;
+        {
+            db::Store store(db_path);
+            std::vector<Problem> problems;
+            plan = check_campaign(store, *spec, problems);
+            if (!problems.empty()) {
+                print_problems(a.positional[0], problems);
+                return 2;
+            }
+        }
+        SignalWaiter signals;
+        view = run_campaign_here(db_path, plan, workers, signals);
+    }
+    print_table(view["table"]);
+    if (view.contains("accuracy")) print_accuracy(view);
+    if (a.options.count("svg") && view.contains("accuracy"))
+        write_text(a.options.at("svg"), render_svg(accuracy_charts(view)));
+    if (view.contains("liquefaction")) {
+        const json& reg = view["liquefaction"]["regression"];
+        if (reg.is_object())
+            std::printf("\nq_cyc/(2 p0) = %.4f %+.4f log10 N  (r2 %.3f, %s liquefied runs; "
+                        "paper: slope -0.0365 model, -0.0299 experiments)\n",
+                        reg["intercept"].get<double>(), reg["slope"].get<double>(),
+                        reg["r2"].get<double>(), reg["points"].dump().c_str());
+        else
+            std::printf("\nno regression: %s\n",
+                        view["liquefaction"]["regression_note"].get<std::string>().c_str());
+    }
+    if (a.options.count("json")) write_text(a.options.at("json"), view.dump(1) + "\n");
+    std::fprintf(stderr, "vsl: campaign %lld %s\n",
+                 static_cast<long long>(view["id"].get<std::int64_t>()),
+                 view["state"].get<std::string>().c_str());
+    return view["state"] == "done" ? 0 : 1;
 }
 
 /// `vsl study accuracy`: the error of cheaper settings against the costliest, and the seed
@@ -727,15 +754,7 @@ int cmd_study_accuracy(const Args& a) {
     SignalWaiter signals;
     const json view = run_campaign_here(db_path, plan, workers, signals);
     print_table(view["table"]);
-    for (const json& t : view["accuracy"]["tests"]) {
-        std::printf("\n%s: reference %s s; seed scatter:", t["label"].get<std::string>().c_str(),
-                    t.value("reference_wall_s", json()).dump().c_str());
-        const json scatter = t.value("scatter", json::object());
-        for (auto it = scatter.begin(); it != scatter.end(); ++it)
-            std::printf(" %s %s", it.key().c_str(), cell_text(it.value()).c_str());
-        std::printf("\n  cheapest below the scatter: %s\n",
-                    t.value("recommended", json::object()).dump().c_str());
-    }
+    print_accuracy(view);
     if (a.options.count("json")) write_text(a.options.at("json"), view.dump(1) + "\n");
     if (a.options.count("svg")) write_text(a.options.at("svg"), render_svg(accuracy_charts(view)));
     std::fprintf(stderr, "vsl: accuracy study stored as campaign %lld in %s (%s)\n",
@@ -810,7 +829,7 @@ int cli_main(int argc, char** argv) {
         if (cmd == "show") return cmd_show(parse_args(argc, argv, 2, {"db", "csv", "columns"}, {}));
         if (cmd == "validate") return cmd_validate(parse_args(argc, argv, 2, {}, {}));
         if (cmd == "campaign")
-            return cmd_campaign(parse_args(argc, argv, 2, {"db", "workers", "json"}, {}));
+            return cmd_campaign(parse_args(argc, argv, 2, {"db", "workers", "json", "svg"}, {}));
         if (cmd == "study")
             return cmd_study(parse_args(argc, argv, 2, {"json", "svg", "db", "workers"}, {"full"}));
         if (cmd == "regress")

@@ -26,7 +26,7 @@ export const GENERATION_FIELDS = [
 
 /// Loading rate and integrator settings (Numerics), shared by every kind.
 export const NUMERICS_FIELDS = [
-    { key: 'inertial_number', label: 'inertial number I', unit: '-', value: 0.001 },
+    { key: 'inertial_number', label: 'inertial number I', unit: '-', value: 0.003 },
     { key: 'density_scale', label: 'density scale', unit: '-', value: 1 },
     { key: 'damping', label: 'damping', unit: '-', value: 0.2 },
     { key: 'records', label: 'records', unit: 'rows', value: 400, integer: true },
