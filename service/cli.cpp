@@ -771,6 +771,10 @@ int cmd_campaign(const Args& a) {
             db::Store store(db_path);
             std::vector<Problem> problems;
             plan = check_campaign(store, *spec, problems);
+            if (plan.executor != "local")
+                problems.push_back({"executor", "`vsl campaign` runs its jobs here (local); queue "
+                                                "a Slurm campaign on `vsl serve --executor slurm` "
+                                                "with POST /api/campaigns"});
             if (!problems.empty()) {
                 print_problems(a.positional[0], problems);
                 return 2;
