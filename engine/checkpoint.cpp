@@ -92,6 +92,7 @@ struct SceneAccess {
                 static_cast<std::size_t>(c.j[k]) >= n || c.shift[k] > 26)
                 throw std::runtime_error("checkpoint contact index out of range");
         c.build_adjacency(n);
+        c.set_pair_constants(p.radius);
         s.select_kernel();
         return s;
     }

@@ -131,6 +131,7 @@ void Scene::update_neighbours(bool force) {
     contacts = std::move(next);
     contacts.resize_outputs(rolling);
     contacts.build_adjacency(n);
+    contacts.set_pair_constants(P.radius);
     for (auto& d : P.drift) d.setZero();
     max_drift_ = 0;
     h_at_build_ = h;

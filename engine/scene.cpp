@@ -146,7 +146,8 @@ Mat3 Scene::affine_stiffness() const {
 
 void Scene::integrate() {
     Particles& P = particles;
-    const ContactList& C = contacts;
+    ContactList& C = contacts;
+    const bool compact = C.touching_list_valid;
     const Mat3 L = cell.vel_grad;
     const double dt = dt_, damp = integrator_.damping;
     const bool energy_on = track_energy_;
@@ -164,15 +165,35 @@ void Scene::integrate() {
             for (std::size_t p = begin; p < end; ++p) {
                 // Gather in a fixed order: bit-identical sums whatever the thread count.
                 Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-                for (Index k = C.adj_start[p]; k < C.adj_start[p + 1]; ++k) {
-                    const Index e = C.adj[k], c = e >> 1;
-                    if (e & 1) {
-                        f -= C.force[c];
-                        t += C.torque_j[c];
-                    } else {
-                        f += C.force[c];
-                        t += C.torque_i[c];
+                const Index first = C.adj_start[p];
+                if (compact) {
+                    const Index last = first + C.touching_count[p];
+                    for (Index k = first; k < last; ++k) {
+                        const Index e = C.touching_adj[k], c = e >> 1;
+                        if (e & 1) {
+                            f -= C.force[c];
+                            t += C.torque_j[c];
+                        } else {
+                            f += C.force[c];
+                            t += C.torque_i[c];
+                        }
                     }
+                } else {
+                    // All pairs, and the list of the touching ones for the next steps.
+                    Index kept = first;
+                    for (Index k = first; k < C.adj_start[p + 1]; ++k) {
+                        const Index e = C.adj[k], c = e >> 1;
+                        if (e & 1) {
+                            f -= C.force[c];
+                            t += C.torque_j[c];
+                        } else {
+                            f += C.force[c];
+                            t += C.torque_i[c];
+                        }
+                        C.touching_adj[kept] = e;
+                        kept += C.touching[c];
+                    }
+                    C.touching_count[p] = kept - first;
                 }
                 P.force[p] = f;
                 P.torque[p] = t;
@@ -207,6 +228,7 @@ void Scene::integrate() {
         energy.boundary_work += b.kinetic_work;
     }
     if (energy_on) energy.boundary_work -= dt * (sums_.stress_sum.cwiseProduct(L)).sum();
+    C.touching_list_valid = true;
     max_drift_ = std::sqrt(max_drift2);
     cell.h = affine * cell.h;
     time += dt;

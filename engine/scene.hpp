@@ -37,6 +37,8 @@ struct StepSums {
 struct ContactBlockSums {
     Mat3 stress = Mat3::Zero();
     double max_overlap = 0, sliding = 0, rolling = 0, broken = 0;
+    std::size_t begin = 0;  ///< first pair of the block
+    std::size_t formed = 0; ///< contacts that formed, listed in Scene::formed_ from begin
 };
 struct ParticleBlockSums {
     double max_drift2 = 0, damping = 0, kinetic_work = 0;
@@ -116,6 +118,7 @@ class Scene {
     Mat3 stiffness_cache_ = Mat3::Zero();
     std::int64_t stiffness_step_ = -1;
     std::vector<ContactBlockSums> contact_blocks_;
+    std::vector<Index> formed_;
     std::vector<ParticleBlockSums> particle_blocks_;
     using Kernel = void (*)(Scene&);
     Kernel kernel_ = nullptr;
