@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -207,6 +208,46 @@ inline void check_error_shape(const json& body, const std::string& code) {
         REQUIRE(p.at("field").is_string());
         REQUIRE(p.at("message").is_string());
     }
+}
+
+/// Loose 300-sphere samples (about 1 s to generate, a few seconds per cyclic test on one core)
+/// under a liquefaction curve of 3 amplitudes x 2 seeds.
+inline json small_liquefaction_curve() {
+    return json::parse(R"({"kind":"liquefaction_curve","name":"small loose",
+        "sample":{"generate":{"spheres":300,"target_porosity":0.46,"adhesion_kPa":3000,
+                  "p0_kPa":300,"numerics":{"inertial_number":0.01,"density_scale":100}}},
+        "test":{"numerics":{"inertial_number":0.005,"records":100}},
+        "amplitudes":[0.08,0.12,0.16],"seeds":[1,2],"max_cycles":30})");
+}
+
+/// Polls GET /api/campaigns/{id} until the campaign has ended (or `timeout`); returns it.
+inline json wait_campaign(Client& c, std::int64_t id, std::chrono::milliseconds timeout) {
+    json view;
+    wait_until(
+        [&] {
+            view = c.get("/api/campaigns/" + std::to_string(id)).body;
+            const std::string s = view.value("state", "");
+            return s != "queued" && s != "running" && s != "cancelling";
+        },
+        timeout, std::chrono::milliseconds(200));
+    return view;
+}
+
+/// Summary and every series of two jobs equal, bit for bit.
+inline bool same_result_bits(vsl::db::Store& store, std::int64_t a, std::int64_t b) {
+    if (!store.get_summary(a) || store.get_summary(a) != store.get_summary(b)) return false;
+    const auto ia = store.series_info(a), ib = store.series_info(b);
+    if (ia.size() != ib.size() || ia.empty()) return false;
+    for (std::size_t s = 0; s < ia.size(); ++s) {
+        const auto da = store.read_series(a, ia[s].name), db = store.read_series(b, ib[s].name);
+        if (!da || !db || da->columns != db->columns) return false;
+        for (std::size_t c = 0; c < da->data.size(); ++c)
+            if (da->data[c].size() != db->data[c].size() ||
+                std::memcmp(da->data[c].data(), db->data[c].data(),
+                            da->data[c].size() * sizeof(double)) != 0)
+                return false;
+    }
+    return true;
 }
 
 /// API + HTTP server on 127.0.0.1 (any free port) + `workers` worker processes, on a database

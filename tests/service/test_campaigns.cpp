@@ -8,31 +8,6 @@
 using namespace vsl::service::test;
 using nlohmann::json;
 
-namespace {
-
-/// Loose small samples (about 1 s to generate, a few seconds per cyclic test on one core).
-json small_liquefaction_curve() {
-    return json::parse(R"({"kind":"liquefaction_curve","name":"small loose",
-        "sample":{"generate":{"spheres":300,"target_porosity":0.46,"adhesion_kPa":3000,
-                  "p0_kPa":300,"numerics":{"inertial_number":0.01,"density_scale":100}}},
-        "test":{"numerics":{"inertial_number":0.005,"records":100}},
-        "amplitudes":[0.08,0.12,0.16],"seeds":[1,2],"max_cycles":30})");
-}
-
-json wait_campaign(Client& c, std::int64_t id, std::chrono::seconds timeout) {
-    json view;
-    wait_until(
-        [&] {
-            view = c.get("/api/campaigns/" + std::to_string(id)).body;
-            const std::string s = view.value("state", "");
-            return s != "queued" && s != "running" && s != "cancelling";
-        },
-        timeout, std::chrono::milliseconds(200));
-    return view;
-}
-
-} // namespace
-
 TEST_CASE("a liquefaction campaign of 3 amplitudes x 2 seeds runs to its regression",
           "[service][campaign]") {
     LiveService service(2);

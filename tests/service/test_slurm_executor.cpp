@@ -111,22 +111,6 @@ struct Rig {
     void poll() { executor->poll_once(); }
 };
 
-bool same_result_bits(Store& store, std::int64_t a, std::int64_t b) {
-    if (store.get_summary(a) != store.get_summary(b) || !store.get_summary(a)) return false;
-    const auto ia = store.series_info(a), ib = store.series_info(b);
-    if (ia.size() != ib.size() || ia.empty()) return false;
-    for (std::size_t s = 0; s < ia.size(); ++s) {
-        const auto da = store.read_series(a, ia[s].name), db = store.read_series(b, ib[s].name);
-        if (!da || !db || da->columns != db->columns) return false;
-        for (std::size_t c = 0; c < da->data.size(); ++c)
-            if (da->data[c].size() != db->data[c].size() ||
-                std::memcmp(da->data[c].data(), db->data[c].data(),
-                            da->data[c].size() * sizeof(double)) != 0)
-                return false;
-    }
-    return true;
-}
-
 /// The same spec run by a local worker in the same store, for comparison.
 std::int64_t run_locally(Rig& rig, const json& spec) {
     const auto id = rig.queue(spec, "local");

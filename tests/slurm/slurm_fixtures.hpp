@@ -78,23 +78,6 @@ class SlurmService {
     std::unique_ptr<HttpServer> http_;
 };
 
-/// Summary and every series of two jobs equal, bit for bit.
-inline bool same_result_bits(db::Store& store, std::int64_t a, std::int64_t b) {
-    if (!store.get_summary(a) || store.get_summary(a) != store.get_summary(b)) return false;
-    const auto ia = store.series_info(a), ib = store.series_info(b);
-    if (ia.size() != ib.size() || ia.empty()) return false;
-    for (std::size_t s = 0; s < ia.size(); ++s) {
-        const auto da = store.read_series(a, ia[s].name), db = store.read_series(b, ib[s].name);
-        if (!da || !db || da->columns != db->columns) return false;
-        for (std::size_t c = 0; c < da->data.size(); ++c)
-            if (da->data[c].size() != db->data[c].size() ||
-                std::memcmp(da->data[c].data(), db->data[c].data(),
-                            da->data[c].size() * sizeof(double)) != 0)
-                return false;
-    }
-    return true;
-}
-
 /// The pid in the last line of a job folder's starts file ("host:pid ms"); 0 when none.
 inline pid_t last_task_pid(const JobFolder& folder) {
     std::ifstream in(folder.starts());

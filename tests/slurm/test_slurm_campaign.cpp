@@ -11,11 +11,9 @@ namespace {
 
 /// Two amplitudes on one loose seed: a generation and two cyclic tests.
 json small_liquefaction_curve(const std::string& executor) {
-    json j = json::parse(R"({"kind":"liquefaction_curve","name":"small loose",
-        "sample":{"generate":{"spheres":300,"target_porosity":0.46,"adhesion_kPa":3000,
-                  "p0_kPa":300,"numerics":{"inertial_number":0.01,"density_scale":100}}},
-        "test":{"numerics":{"inertial_number":0.005,"records":100}},
-        "amplitudes":[0.12,0.16],"seeds":[1],"max_cycles":30})");
+    json j = vsl::service::test::small_liquefaction_curve();
+    j["amplitudes"] = {0.12, 0.16};
+    j["seeds"] = {1};
     j["executor"] = executor;
     return j;
 }
@@ -25,18 +23,6 @@ std::int64_t post_campaign(Client& c, const json& spec) {
     INFO(r.text);
     REQUIRE(r.status == 201);
     return r.body.at("id").get<std::int64_t>();
-}
-
-json wait_campaign(Client& c, std::int64_t id, std::chrono::seconds timeout) {
-    json view;
-    wait_until(
-        [&] {
-            view = c.get("/api/campaigns/" + std::to_string(id)).body;
-            const std::string s = view.value("state", "");
-            return s != "queued" && s != "running" && s != "cancelling";
-        },
-        timeout, 250ms);
-    return view;
 }
 
 /// The Slurm tasks of this service's arrays still pending or running.
