@@ -294,13 +294,15 @@ TEST_CASE("kill -9 of the server: truthful states after restart, queued work goe
         interrupted = c.submit(checkpointed_spec());
         for (int i = 0; i < 2; ++i) waiting.push_back(c.submit(small_spec()));
         json job;
-        REQUIRE(wait_until(
+        const bool caught = wait_until(
             [&] {
                 job = c.job(interrupted);
                 return job["state"] == "running" && job["has_checkpoint"] == true &&
                        job["progress"].get<double>() >= 0.3;
             },
-            60s, 10ms));
+            60s, 10ms);
+        INFO("the interrupted job when the wait ended: " << job.dump());
+        REQUIRE(caught);
         dead_worker = job["worker"];
         killed_at = job["progress"];
         server.kill9();
