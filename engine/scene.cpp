@@ -165,33 +165,29 @@ void Scene::integrate() {
             for (std::size_t p = begin; p < end; ++p) {
                 // Gather in a fixed order: bit-identical sums whatever the thread count.
                 Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+                // Adjacency entry e: pair e >> 1, this particle its j side when e & 1.
+                auto add = [&](Index e) {
+                    const Index c = e >> 1;
+                    if (e & 1) {
+                        f -= C.force[c];
+                        t += C.torque_j[c];
+                    } else {
+                        f += C.force[c];
+                        t += C.torque_i[c];
+                    }
+                };
                 const Index first = C.adj_start[p];
                 if (compact) {
                     const Index last = first + C.touching_count[p];
-                    for (Index k = first; k < last; ++k) {
-                        const Index e = C.touching_adj[k], c = e >> 1;
-                        if (e & 1) {
-                            f -= C.force[c];
-                            t += C.torque_j[c];
-                        } else {
-                            f += C.force[c];
-                            t += C.torque_i[c];
-                        }
-                    }
+                    for (Index k = first; k < last; ++k) add(C.touching_adj[k]);
                 } else {
                     // All pairs, and the list of the touching ones for the next steps.
                     Index kept = first;
                     for (Index k = first; k < C.adj_start[p + 1]; ++k) {
-                        const Index e = C.adj[k], c = e >> 1;
-                        if (e & 1) {
-                            f -= C.force[c];
-                            t += C.torque_j[c];
-                        } else {
-                            f += C.force[c];
-                            t += C.torque_i[c];
-                        }
+                        const Index e = C.adj[k];
+                        add(e);
                         C.touching_adj[kept] = e;
-                        kept += C.touching[c];
+                        kept += C.touching[e >> 1];
                     }
                     C.touching_count[p] = kept - first;
                 }
