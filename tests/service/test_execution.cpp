@@ -139,8 +139,10 @@ TEST_CASE("a failing job records its reason and loses nothing stored", "[service
 TEST_CASE("a stopped job resumes from its checkpoint to the same bits", "[service][execution]") {
     TempDir dir;
     Store store(dir.file("t.db"));
-    const auto whole = queue(store, checkpointed_spec(0.03));
-    const auto split = queue(store, checkpointed_spec(0.03));
+    // Long enough that the stop at 0.4 is seen several chunks before the end (0.03 was not,
+    // once the engine got faster).
+    const auto whole = queue(store, checkpointed_spec(0.06));
+    const auto split = queue(store, checkpointed_spec(0.06));
     REQUIRE(execute_job(store, claim(store)).outcome == Outcome::done);
 
     // stop the second one part way (as a worker does on SIGTERM), hand it back, resume it

@@ -200,7 +200,16 @@ TEST_CASE("500 submissions from 16 concurrent clients: 500 distinct jobs", "[ser
             httplib::Client cli("127.0.0.1", service.port());
             cli.set_read_timeout(std::chrono::seconds(30));
             for (int i = t; i < total; i += clients) {
+                // A request reset before the server read it (no answer at all) is sent again, as
+                // any client would; were it stored too, the store would hold more than `total`.
                 auto res = cli.Post("/api/jobs", body, "application/json");
+                for (int retry = 0; !res && retry < 3; ++retry) {
+                    {
+                        std::lock_guard lock(mutex);
+                        statuses.push_back(-100 - static_cast<int>(res.error()));
+                    }
+                    res = cli.Post("/api/jobs", body, "application/json");
+                }
                 std::lock_guard lock(mutex);
                 statuses.push_back(res ? res->status : -100 - static_cast<int>(res.error()));
                 if (res && res->status == 201) ids.push_back(json::parse(res->body)["id"]);
@@ -214,6 +223,8 @@ TEST_CASE("500 submissions from 16 concurrent clients: 500 distinct jobs", "[ser
     for (auto [s, n] : histogram) seen += std::to_string(s) + ": " + std::to_string(n) + "  ";
     INFO("statuses " << seen);
     CHECK(std::count(statuses.begin(), statuses.end(), 201) == total);
+    CHECK(std::count_if(statuses.begin(), statuses.end(),
+                        [](int s) { return s >= 0 && s != 201; }) == 0);
     const std::set<std::int64_t> distinct(ids.begin(), ids.end());
     CHECK(distinct.size() == static_cast<std::size_t>(total));
 

@@ -103,7 +103,7 @@ TEST_CASE("scancel --signal=KILL and a requeue: the task resumes with its result
             run_command({"scontrol", "update", "jobid=" + task, "starttime=now"});
             return false;
         },
-        60s, 1000ms));
+        180s, 1000ms)); // past Slurm's own two minutes if the update is not taken
 
     const auto here = service.submit(spec, "local");
     const json j = c.wait_finished(id, 240s);
