@@ -66,12 +66,14 @@ usage:
                                        their baselines: a table of every drift, exit 1 on drift,
                                        2 on a suite error; --update records the baselines
   vsl serve [--db PATH] [--host 127.0.0.1] [--port 8080] [--workers K] [--web DIR]
+            [--progress-ms 1000]
             [--executor local|slurm] [--slurm-dir DIR] [--slurm-partition P]
             [--slurm-account A] [--slurm-time T] [--slurm-cpus N] [--slurm-sbatch "OPTS"]
             [--slurm-vsl PATH]
                                        the batch service: REST API + K worker processes, and
                                        with --executor slurm (or any --slurm-*) jobs run as
-                                       tasks of Slurm job arrays
+                                       tasks of Slurm job arrays; a worker writes a running
+                                       job's progress every --progress-ms
   vsl demo [--db PATH] [--port 8080] [--workers K] [--no-serve]
                                        serve, submit a small drained test through the API,
                                        print its q-eps1 curve, keep serving (Ctrl-C stops)
@@ -143,6 +145,10 @@ int int_option(const Args& a, const std::string& key, int def, int lo, int hi) {
                          std::to_string(hi) + "], not '" + v + "'");
     }
 }
+
+/// How often a worker writes a running job's progress to the store (--progress-ms): each write
+/// is a transaction that other writers wait for, so more than one per 10 ms only costs.
+int progress_ms(const Args& a) { return int_option(a, "progress-ms", 1000, 10, 3600000); }
 
 std::string read_file(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -414,6 +420,7 @@ int cmd_worker(const Args& a) {
     o.name = a.get("name", "");
     o.exit_when_idle = a.has("exit-when-idle");
     o.parent = int_option(a, "parent", 0, 0, INT32_MAX);
+    o.execute.progress_interval = std::chrono::milliseconds(progress_ms(a));
     spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e [worker " + std::to_string(::getpid()) + "] %l: %v");
     struct sigaction sa {};
     sa.sa_handler = on_worker_signal;
@@ -511,8 +518,10 @@ struct Service {
         ApiOptions ao;
         ao.db_path = db_path;
         ao.token = token;
-        supervisor =
-            std::make_unique<Supervisor>(SupervisorOptions{.db_path = db_path, .workers = workers});
+        supervisor = std::make_unique<Supervisor>(SupervisorOptions{
+            .db_path = db_path,
+            .workers = workers,
+            .extra_args = {"--progress-ms", std::to_string(progress_ms(a))}});
         ao.workers_status = [s = supervisor.get()] { return s->status(); };
         const std::string executor = a.get("executor", "local");
         if (executor != "local" && executor != "slurm")
@@ -908,18 +917,21 @@ int cli_main(int argc, char** argv) {
         if (cmd == "serve")
             return cmd_serve(
                 parse_args(argc, argv, 2,
-                           {"db", "host", "port", "workers", "web", "port-file", "executor",
+                           {"db", "host", "port", "workers", "web", "port-file", "progress-ms",
+                            "executor",
                             "slurm-dir", "slurm-partition", "slurm-account", "slurm-time",
                             "slurm-cpus", "slurm-sbatch", "slurm-vsl"},
                            {}));
         if (cmd == "demo")
             return cmd_demo(parse_args(argc, argv, 2,
-                                       {"db", "host", "port", "workers", "web", "port-file"},
+                                       {"db", "host", "port", "workers", "web", "port-file",
+                                        "progress-ms"},
                                        {"no-serve"}));
         if (cmd == "task") return cmd_task(parse_args(argc, argv, 2, {}, {}));
         if (cmd == "worker")
             return cmd_worker(
-                parse_args(argc, argv, 2, {"db", "name", "parent"}, {"exit-when-idle"}));
+                parse_args(argc, argv, 2, {"db", "name", "parent", "progress-ms"},
+                           {"exit-when-idle"}));
         throw UsageError("unknown command '" + cmd + "'");
     } catch (const UsageError& e) {
         std::fprintf(stderr, "vsl: %s\n\n%s", e.what(), kUsage);

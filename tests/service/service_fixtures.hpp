@@ -262,6 +262,8 @@ class LiveService {
         so.workers = workers;
         so.executable = vsl_binary();
         so.restart_backoff = std::chrono::milliseconds(20);
+        // progress written often enough to be seen mid-job on a fast machine
+        so.extra_args = {"--progress-ms", "50"};
         supervisor_ = std::make_unique<Supervisor>(so);
         ApiOptions ao;
         ao.db_path = db_path_;

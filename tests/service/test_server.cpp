@@ -52,7 +52,7 @@ class ServerProcess {
         std::vector<std::string> args = {
             vsl_binary(),  "serve",   "--db",      db,
             "--port",      "0",       "--workers", std::to_string(workers),
-            "--port-file", port_file_};
+            "--port-file", port_file_, "--progress-ms", "50"};
         std::vector<char*> argv;
         for (auto& a : args) argv.push_back(a.data());
         argv.push_back(nullptr);
