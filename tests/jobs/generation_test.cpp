@@ -34,22 +34,41 @@ TEST_CASE("generation history records the three steps", "[jobs][generation]") {
     CHECK(h.column("sigma_A_kPa").back() == 0.0);
 }
 
+namespace {
+
+/// z0 and n0 averaged over two seeds, to stay above the scatter of 500-sphere samples.
+std::pair<double, double> mean_z0_n0(double nt, double adhesion_kpa) {
+    double z = 0, n = 0;
+    for (int seed : {1, 2}) {
+        const auto meta = run(generation(nt, adhesion_kpa, 300, 500, seed)).sample->meta;
+        z += meta["z0"].get<double>() / 2;
+        n += meta["n0"].get<double>() / 2;
+    }
+    return {z, n};
+}
+
+} // namespace
+
 TEST_CASE("adhesion raises z0 of a dense sample at the same porosity (Fig. 5, dense)",
           "[jobs][generation]") {
-    // Averaged over two seeds to stay above the scatter of 500-sphere samples. The loose branch
-    // of Fig. 5 (z0 falling with adhesion at a fixed n0 = 0.41) needs n_t tuned per adhesion so
-    // that n0 matches; at a fixed n_t our samples show z0 rising with adhesion (see the notes).
-    auto z0 = [](double nt, double adhesion) {
-        double z = 0, n = 0;
-        for (int seed : {1, 2}) {
-            const auto meta = run(generation(nt, adhesion, 300, 500, seed)).sample->meta;
-            z += meta["z0"].get<double>() / 2;
-            n += meta["n0"].get<double>() / 2;
-        }
-        return std::pair{z, n};
-    };
-    const auto [z_low, n_low] = z0(0.37, 0);
-    const auto [z_high, n_high] = z0(0.37, 300);
+    const auto [z_low, n_low] = mean_z0_n0(0.37, 0);
+    const auto [z_high, n_high] = mean_z0_n0(0.37, 300);
     CHECK(std::abs(n_low - n_high) < 0.01); // same density, different connectivity
     CHECK(z_high > z_low + 0.1);
+}
+
+TEST_CASE("adhesion lowers z0 of a loose sample at the same porosity (Fig. 5, loose)",
+          "[jobs][generation]") {
+    // Section 4.1: a loose state needs a high adhesion, and over that range adhesion keeps an
+    // open structure whose connectivity falls as adhesion grows. Measured (500 spheres, n_t 0.41,
+    // seeds 1-3): z0 about 3.3, 2.9 and 2.1 at 1, 3 and 10 MPa, n0 0.405-0.410 throughout.
+    // Below 1 MPa z0 rises with adhesion, the dense branch's behaviour.
+    const auto [z1, n1] = mean_z0_n0(0.41, 1000);
+    const auto [z3, n3] = mean_z0_n0(0.41, 3000);
+    const auto [z10, n10] = mean_z0_n0(0.41, 10000);
+    INFO("z0 " << z1 << " " << z3 << " " << z10 << "  n0 " << n1 << " " << n3 << " " << n10);
+    CHECK(std::abs(n1 - n10) < 0.01);
+    CHECK(std::abs(n3 - n10) < 0.01);
+    CHECK(z3 < z1 - 0.1);
+    CHECK(z10 < z3 - 0.3);
 }
