@@ -37,6 +37,14 @@ std::int64_t int_param(const Request& r, const std::string& key, std::int64_t de
     return i;
 }
 
+bool bool_param(const Request& r, const std::string& key) {
+    auto v = r.query_value(key);
+    if (!v) return false;
+    if (*v == "true" || *v == "1" || v->empty()) return true;
+    if (*v == "false" || *v == "0") return false;
+    throw ApiError::bad_field(key, "'" + v->substr(0, 40) + "' is not one of true, false, 1, 0");
+}
+
 std::int64_t path_id(const Request& r, const std::string& key = "id") {
     return parse_int(key, r.path_params.at(key));
 }
@@ -46,10 +54,18 @@ json parse_json_text(const std::string& text) {
     return json::parse(text);
 }
 
+/// The name a spec gives its job (null: none), so that lists need not fetch every spec.
+json spec_name(const std::string& spec_json) {
+    const json spec = json::parse(spec_json, nullptr, false);
+    if (spec.is_object() && spec.contains("name") && spec["name"].is_string()) return spec["name"];
+    return nullptr;
+}
+
 json job_json(const db::JobRow& j) {
     auto opt = [](const auto& v) -> json { return v ? json(*v) : json(nullptr); };
     return {{"id", j.id},
             {"kind", j.kind},
+            {"name", spec_name(j.spec_json)},
             {"state", std::string(db::to_string(j.state))},
             {"progress", j.progress},
             {"eta_s", opt(j.eta_s)},
@@ -190,6 +206,7 @@ struct Api::Handlers {
     Response submit_job(const Request& r) const {
         check_body_size(r, options.max_spec_bytes);
         const std::int64_t priority = int_param(r, "priority", 0, -1'000'000, 1'000'000);
+        const bool dry_run = bool_param(r, "dry_run");
         const std::string executor = r.query_value("executor").value_or(options.default_executor);
         check_executor(executor);
         const json spec = body_json(r);
@@ -198,6 +215,11 @@ struct Api::Handlers {
         Submission s = check_submission(*store, spec, problems);
         s.executor = executor;
         if (!problems.empty()) throw invalid_spec("job", problems);
+        if (dry_run)
+            return json_response(200, {{"valid", true},
+                                       {"kind", s.spec.kind},
+                                       {"executor", s.executor},
+                                       {"spec", s.canonical}});
         const std::int64_t id = queue_job(*store, s, priority);
         Response res = json_response(201, {{"id", id},
                                            {"state", "queued"},
@@ -329,6 +351,7 @@ struct Api::Handlers {
 
     Response submit_campaign(const Request& r) const {
         check_body_size(r, options.max_spec_bytes);
+        const bool dry_run = bool_param(r, "dry_run");
         json spec = body_json(r);
         // One campaign request for a laptop and a cluster: without "executor" it runs where the
         // service runs its jobs by default (`vsl serve --executor`).
@@ -340,6 +363,11 @@ struct Api::Handlers {
         std::vector<Problem> problems;
         const jobs::CampaignPlan plan = check_campaign(*store, spec, problems);
         if (!problems.empty()) throw invalid_spec("campaign", problems);
+        if (dry_run)
+            return json_response(200, {{"valid", true},
+                                       {"kind", jobs::to_string(plan.kind)},
+                                       {"jobs", plan.jobs.size()},
+                                       {"spec", plan.canonical}});
         const QueuedCampaign q = queue_campaign(*store, plan);
         Response res = json_response(201, {{"id", q.id},
                                            {"kind", jobs::to_string(plan.kind)},

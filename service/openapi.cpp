@@ -49,10 +49,12 @@ constexpr const char* kDocument = R"json(
         "description": "The body is a job spec, e.g. {\"kind\":\"drained\",\"sample\":{\"generate\":{\"spheres\":500,\"seed\":1}},\"axial_strain_max\":0.05}. It is validated before it is queued: every problem is listed at once (field + message). A spec naming sample {\"id\": N} must name a sample of this database. The stored spec is canonical (every default filled in).",
         "parameters": [
           {"name": "priority", "in": "query", "schema": {"type": "integer", "default": 0}, "description": "higher runs first"},
+          {"name": "dry_run", "in": "query", "schema": {"type": "boolean", "default": false}, "description": "only check the spec: 200 with the canonical spec (and the job count of a campaign) when it is valid, the same 400 as a submission when not; nothing is queued"},
           {"name": "executor", "in": "query", "schema": {"type": "string", "enum": ["local", "slurm"]}, "description": "who runs it: the service's worker processes, or Slurm (a task of a job array); default: vsl serve --executor"}
         ],
         "requestBody": {"required": true, "content": {"application/json": {"schema": {"$ref": "#/components/schemas/JobSpec"}}}},
         "responses": {
+          "200": {"description": "dry_run: the spec is valid; nothing queued", "content": {"application/json": {"schema": {"type": "object", "properties": {"valid": {"type": "boolean"}, "kind": {"type": "string"}, "executor": {"type": "string"}, "spec": {"type": "object"}}}}}},
           "201": {"description": "Queued", "headers": {"Location": {"schema": {"type": "string"}}},
                   "content": {"application/json": {"schema": {"type": "object", "properties": {"id": {"type": "integer"}, "state": {"type": "string"}, "kind": {"type": "string"}, "spec": {"type": "object"}}}}}},
           "400": {"$ref": "#/components/responses/Error"},
@@ -123,8 +125,12 @@ constexpr const char* kDocument = R"json(
       "post": {
         "summary": "Queue a campaign: a liquefaction curve or a parameter sweep",
         "description": "A liquefaction curve: {\"kind\":\"liquefaction_curve\",\"sample\":{\"generate\":{...}} or {\"id\":N},\"test\":{cyclic_undrained fields},\"amplitudes\":[q_cyc/(2 p0), ...],\"seeds\":[1,2],\"max_cycles\":50}: one generation job per seed, then one cyclic undrained job per amplitude on that sample (each waits for its generation). A sweep: {\"kind\":\"sweep\",\"base\":{job spec},\"rows\":[{\"contact.mu_max\":0.5}, ...]}: one job per row, the base with the row's dotted-path overrides. Every job is validated before anything is queued; problems name the campaign's fields. The campaign and its jobs are queued in one transaction.",
+        "parameters": [
+          {"name": "dry_run", "in": "query", "schema": {"type": "boolean", "default": false}, "description": "only check the spec: 200 with the canonical spec (and the job count of a campaign) when it is valid, the same 400 as a submission when not; nothing is queued"}
+        ],
         "requestBody": {"required": true, "content": {"application/json": {"schema": {"type": "object"}}}},
         "responses": {
+          "200": {"description": "dry_run: the campaign and every job of it are valid; nothing queued", "content": {"application/json": {"schema": {"type": "object", "properties": {"valid": {"type": "boolean"}, "kind": {"type": "string"}, "jobs": {"type": "integer", "description": "how many jobs it would queue"}, "spec": {"type": "object"}}}}}},
           "201": {"description": "Queued", "headers": {"Location": {"schema": {"type": "string"}}},
                   "content": {"application/json": {"schema": {"type": "object", "properties": {"id": {"type": "integer"}, "kind": {"type": "string"}, "state": {"type": "string"}, "jobs": {"type": "array", "items": {"type": "integer"}}, "spec": {"type": "object"}}}}}},
           "400": {"$ref": "#/components/responses/Error"},
@@ -263,7 +269,7 @@ constexpr const char* kDocument = R"json(
         "table": {"type": "object", "properties": {"columns": {"type": "array", "items": {"type": "string"}}, "rows": {"type": "array", "items": {"type": "array"}}}},
         "liquefaction": {"type": "object", "properties": {"runs": {"type": "array"}, "per_amplitude": {"type": "array"}, "regression": {"type": "object", "nullable": true, "properties": {"slope": {"type": "number"}, "intercept": {"type": "number"}, "r2": {"type": "number"}, "points": {"type": "integer"}}}}}}},
       "Job": {"type": "object", "properties": {
-        "id": {"type": "integer"}, "kind": {"type": "string"},
+        "id": {"type": "integer"}, "kind": {"type": "string"}, "name": {"type": "string", "nullable": true, "description": "the spec's name"},
         "state": {"type": "string", "enum": ["queued", "running", "done", "failed", "cancelled"]},
         "progress": {"type": "number"}, "eta_s": {"type": "number", "nullable": true}, "stage": {"type": "string"},
         "priority": {"type": "integer"}, "attempts": {"type": "integer"}, "worker": {"type": "string", "nullable": true},

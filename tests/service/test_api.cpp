@@ -276,6 +276,44 @@ TEST_CASE("submit, list with filters and pages, get and cancel", "[service][api]
     CHECK(page["total"] == 1);
 }
 
+TEST_CASE("dry_run checks a job or a campaign as a submission would, and queues nothing",
+          "[service][api]") {
+    TempDir dir;
+    Api api({.db_path = dir.file("t.db")});
+    json spec = small_spec();
+    spec["name"] = "dense at 300 kPa";
+    const Response ok = api.handle(req("POST", "/api/jobs", {{"dry_run", "true"}}, spec.dump()));
+    REQUIRE(ok.status == 200);
+    CHECK(body_of(ok)["valid"] == true);
+    CHECK(body_of(ok)["spec"]["numerics"].contains("checkpoint_every_s"));
+
+    json bad = small_spec();
+    bad["axial_strain_max"] = -1;
+    const Response no = api.handle(req("POST", "/api/jobs", {{"dry_run", "1"}}, bad.dump()));
+    const Response submitted = api.handle(req("POST", "/api/jobs", {}, bad.dump()));
+    expect_error(no, 400, "invalid_spec");
+    CHECK(body_of(no)["error"]["problems"] == body_of(submitted)["error"]["problems"]);
+    expect_error(api.handle(req("POST", "/api/jobs", {{"dry_run", "maybe"}}, spec.dump())), 400,
+                 "bad_request");
+
+    const Response c = api.handle(
+        req("POST", "/api/campaigns", {{"dry_run", "true"}}, small_liquefaction_curve().dump()));
+    REQUIRE(c.status == 200);
+    const json plan = body_of(c);
+    const auto amplitudes = small_liquefaction_curve()["amplitudes"].size();
+    const auto seeds = small_liquefaction_curve()["seeds"].size();
+    CHECK(plan["jobs"] == seeds * (1 + amplitudes)); // a generation per seed, then its tests
+
+    vsl::db::Store store(api.options().db_path);
+    CHECK(store.count_jobs({}) == 0);
+    CHECK(store.list_campaigns(0, 10).empty());
+
+    // the name of a queued job is in the list, so the page needs no request per job
+    REQUIRE(api.handle(req("POST", "/api/jobs", {}, spec.dump())).status == 201);
+    const json page = body_of(api.handle(req("GET", "/api/jobs")));
+    CHECK(page["jobs"][0]["name"] == "dense at 300 kPa");
+}
+
 TEST_CASE("series as JSON and CSV, references, compare", "[service][api]") {
     TempDir dir;
     Api api({.db_path = dir.file("t.db")});

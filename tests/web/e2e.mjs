@@ -129,17 +129,26 @@ async function run() {
     await page.waitForSelector('#job-form input[name="sample.generate.spheres"]');
     await checkClean('page load');
 
-    // An invalid value: the service's problem must show beside its field.
-    expect400 = true;
-    await page.fill('input[name="sample.generate.spheres"]', '-5');
-    await page.click('#submit-job');
+    // An invalid value: the service's problem must show beside its field as soon as the field
+    // loses focus (a dry run), before anything is submitted; the same on submission.
+    expect400 = true; // chromium logs each 400 of a check as a console error
     const problem = page.locator('.field[data-path="sample.generate.spheres"] .problem');
+    await page.fill('input[name="sample.generate.spheres"]', '-5');
+    await page.press('input[name="sample.generate.spheres"]', 'Tab');
     await problem.filter({ hasText: /\S/ }).waitFor({ timeout: 10000 });
-    log(`invalid spheres: "${(await problem.textContent()).trim()}"`);
+    log(`invalid spheres, on leaving the field: "${(await problem.textContent()).trim()}"`);
     check(/must be/.test(await problem.textContent()), 'the spheres problem does not say what is allowed');
-    expect400 = false;
+    const queued = await (await fetch(`${base}/api/jobs`)).json();
+    check(queued.total === 0, `checking a field queued ${queued.total} job(s)`);
+    await page.click('#submit-job');
+    await page.locator('#submit-status', { hasText: /problem/ }).waitFor({ timeout: 10000 });
+    check(/must be/.test(await problem.textContent()), 'the submission did not show the spheres problem');
 
     for (const [name, value] of Object.entries(FORM_VALUES)) await page.fill(`input[name="${name}"]`, value);
+    await page.click('#check-job');
+    await page.locator('#submit-status', { hasText: 'the spec is valid' }).waitFor({ timeout: 10000 });
+    check(await page.locator('.field.invalid').count() === 0, 'fields still marked invalid after a valid check');
+    expect400 = false;
     await page.click('#submit-job');
     await page.locator('#submit-status', { hasText: /job \d+ queued/ }).waitFor({ timeout: 10000 });
     const id = Number((await page.textContent('#submit-status')).match(/job (\d+) queued/)[1]);
@@ -147,6 +156,8 @@ async function run() {
     log(`job ${id} queued through the form`);
     await waitForJob(page, base, id);
     await checkClean('job list');
+    const nameCell = page.locator(`tr[data-job="${id}"] td:nth-child(3)`);
+    check((await nameCell.textContent()) === FORM_VALUES.name, `the job list names the job "${await nameCell.textContent()}"`);
     fs.mkdirSync(outDir, { recursive: true });
     await page.evaluate(() => window.scrollTo(0, 0)); // the job list sticks to the viewport
     await page.screenshot({ path: path.join(outDir, 'web-e2e-run.png'), fullPage: true });

@@ -37,6 +37,7 @@ export async function request(method, path, { body, contentType } = {}) {
 export const api = {
     health: () => request('GET', '/api/health'),
     submitJob: (spec) => request('POST', '/api/jobs', { body: spec }),
+    checkJob: (spec) => request('POST', '/api/jobs?dry_run=true', { body: spec }),
     listJobs: (query = '') => request('GET', '/api/jobs' + query),
     job: (id) => request('GET', `/api/jobs/${id}`),
     cancelJob: (id) => request('DELETE', `/api/jobs/${id}`),

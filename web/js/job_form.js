@@ -62,6 +62,7 @@ export class JobForm {
         this.root = root;
         this.onQueued = onQueued;
         this.values = new Map(); // keep name -> text, kept across kind changes
+        this.checks = 0;
         this.render('drained');
         this.applyPreset('Hostun RF dense');
     }
@@ -120,9 +121,16 @@ export class JobForm {
         }
         parts.push(el('div', { class: 'form-actions' },
             el('button', { type: 'submit', id: 'submit-job' }, 'Submit job'),
+            el('button', { type: 'button', id: 'check-job', onclick: () => this.check({ focus: true }) }, 'Check'),
             el('span', { class: 'note', id: 'submit-status', 'aria-live': 'polite' })));
 
-        const form = el('form', { id: 'job-form', novalidate: true, onsubmit: (e) => { e.preventDefault(); this.submit(); } }, parts);
+        // Each edited field is checked by the service (dry run) as soon as it loses focus, so the
+        // problems stand beside the fields before anything is submitted.
+        const form = el('form', {
+            id: 'job-form', novalidate: true,
+            onsubmit: (e) => { e.preventDefault(); this.submit(); },
+            onchange: (e) => { if (e.target.type === 'text') this.check({ focus: false }); },
+        }, parts);
         this.root.replaceChildren(form);
         this.kind = kind;
         if (kind !== 'generate') this.showSampleSource(sampleSource);
@@ -184,12 +192,35 @@ export class JobForm {
             target.append(el('div', {}, text));
             if (row) row.classList.add('invalid');
         }
+    }
+
+    focusFirstProblem() {
         const first = this.root.querySelector('.field.invalid input');
         if (first) first.focus();
     }
 
+    /// Asks the service whether the spec would be accepted, without queuing it.
+    async check({ focus }) {
+        const status = this.root.querySelector('#submit-status');
+        const asked = ++this.checks; // a slower answer to an older check is dropped
+        try {
+            await api.checkJob(this.spec());
+            if (asked !== this.checks) return;
+            this.clearProblems();
+            status.textContent = 'the spec is valid';
+        } catch (e) {
+            if (asked !== this.checks) return;
+            if (!(e instanceof ApiError) || e.problems.length === 0) throw e;
+            this.clearProblems();
+            status.textContent = e.message;
+            this.showProblems(e.problems);
+            if (focus) this.focusFirstProblem();
+        }
+    }
+
     async submit() {
         const status = this.root.querySelector('#submit-status');
+        ++this.checks;
         this.clearProblems();
         status.textContent = 'submitting…';
         try {
@@ -200,6 +231,7 @@ export class JobForm {
             if (!(e instanceof ApiError) || e.problems.length === 0) throw e;
             status.textContent = e.message;
             this.showProblems(e.problems);
+            this.focusFirstProblem();
         }
     }
 }

@@ -12,7 +12,6 @@ export class JobList {
     constructor(root, { onPlot }) {
         this.root = root;
         this.onPlot = onPlot;
-        this.names = new Map(); // job id -> spec name (the list route carries no name)
         this.timer = null;
         this.root.replaceChildren(
             el('table', { class: 'jobs' },
@@ -32,7 +31,6 @@ export class JobList {
         clearTimeout(this.timer);
         try {
             const page = await api.listJobs(`?order=desc&limit=${PAGE}`);
-            await this.fetchNames(page.jobs);
             this.show(page);
             const active = page.jobs.some((j) => j.state === 'queued' || j.state === 'running');
             this.schedule(active ? ACTIVE_POLL_MS : IDLE_POLL_MS);
@@ -40,14 +38,6 @@ export class JobList {
             this.schedule(IDLE_POLL_MS);
             throw e;
         }
-    }
-
-    async fetchNames(jobs) {
-        const unknown = jobs.filter((j) => !this.names.has(j.id));
-        await Promise.all(unknown.map(async (j) => {
-            const detail = await api.job(j.id);
-            this.names.set(j.id, detail.spec?.name ?? '');
-        }));
     }
 
     show(page) {
@@ -74,7 +64,7 @@ export class JobList {
         return el('tr', { dataset: { job: j.id, state: j.state } },
             el('td', {}, String(j.id)),
             el('td', {}, j.kind, j.campaign_id ? el('span', { class: 'note' }, ` (campaign ${j.campaign_id})`) : ''),
-            el('td', {}, this.names.get(j.id) || ''),
+            el('td', {}, j.name || ''),
             el('td', {}, el('span', { class: 'state ' + j.state }, j.cancel_requested && running ? 'cancelling' : j.state),
                 j.error ? el('div', { class: 'job-error' }, j.error) : ''),
             el('td', {}, el('div', { class: 'bar', title: fmt(100 * j.progress, 3) + ' %' },
