@@ -131,11 +131,25 @@ CREATE INDEX jobs_queue ON jobs (executor, state, priority DESC, created_ms, id)
 CREATE INDEX jobs_external ON jobs (external_id) WHERE external_id IS NOT NULL;
 )sql";
 
+// A checkpoint is of use while its job can still run: once the job is done or cancelled it goes,
+// in the same transaction as the state change (a 10 000-sphere checkpoint is a few MB, and a
+// campaign leaves hundreds of finished jobs). A failed job keeps its last one, for inspection.
+constexpr std::string_view kCheckpointLifetimeSchema = R"sql(
+DELETE FROM checkpoints WHERE job_id IN
+    (SELECT id FROM jobs WHERE state IN ('done', 'cancelled'));
+CREATE TRIGGER jobs_ended_drop_checkpoint AFTER UPDATE OF state ON jobs
+    WHEN NEW.state IN ('done', 'cancelled')
+BEGIN
+    DELETE FROM checkpoints WHERE job_id = NEW.id;
+END;
+)sql";
+
 constexpr Migration kMigrations[] = {
     {1, "jobs, campaigns, checkpoints, summaries, samples", kJobsSchema},
     {2, "series and reference data", kDataSchema},
     {3, "job dependencies", kDependencySchema},
     {4, "executor and external id of jobs", kExecutorSchema},
+    {5, "checkpoints end with their jobs", kCheckpointLifetimeSchema},
 };
 
 } // namespace

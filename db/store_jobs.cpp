@@ -289,10 +289,12 @@ bool Store::set_stage(std::int64_t id, const std::string& stage) {
 }
 
 bool Store::save_checkpoint(std::int64_t id, std::span<const std::uint8_t> data) {
-    // INSERT ... SELECT writes nothing for an unknown job; "WHERE" keeps ON CONFLICT unambiguous.
+    // INSERT ... SELECT writes nothing for an unknown job, nor for one that is not running (a
+    // late write after the job ended); "WHERE" keeps ON CONFLICT unambiguous.
     auto st = connection_.cached(
         "INSERT INTO checkpoints (job_id, data, updated_ms) SELECT id, ?2, ?3 FROM jobs "
-        "WHERE id = ?1 ON CONFLICT (job_id) DO UPDATE SET data = excluded.data, "
+        "WHERE id = ?1 AND state = 'running' ON CONFLICT (job_id) DO UPDATE SET data = "
+        "excluded.data, "
         "updated_ms = excluded.updated_ms");
     st->bind(1, id).bind(2, data).bind(3, unix_now_ms()).run();
     return connection_.changes() > 0;

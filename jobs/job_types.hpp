@@ -23,7 +23,8 @@ struct Progress {
 struct JobHooks {
     std::function<void(const Progress&)> progress;
     std::function<bool()> cancelled;
-    /// Receives a job checkpoint (opaque bytes) every Numerics::checkpoint_every_s.
+    /// Receives a job checkpoint (opaque bytes) every Numerics::checkpoint_every_s, and once more
+    /// when `cancelled` stops the job.
     std::function<void(const std::string&)> checkpoint;
     /// Returns a stored sample; throws std::out_of_range if unknown.
     std::function<struct SampleOutput(std::int64_t)> load_sample;

@@ -96,7 +96,12 @@ class Runner {
         auto last_ckpt = start;
         const Numerics& num = spec_.generation ? spec_.generation->numerics : spec_.test->numerics;
         while (!finished()) {
-            if (hooks_.cancelled && hooks_.cancelled()) throw Cancelled();
+            if (hooks_.cancelled && hooks_.cancelled()) {
+                // A stop (service shutdown, Slurm pre-emption or time limit) resumes from here
+                // rather than from the last periodic checkpoint; a cancel drops it.
+                if (hooks_.checkpoint) hooks_.checkpoint(save_job_state(st_));
+                throw Cancelled();
+            }
             advance();
             if (st_.scene) {
                 try {
@@ -108,7 +113,8 @@ class Runner {
             }
             const auto now = std::chrono::steady_clock::now();
             const double elapsed = std::chrono::duration<double>(now - start).count();
-            if (hooks_.progress && (now - last_progress_) > std::chrono::milliseconds(500)) {
+            // the hooks decide how often progress is written; this only bounds the calls
+            if (hooks_.progress && (now - last_progress_) > std::chrono::milliseconds(20)) {
                 last_progress_ = now;
                 Progress p;
                 p.fraction = std::clamp(fraction(), 0.0, 1.0);

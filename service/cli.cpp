@@ -148,7 +148,9 @@ int int_option(const Args& a, const std::string& key, int def, int lo, int hi) {
 
 /// How often a worker writes a running job's progress to the store (--progress-ms): each write
 /// is a transaction that other writers wait for, so more than one per 10 ms only costs.
-int progress_ms(const Args& a) { return int_option(a, "progress-ms", 1000, 10, 3600000); }
+int progress_ms(const Args& a) {
+    return int_option(a, "progress-ms", 1000, 10, 3600000);
+}
 
 std::string read_file(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -251,6 +253,9 @@ class ProgressPrinter {
   public:
     explicit ProgressPrinter(std::string label) : label_(std::move(label)), tty_(::isatty(2)) {}
     void update(double fraction, double eta_s, const std::string& stage) {
+        const auto now = std::chrono::steady_clock::now();
+        if (tty_ && fraction < 1 && now - last_draw_ < std::chrono::milliseconds(100)) return;
+        last_draw_ = now;
         const std::string line = label_ + " " + progress_line(fraction, eta_s, stage);
         if (tty_) {
             std::fprintf(stderr, "\r%s\x1b[K", line.c_str());
@@ -271,6 +276,7 @@ class ProgressPrinter {
     bool tty_;
     bool dirty_ = false;
     double next_ = 0;
+    std::chrono::steady_clock::time_point last_draw_{};
 };
 
 // ---- commands ------------------------------------------------------------------------------
@@ -518,10 +524,10 @@ struct Service {
         ApiOptions ao;
         ao.db_path = db_path;
         ao.token = token;
-        supervisor = std::make_unique<Supervisor>(SupervisorOptions{
-            .db_path = db_path,
-            .workers = workers,
-            .extra_args = {"--progress-ms", std::to_string(progress_ms(a))}});
+        supervisor = std::make_unique<Supervisor>(
+            SupervisorOptions{.db_path = db_path,
+                              .workers = workers,
+                              .extra_args = {"--progress-ms", std::to_string(progress_ms(a))}});
         ao.workers_status = [s = supervisor.get()] { return s->status(); };
         const std::string executor = a.get("executor", "local");
         if (executor != "local" && executor != "slurm")
@@ -918,20 +924,17 @@ int cli_main(int argc, char** argv) {
             return cmd_serve(
                 parse_args(argc, argv, 2,
                            {"db", "host", "port", "workers", "web", "port-file", "progress-ms",
-                            "executor",
-                            "slurm-dir", "slurm-partition", "slurm-account", "slurm-time",
-                            "slurm-cpus", "slurm-sbatch", "slurm-vsl"},
+                            "executor", "slurm-dir", "slurm-partition", "slurm-account",
+                            "slurm-time", "slurm-cpus", "slurm-sbatch", "slurm-vsl"},
                            {}));
         if (cmd == "demo")
-            return cmd_demo(parse_args(argc, argv, 2,
-                                       {"db", "host", "port", "workers", "web", "port-file",
-                                        "progress-ms"},
-                                       {"no-serve"}));
+            return cmd_demo(parse_args(
+                argc, argv, 2, {"db", "host", "port", "workers", "web", "port-file", "progress-ms"},
+                {"no-serve"}));
         if (cmd == "task") return cmd_task(parse_args(argc, argv, 2, {}, {}));
         if (cmd == "worker")
-            return cmd_worker(
-                parse_args(argc, argv, 2, {"db", "name", "parent", "progress-ms"},
-                           {"exit-when-idle"}));
+            return cmd_worker(parse_args(argc, argv, 2, {"db", "name", "parent", "progress-ms"},
+                                         {"exit-when-idle"}));
         throw UsageError("unknown command '" + cmd + "'");
     } catch (const UsageError& e) {
         std::fprintf(stderr, "vsl: %s\n\n%s", e.what(), kUsage);

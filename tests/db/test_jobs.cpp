@@ -122,6 +122,37 @@ TEST_CASE("claim takes the highest priority, then the oldest", "[db][jobs]") {
     CHECK(order == std::vector<std::int64_t>{high1, high2, mid, low});
 }
 
+TEST_CASE("a checkpoint goes when its job is done or cancelled; a failed job keeps it",
+          "[db][jobs]") {
+    test::TempDb tmp;
+    Store store(tmp.path());
+    std::vector<std::int64_t> ids;
+    for (int i = 0; i < 4; ++i) ids.push_back(store.insert_job({.kind = "k"}));
+    const Blob checkpoint(4096, 7);
+    CHECK_FALSE(store.save_checkpoint(ids[0], checkpoint)); // queued: nothing to resume yet
+    for (int i = 0; i < 4; ++i) {
+        REQUIRE(store.claim_next_job("w")->id == ids[i]);
+        REQUIRE(store.save_checkpoint(ids[i], checkpoint));
+    }
+    auto count = [&] {
+        auto st = store.connection().prepare("SELECT count(*) FROM checkpoints");
+        st.step();
+        return st.column<std::int64_t>(0);
+    };
+    REQUIRE(count() == 4);
+    CHECK(store.finish_job(ids[0], R"({"q": 1})"));
+    CHECK(store.fail_job(ids[1], "diverged"));
+    CHECK(store.cancel_job(ids[2]));
+    CHECK(count() == 2);
+    CHECK_FALSE(store.load_checkpoint(ids[0]));
+    CHECK_FALSE(store.get_job(ids[2])->has_checkpoint);
+    CHECK(store.load_checkpoint(ids[1]) == checkpoint);     // failed: kept for inspection
+    CHECK(store.load_checkpoint(ids[3]) == checkpoint);     // still running
+    CHECK_FALSE(store.save_checkpoint(ids[0], checkpoint)); // a late write of an ended job
+    CHECK(count() == 2);
+    CHECK(store.integrity_check() == "ok");
+}
+
 TEST_CASE("requeue of a dead worker's jobs keeps the checkpoint", "[db][jobs]") {
     test::TempDb tmp;
     Store store(tmp.path());

@@ -63,7 +63,7 @@ TEST_CASE("a job runs, stores its result, and writes progress at most once a sec
     const auto row = store.get_job(id);
     CHECK(row->state == JobState::done);
     CHECK(row->progress == 1);
-    CHECK(row->has_checkpoint); // checkpoint_every_s = 0.05
+    CHECK_FALSE(row->has_checkpoint); // written every 0.05 s, dropped once the job was done
     CHECK(store.get_summary(id));
     const auto main = store.read_series(id, "main", {"eps1", "q_kPa"});
     REQUIRE(main);
@@ -171,9 +171,9 @@ TEST_CASE("a stopped job resumes from its checkpoint to the same bits", "[servic
     };
     REQUIRE(execute_job(store, again, watch).outcome == Outcome::done);
     INFO("stopped at " << stopped_at << ", first report after resuming " << resumed_at);
-    // went on from its checkpoint (at most 0.05 s older than the stop), not from the start,
-    // whose first report comes at about a third of this
-    CHECK(resumed_at >= 0.9 * stopped_at);
+    // went on from the checkpoint written when it stopped, not from an older periodic one nor
+    // from the start
+    CHECK(resumed_at >= stopped_at);
     CHECK(same_series_bits(store, whole, split));
     CHECK(store.get_summary(whole) == store.get_summary(split));
 }
