@@ -593,7 +593,7 @@ struct Api::Handlers {
         for (std::size_t i = 0; i < curves.size(); ++i) {
             json c = meta[i];
             c["label"] = curves[i].label;
-            c["y"] = cmp.y[i];
+            if (cmp.mode == CompareMode::function) c["y"] = cmp.y[i];
             c["rms"] = cmp.metrics[i].rms;
             c["max_abs"] = cmp.metrics[i].max_abs;
             c["error_at_peak"] = cmp.metrics[i].error_at_peak;
@@ -602,6 +602,7 @@ struct Api::Handlers {
         }
         return json_response(200, {{"x", *x},
                                    {"y", *y},
+                                   {"mode", cmp.mode == CompareMode::path ? "path" : "function"},
                                    {"series", series},
                                    {"points", points},
                                    {"reference", {{"type", ref_type}, {"id", ref_id}}},

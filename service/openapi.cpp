@@ -224,8 +224,8 @@ constexpr const char* kDocument = R"json(
     },
     "/api/compare": {
       "get": {
-        "summary": "Compare job curves and references on a common x grid",
-        "description": "Each curve y(x) is resampled by linear interpolation on 'points' evenly spaced x values over the range every curve covers; x must be monotonic along each curve. Per curve: RMS and max of the difference to the reference curve, and the error at the reference's peak.",
+        "summary": "Compare job curves and references against one of them",
+        "description": "mode function (x monotonic along every curve): each curve y(x) is resampled by linear interpolation on 'points' evenly spaced x values over the range every curve covers; per curve the RMS and max of the difference to the reference curve, and the error at the reference's peak. mode path (x turns back along some curve, as q-p' of a cyclic test): each curve is resampled at 'points' points along its length and measured by its distance from the reference path, both ways, in fractions of the reference's extent on each axis: rms and max_abs are the RMS and largest distance, error_at_peak the difference of the largest y; no grid and no y per curve.",
         "parameters": [
           {"name": "jobs", "in": "query", "schema": {"type": "string"}, "description": "comma list of job ids"},
           {"name": "refs", "in": "query", "schema": {"type": "string"}, "description": "comma list of reference ids"},
@@ -294,7 +294,7 @@ constexpr const char* kDocument = R"json(
         "schema_version": {"type": "integer"}, "jobs": {"type": "object"}, "workers": {"type": "object", "nullable": true},
         "token_required": {"type": "boolean"}}},
       "Comparison": {"type": "object", "properties": {
-        "x": {"type": "string"}, "y": {"type": "string"}, "series": {"type": "string"}, "points": {"type": "integer"},
+        "x": {"type": "string"}, "y": {"type": "string"}, "mode": {"type": "string", "enum": ["function", "path"]}, "series": {"type": "string"}, "points": {"type": "integer"},
         "reference": {"type": "object", "properties": {"type": {"type": "string"}, "id": {"type": "integer"}}},
         "grid": {"type": "array", "items": {"type": "number"}},
         "curves": {"type": "array", "items": {"type": "object", "properties": {

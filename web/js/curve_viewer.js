@@ -297,10 +297,16 @@ export class CurveViewer {
                     ? [el('td', { colspan: 3, class: 'note' }, 'reference')]
                     : [el('td', {}, fmt(c.rms, 3)), el('td', {}, fmt(c.max_abs, 3)), el('td', {}, fmt(c.error_at_peak, 3))]));
         });
-        box.replaceChildren(el('table', { class: 'metrics-table' },
-            el('thead', {}, el('tr', {}, el('th', {}, 'curve'), el('th', {}, 'RMS'), el('th', {}, 'max |Δ|'), el('th', {}, 'Δ at peak'))),
+        // a path (x turns back, as q-p' of a cyclic test) is measured by its distance from the
+        // other, in fractions of the reference's extent on each axis
+        const path = res.mode === 'path';
+        const heads = path ? ['curve', 'RMS distance', 'max distance', 'Δ peak ' + res.y] : ['curve', 'RMS', 'max |Δ|', 'Δ at peak'];
+        box.replaceChildren(el('table', { class: 'metrics-table', dataset: { mode: res.mode } },
+            el('thead', {}, el('tr', {}, heads.map((h) => el('th', {}, h)))),
             el('tbody', {}, rows)),
-            el('p', { class: 'note' }, `errors of ${res.y} on ${res.points} points over the range of ${res.x} all curves share`));
+            el('p', { class: 'note' }, path
+                ? `${res.x} turns back along the curves, so they are compared as paths: distances between them on ${res.points} points along each, as fractions of the reference's range of ${res.x} and ${res.y}`
+                : `errors of ${res.y} on ${res.points} points over the range of ${res.x} all curves share`));
     }
 
     exportCsv() {
