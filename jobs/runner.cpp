@@ -123,6 +123,10 @@ class Runner {
                 p.stage = stage();
                 hooks_.progress(p);
             }
+            if (hooks_.series && now - last_series_ > std::chrono::seconds(1)) {
+                last_series_ = now;
+                hooks_.series(st_.series);
+            }
             if (hooks_.checkpoint &&
                 std::chrono::duration<double>(now - last_ckpt).count() >= num.checkpoint_every_s) {
                 last_ckpt = now;
@@ -952,6 +956,7 @@ class Runner {
     JobState st_;
     double start_fraction_ = 0;
     std::chrono::steady_clock::time_point last_progress_{};
+    std::chrono::steady_clock::time_point last_series_{};
 };
 
 } // namespace

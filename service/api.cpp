@@ -281,8 +281,11 @@ struct Api::Handlers {
         auto summary = store->get_summary(id);
         j["summary"] = summary ? parse_json_text(*summary) : json(nullptr);
         json series = json::array();
+        // a job that has not finished shows its series so far; its result replaces them
+        const bool partial = job.state != db::JobState::done;
         for (const auto& s : store->series_info(id))
-            series.push_back({{"name", s.name}, {"columns", s.columns}, {"rows", s.rows}});
+            series.push_back(
+                {{"name", s.name}, {"columns", s.columns}, {"rows", s.rows}, {"partial", partial}});
         j["series"] = series;
         j["samples"] = store->samples_of_job(id);
         return json_response(200, j);
@@ -344,6 +347,7 @@ struct Api::Handlers {
         if (csv) return text_response(200, "text/csv", format_csv(data->columns, data->data));
         return json_response(200, {{"job_id", id},
                                    {"name", name},
+                                   {"partial", job.state != db::JobState::done},
                                    {"columns", data->columns},
                                    {"rows", data->data.empty() ? 0 : data->data[0].size()},
                                    {"data", data->data}});

@@ -6,6 +6,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <map>
 #include <thread>
 
 namespace vsl::service {
@@ -101,6 +102,26 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
                                   p.stage);
         } catch (const db::Error& e) {
             spdlog::warn("job {}: progress not written: {}", id, e.what()); // the next one will be
+        }
+    };
+    auto last_series = Clock::now();
+    std::map<std::string, std::size_t> rows_written;
+    hooks.series = [&](const std::vector<jobs::Series>& so_far) {
+        const auto now = Clock::now();
+        if (now - last_series < options.series_interval) return;
+        last_series = now;
+        try {
+            auto tx = store.transaction();
+            for (const jobs::Series& s : so_far) {
+                const std::size_t rows = s.data.empty() ? 0 : s.data.front().size();
+                if (rows == 0 || rows_written[s.name] == rows) continue;
+                store.write_series(id, s.name, s.columns, s.data);
+                rows_written[s.name] = rows;
+            }
+            tx.commit();
+        } catch (const db::Error& e) {
+            rows_written.clear(); // rolled back: all of them again next time
+            spdlog::warn("job {}: series so far not written: {}", id, e.what());
         }
     };
     hooks.cancelled = [&] {

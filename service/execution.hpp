@@ -15,6 +15,9 @@ namespace vsl::service {
 struct ExecuteOptions {
     /// Least time between two progress writes to the store (the last one is always written).
     std::chrono::milliseconds progress_interval{1000};
+    /// Least time between two writes of a running job's series so far (only those that grew);
+    /// its result replaces them when it ends.
+    std::chrono::milliseconds series_interval{5000};
     /// Least time between two reads of the job's cancel flag.
     std::chrono::milliseconds cancel_poll_interval{200};
     /// Called on every progress report of the runner (e.g. a progress bar), unthrottled.

@@ -284,7 +284,7 @@ constexpr const char* kDocument = R"json(
         "series": {"type": "array", "items": {"type": "object", "properties": {"name": {"type": "string"}, "columns": {"type": "array", "items": {"type": "string"}}, "rows": {"type": "integer"}}}},
         "samples": {"type": "array", "items": {"type": "integer"}}}}]},
       "Series": {"type": "object", "properties": {
-        "job_id": {"type": "integer"}, "name": {"type": "string"}, "columns": {"type": "array", "items": {"type": "string"}},
+        "job_id": {"type": "integer"}, "name": {"type": "string"}, "partial": {"type": "boolean", "description": "the job has not finished: the rows so far (written every few seconds while it runs)"}, "columns": {"type": "array", "items": {"type": "string"}},
         "rows": {"type": "integer"}, "data": {"type": "array", "description": "data[column][row]", "items": {"type": "array", "items": {"type": "number", "nullable": true}}}}},
       "Reference": {"type": "object", "properties": {
         "id": {"type": "integer"}, "name": {"type": "string"}, "columns": {"type": "array", "items": {"type": "string"}},

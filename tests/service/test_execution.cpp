@@ -7,6 +7,7 @@
 #include "service/submit.hpp"
 
 #include <cstring>
+#include <set>
 
 using namespace vsl::service;
 using namespace vsl::service::test;
@@ -81,6 +82,34 @@ TEST_CASE("a job runs, stores its result, and writes progress at most once a sec
     CHECK(writes.back().second == 1.0);
     for (std::size_t i = 1; i + 1 < writes.size(); ++i)
         CHECK(writes[i].first - writes[i - 1].first >= 990); // julianday: ms resolution
+}
+
+TEST_CASE("a running job's series grow in the store; its result replaces them",
+          "[service][execution]") {
+    TempDir dir;
+    Store store(dir.file("t.db"));
+    const auto plain = queue(store, checkpointed_spec(0.1));
+    const auto watched = queue(store, checkpointed_spec(0.1));
+    ExecuteOptions quiet;
+    quiet.series_interval = std::chrono::hours(1);
+    REQUIRE(execute_job(store, claim(store), quiet).outcome == Outcome::done);
+
+    ExecuteOptions options;
+    options.series_interval = std::chrono::milliseconds(100);
+    std::set<std::int64_t> rows_seen; // rows of "main" in the store while the job ran
+    options.on_progress = [&](const vsl::jobs::Progress&) {
+        for (const auto& info : store.series_info(watched))
+            if (info.name == "main") rows_seen.insert(info.rows);
+    };
+    const auto job = claim(store);
+    REQUIRE(job.id == watched);
+    REQUIRE(execute_job(store, job, options).outcome == Outcome::done);
+    const auto final_rows = store.read_series(watched, "main")->data[0].size();
+    INFO("rows seen while running: " << rows_seen.size() << ", final " << final_rows);
+    REQUIRE(rows_seen.size() >= 2); // it grew, in more than one write
+    CHECK(*rows_seen.begin() > 0);
+    CHECK(*rows_seen.begin() < final_rows);
+    CHECK(same_series_bits(store, plain, watched)); // the partial writes change nothing
 }
 
 TEST_CASE("cancel: the flag in the store stops a running job", "[service][execution]") {

@@ -10,7 +10,7 @@ import { PLOTS, columnsOf, plotById, seriesOf } from './plots.js';
 // Reference CSVs of liquefaction curves may name their columns either way.
 const REF_N_COLUMNS = ['N_liq', 'N'];
 const REF_CSR_COLUMNS = ['CSR', 'q_cyc_2p0'];
-// A job stores its series when it finishes: until then the viewer looks again this often.
+// A running job's series grow every few seconds: until it ends the viewer looks again this often.
 const UNFINISHED_POLL_MS = 2000;
 
 function rowsToPoints(xs, ys, xLog) {

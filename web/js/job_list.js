@@ -53,11 +53,12 @@ export class JobList {
         const actions = [];
         if (running && !j.cancel_requested)
             actions.push(el('button', { class: 'small', 'data-action': 'cancel', onclick: () => this.cancel(j.id) }, 'cancel'));
+        // a running job's curves so far are plotted live (the viewer polls until it is done)
+        if (j.kind !== 'generate' && (j.state === 'done' || j.state === 'running'))
+            actions.push(el('button', { class: 'small primary', 'data-action': 'plot', onclick: () => this.onPlot(j.id) }, j.state === 'done' ? 'plot' : 'watch'));
         if (j.state === 'done') {
             // a generation job has no test series to plot; its CSV is the generation's
             const series = j.kind === 'generate' ? 'generation' : 'main';
-            if (j.kind !== 'generate')
-                actions.push(el('button', { class: 'small primary', 'data-action': 'plot', onclick: () => this.onPlot(j.id) }, 'plot'));
             actions.push(el('a', { href: `/api/jobs/${j.id}/series?name=${series}&format=csv`, download: `job-${j.id}-${series}.csv` }, 'CSV'));
         }
         actions.push(el('a', { href: `/api/jobs/${j.id}`, target: '_blank' }, 'JSON'));
