@@ -26,7 +26,7 @@ struct JobHooks {
     /// Receives a job checkpoint (opaque bytes) every Numerics::checkpoint_every_s, and once more
     /// when `cancelled` stops the job.
     std::function<void(const std::string&)> checkpoint;
-    /// Receives the series recorded so far, about once a second while the job runs, so that a
+    /// Receives the series recorded so far, five times a second while the job runs, so that a
     /// running job's curves can be watched (the hook decides what to keep).
     std::function<void(const std::vector<Series>&)> series;
     /// Returns a stored sample; throws std::out_of_range if unknown.

@@ -123,7 +123,7 @@ class Runner {
                 p.stage = stage();
                 hooks_.progress(p);
             }
-            if (hooks_.series && now - last_series_ > std::chrono::seconds(1)) {
+            if (hooks_.series && now - last_series_ > std::chrono::milliseconds(200)) {
                 last_series_ = now;
                 hooks_.series(st_.series);
             }

@@ -25,6 +25,8 @@ struct JobFolder {
     std::filesystem::path job_sample(std::int64_t job_id) const;     ///< in: the sample a job made
     std::filesystem::path checkpoint() const { return dir / "checkpoint.bin"; }
     std::filesystem::path progress() const { return dir / "progress.json"; }
+    /// out while running: the series so far (encode_output of a JobOutput with series only)
+    std::filesystem::path series() const { return dir / "series.bin"; }
     std::filesystem::path result() const { return dir / "result.bin"; }    ///< out: done
     std::filesystem::path failure() const { return dir / "failure.json"; } ///< out: failed
     std::filesystem::path starts() const { return dir / "starts"; } ///< one line per task start

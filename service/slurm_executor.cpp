@@ -63,6 +63,8 @@ struct SlurmExecutor::Impl {
     std::map<std::string, Clock::time_point> scancelled;
     /// The progress text last copied into the store, per job.
     std::map<std::int64_t, std::string> progress_seen;
+    /// The modification time of the series.bin last copied into the store, per job.
+    std::map<std::int64_t, std::filesystem::file_time_type> series_seen;
 
     mutable std::mutex mutex;
     std::condition_variable wake;
@@ -234,6 +236,28 @@ struct SlurmExecutor::Impl {
         }
     }
 
+    /// A running task's series so far (series.bin) into the store, when the file changed; the
+    /// result replaces them.
+    void copy_series(const db::JobRow& job) {
+        const JobFolder folder = folder_of(job.id);
+        std::error_code ec;
+        const auto stamp = std::filesystem::last_write_time(folder.series(), ec);
+        if (ec || series_seen[job.id] == stamp) return;
+        try {
+            const auto bytes = read_file_if_exists(folder.series());
+            if (!bytes) return;
+            const jobs::JobOutput partial = decode_output(*bytes);
+            auto tx = db().transaction();
+            for (const jobs::Series& s : partial.series)
+                if (!s.data.empty() && !s.data.front().empty())
+                    db().write_series(job.id, s.name, s.columns, s.data);
+            tx.commit();
+            series_seen[job.id] = stamp;
+        } catch (const std::exception& e) {
+            spdlog::debug("slurm executor: job {}: series so far not read: {}", job.id, e.what());
+        }
+    }
+
     /// Stores the result in the folder: done, in one transaction.
     void ingest(const db::JobRow& job, const JobFolder& folder) {
         std::optional<db::JobResult> result;
@@ -365,6 +389,7 @@ struct SlurmExecutor::Impl {
                 ended_since.erase(job.id);
                 db().start_external(job.id, "slurm:" + seen->id + "@" + seen->node);
                 copy_progress(job);
+                copy_series(job);
                 if (job.cancel_requested) scancel(seen->id);
             } else {
                 judge_end(job, seen);

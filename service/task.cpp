@@ -96,6 +96,19 @@ TaskResult run_task(const std::filesystem::path& dir, const TaskOptions& options
             spdlog::warn("task: progress not written: {}", e.what()); // the next one will be
         }
     };
+    auto last_series = Clock::now();
+    hooks.series = [&](const std::vector<jobs::Series>& so_far) {
+        const auto now = Clock::now();
+        if (now - last_series < options.series_interval) return;
+        last_series = now;
+        jobs::JobOutput partial;
+        partial.series = so_far;
+        try {
+            write_file_atomic(folder.series(), encode_output(partial));
+        } catch (const std::exception& e) {
+            spdlog::warn("task: series so far not written: {}", e.what()); // the next one will be
+        }
+    };
     hooks.cancelled = [&] { return options.stop && options.stop->load(); };
     hooks.checkpoint = [&](const std::string& bytes) {
         try {

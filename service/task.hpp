@@ -20,6 +20,8 @@ enum class TaskOutcome {
 struct TaskOptions {
     /// Least time between two writes of progress.json.
     std::chrono::milliseconds progress_interval{1000};
+    /// Least time between two writes of series.bin (the series so far, for the service to show).
+    std::chrono::milliseconds series_interval{5000};
     /// Set from outside (SIGTERM from scancel or pre-emption) to stop without a verdict.
     const std::atomic<bool>* stop = nullptr;
 };

@@ -231,6 +231,31 @@ TEST_CASE("a task stopped mid-job resumes from its folder's checkpoint to the sa
     CHECK(run_task(split.dir).outcome == TaskOutcome::done);
 }
 
+TEST_CASE("a running task writes its series so far to its folder", "[service][slurm_executor]") {
+    TempDir dir;
+    const JobFolder f{dir.path() / "job"};
+    std::filesystem::create_directories(f.dir);
+    std::vector<Problem> problems;
+    const auto spec = vsl::jobs::parse_spec(checkpointed_spec(0.1, 300), problems);
+    write_file_atomic(f.spec(), vsl::jobs::canonical_spec(spec).dump());
+    TaskOptions o;
+    o.series_interval = 0ms;
+    REQUIRE(run_task(f.dir, o).outcome == TaskOutcome::done);
+    const auto bytes = read_file_if_exists(f.series());
+    REQUIRE(bytes);
+    const auto partial = decode_output(*bytes);
+    const auto result = decode_output(*read_file_if_exists(f.result()));
+    REQUIRE(!partial.series.empty());
+    const auto& main = partial.series.front();
+    INFO(main.name);
+    REQUIRE(!main.data.front().empty());
+    CHECK(main.data.front().size() <= result.series.front().data.front().size());
+    // what was written so far is the start of the result
+    for (std::size_t c = 0; c < main.data.size(); ++c)
+        for (std::size_t r = 0; r < main.data[c].size(); ++r)
+            REQUIRE(main.data[c][r] == result.series.front().data[c][r]);
+}
+
 TEST_CASE("queued Slurm jobs go to Slurm as one array, and local workers never claim them",
           "[service][slurm_executor]") {
     Rig rig;
@@ -272,9 +297,16 @@ TEST_CASE("a Slurm task is followed to done: its result equals a local worker's,
     CHECK(rig.job(id).state == JobState::running);
     CHECK(rig.job(id).worker == "slurm:100_0@node7");
     write_file_atomic(rig.folder(id).progress(), progress_text({0.25, 12, "drained"}));
+    vsl::jobs::JobOutput so_far; // what a running task writes every few seconds
+    so_far.series.push_back({"main", {"eps1", "q_kPa"}});
+    so_far.series[0].data = {{0, 0.001, 0.002}, {0, 50, 90}};
+    write_file_atomic(rig.folder(id).series(), encode_output(so_far));
     rig.poll();
     CHECK(rig.job(id).progress == 0.25);
     CHECK(rig.job(id).stage == "drained");
+    const auto partial = rig.store.read_series(id, "main");
+    REQUIRE(partial);
+    CHECK(partial->data == so_far.series[0].data);
 
     REQUIRE(run_task(rig.folder(id).dir).outcome == TaskOutcome::done);
     rig.slurm.set("100_0", "COMPLETED");
