@@ -3,8 +3,9 @@
 `vsl` CLI and writes docs/replication.md with plots, the paper's numbers beside ours, and the
 wall time of every run.
 
-  /usr/bin/python3 docs/replicate.py                      # paper scale: 10 000 spheres, I = 1e-3
-  /usr/bin/python3 docs/replicate.py --spheres 2000 --inertial-number 0.005   # what CI-size boxes run
+  /usr/bin/python3 docs/replicate.py                      # paper scale: 10 000 spheres, I = 3e-3
+  /usr/bin/python3 docs/replicate.py --spheres 2000 --inertial-number 0.005   # a quicker look
+  /usr/bin/python3 docs/replicate.py --from-db docs/replication/replication.db  # the page again
 
 Needs the built CLI (bash scripts/build.sh) and python3-matplotlib (Debian package).
 """
@@ -123,37 +124,96 @@ def plot(name, kind, cols, outdir):
     return fname
 
 
+def job_wall(db, job_id):
+    con = sqlite3.connect(db)
+    started, finished = con.execute("select started_ms, finished_ms from jobs where id = ?",
+                                    (job_id,)).fetchone()
+    con.close()
+    return (finished - started) / 1000.0
+
+
+def sample_of(db, job_id):
+    con = sqlite3.connect(db)
+    sample_id = con.execute("select id from samples where job_id = ?", (job_id,)).fetchone()[0]
+    con.close()
+    return sample_id
+
+
+def reading_notes(args, samples, results):
+    """What the numbers mean, from the numbers."""
+    loose = samples["loose"][1]
+    notes = ["## Reading these numbers", ""]
+    notes.append(
+        "- Scale: %d spheres (the paper: 10 000) at inertial number %g; the project's default is "
+        "3e-3, the cheapest setting whose error stayed below the seed scatter in "
+        "[accuracy.md](accuracy.md). Samples are generated with density scaling 100; the tests "
+        "run without it. One seed (%d): the paper's spread between seeds is not reproduced here."
+        % (args.spheres, args.inertial_number, args.seed))
+    notes.append(
+        "- Wall time: one thread per run; the machine (%s) was shared with other work, so a run "
+        "may have had less than a core (load average %s at the end)." % (
+            os.uname().machine, " ".join("%.1f" % v for v in os.getloadavg())))
+    notes.append(
+        "- Loose state: our loose recipe (n_t = 0.46, sigma_A = 3 MPa) gives n0 = %.3f against the "
+        "paper's 0.444; with n0 near 0.444 our undrained tests did not liquefy statically, so "
+        "the looser state is used. The contact parameters are Table 1's throughout." % loose["n0"])
+    notes.append(
+        "- Coordination: our z0 counts every particle (2C/N) and zm0 is Thornton's (rattlers "
+        "out). The paper's z0 is close to our zm0 and its zm0 below its z0, which Thornton's "
+        "definition cannot give, so its columns may use the other convention. How z0 depends on "
+        "the adhesion of the compaction (Fig. 5) is in [fig5.md](fig5.md).")
+    for name, s, wall, fig in results:
+        if "N_liq" in s:
+            inst = s.get("instability") or {}
+            notes.append(
+                "- Cyclic test: N_liq = %s against the paper's 31 (22-43 over six seeds), one seed, "
+                "q_cyc = 60 kPa; the onset of instability came at p' = %s kPa, du = %s kPa (the "
+                "paper: about 100 and 100). The slope of the liquefaction curve over amplitudes "
+                "and seeds is a campaign: [liquefaction.md](liquefaction.md)." % (
+                    s.get("N_liq"), "%.0f" % inst["p_kPa"] if "p_kPa" in inst else "?",
+                    "%.0f" % inst["du_kPa"] if "du_kPa" in inst else "?"))
+    return notes
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--spheres", type=int, default=10000)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--inertial-number", type=float, default=1e-3)
+    ap.add_argument("--inertial-number", type=float, default=3e-3)
     ap.add_argument("--quick", action="store_true", help="shorter paths (5 %% strain, 20 cycles)")
     ap.add_argument("--vsl", default=os.path.join(ROOT, "build", "vsl"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
+    ap.add_argument("--from-db", help="write the page from the database of an earlier run of "
+                    "this script with the same arguments (its jobs in this script's order)")
     args = ap.parse_args()
     figdir = os.path.join(args.out, "replication")
     os.makedirs(figdir, exist_ok=True)
-    db = os.path.join(figdir, "replication.db")
-    if os.path.exists(db):
+    db = args.from_db or os.path.join(figdir, "replication.db")
+    if not args.from_db and os.path.exists(db):
         os.remove(db)
     numerics = {"inertial_number": args.inertial_number, "records": 200}
 
-    lines = []
+    # jobs are numbered in the order this script runs them: the setups, then the tests
+    next_job = iter(range(1, 1000))
     samples = {}
     for key, spec in setups(args.spheres, args.seed).items():
-        job, wall = run(args.vsl, db, spec, figdir, "generate " + key)
+        if args.from_db:
+            job = next(next_job)
+            wall = job_wall(db, job)
+        else:
+            job, wall = run(args.vsl, db, spec, figdir, "generate " + key)
         s = summary(db, job)
-        con = sqlite3.connect(db)
-        sample_id = con.execute("select id from samples where job_id = ?", (job,)).fetchone()[0]
-        con.close()
-        samples[key] = (sample_id, s, wall)
+        samples[key] = (sample_of(db, job), s, wall)
         print("%s: n0 %.3f z0 %.2f zm0 %.2f (%.0f s)" % (key, s["n0"], s["z0"], s["zm0"], wall), flush=True)
 
     results = []
     for name, sample, spec in tests(numerics, args.quick):
         spec["sample"] = {"id": samples[sample][0]}
-        job, wall = run(args.vsl, db, spec, figdir, name)
+        if args.from_db:
+            job = next(next_job)
+            wall = job_wall(db, job)
+        else:
+            job, wall = run(args.vsl, db, spec, figdir, name)
         s = summary(db, job)
         fig = plot(name, spec["kind"], series(args.vsl, db, job), figdir)
         results.append((name, s, wall, fig))
@@ -172,16 +232,15 @@ def main():
         p = PAPER[key]
         md.append("| %s (p0 = %d kPa) | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %.0f |" % (
             key, p["p0_kPa"], p["n0"], s["n0"], p["z0"], s["z0"], p["zm0"], s["zm0"], wall))
-    md += ["", "Our z0 counts every particle (2C/N); zm0 is Thornton's (rattlers out). The paper's "
-           "z0 is close to our zm0, so its columns may use the other convention.", "",
-           "## Tests", "", "| test | q peak (kPa) | eps1 at peak | eps_v end | p end (kPa) | notes | wall (s) |",
+    md += ["", "## Tests", "", "| test | q peak (kPa) | eps1 at peak | eps_v end | p end (kPa) | notes | wall (s) |",
            "|---|---|---|---|---|---|---|"]
     for name, s, wall, fig in results:
         note = ""
         if "N_liq" in s:
+            inst = s.get("instability") or {}
+            where = ", ".join("%s = %.3g" % (k, v) for k, v in sorted(inst.items())) or "none"
             note = "N_liq = %s (paper: %d, %s); instability at %s (paper: %s)" % (
-                s.get("N_liq"), PAPER["N_liq"], PAPER["N_liq_spread"],
-                json.dumps(s.get("instability", {})), PAPER["instability"])
+                s.get("N_liq"), PAPER["N_liq"], PAPER["N_liq_spread"], where, PAPER["instability"])
         if "dilation_peak" in s:
             note = "dilation peak at p = %.0f kPa, eps_v = %.4f; collapsed: %s" % (
                 s["dilation_peak"]["p_kPa"], s["dilation_peak"]["eps_v"], s.get("collapsed"))
@@ -192,6 +251,7 @@ def main():
     md += ["", "## Curves", ""]
     for name, s, wall, fig in results:
         md.append("![%s](replication/%s)" % (name, fig))
+    md += [""] + reading_notes(args, samples, results)
     with open(os.path.join(args.out, "replication.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     print("wrote", os.path.join(args.out, "replication.md"))
