@@ -10,6 +10,7 @@ Needs the built CLI (bash scripts/build.sh) and python3-matplotlib (Debian packa
 """
 import argparse
 import os
+import re
 import statistics
 import sys
 import tempfile
@@ -23,7 +24,7 @@ from replicate import ROOT, plt, run, summary  # noqa: E402
 # loose case").
 BRANCHES = {
     "dense": {"target_porosity": 0.36, "adhesion_kPa": [0, 100, 200, 300, 500, 1000]},
-    "loose": {"target_porosity": 0.41, "adhesion_kPa": [1000, 3000, 10000, 30000]},
+    "loose": {"target_porosity": 0.41, "adhesion_kPa": [1000, 2000, 3000, 5000, 10000, 30000]},
 }
 
 
@@ -49,6 +50,7 @@ def main():
     os.makedirs(figdir, exist_ok=True)
 
     rows = {}
+    failures = []
     t_start = time.time()
     with tempfile.TemporaryDirectory() as work:
         db = os.path.join(work, "fig5.db")
@@ -57,17 +59,24 @@ def main():
                 runs = []
                 for seed in seeds:
                     spec = generation(args.spheres, seed, b["target_porosity"], adhesion)
-                    job, wall = run(args.vsl, db, spec, work, "%s_%g_%d" % (branch, adhesion, seed))
+                    try:
+                        job, wall = run(args.vsl, db, spec, work, "%s_%g_%d" % (branch, adhesion, seed))
+                    except RuntimeError as e:  # the engine's diagnosis, e.g. adhesion too strong
+                        why = re.sub(r"^.*?vsl: job \d+ failed: ", "", str(e).splitlines()[-1])
+                        failures.append("%s, sigma_A = %g kPa, seed %d: %s" % (branch, adhesion, seed, why))
+                        print(failures[-1], flush=True)
+                        continue
                     s = summary(db, job)
                     runs.append((s["n0"], s["z0"], s["zm0"], wall))
                     print("%s sigma_A=%g kPa seed %d: n0 %.4f z0 %.3f zm0 %.3f (%.0f s)" % (
                         branch, adhesion, seed, s["n0"], s["z0"], s["zm0"], wall), flush=True)
-                rows[(branch, adhesion)] = runs
+                if runs:
+                    rows[(branch, adhesion)] = runs
     total = time.time() - t_start
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
     for ax, branch in zip(axes, BRANCHES):
-        a = BRANCHES[branch]["adhesion_kPa"]
+        a = [v for v in BRANCHES[branch]["adhesion_kPa"] if (branch, v) in rows]
         x = [max(v, 30) for v in a]  # sigma_A = 0 drawn at 30 kPa on the log axis
         for k, label, style in ((1, "z0", "o-"), (2, "zm0", "s--")):
             stats = [mean_sd([r[k] for r in rows[(branch, v)]]) for v in a]
@@ -97,6 +106,24 @@ def main():
         md.append("| %s | %.2f | %g | %.4f | %.2f +- %.2f | %.2f +- %.2f | %.0f |" % (
             branch, BRANCHES[branch]["target_porosity"], adhesion, n0[0], z0[0], z0[1], zm0[0],
             zm0[1], wall))
+    md += ["", "## Reading", ""]
+    for branch in BRANCHES:
+        pts = [(v, statistics.mean(r[1] for r in rows[(branch, v)]))
+               for v in BRANCHES[branch]["adhesion_kPa"] if (branch, v) in rows]
+        top = max(pts, key=lambda p: p[1])
+        falls = all(b[1] < a[1] for a, b in zip(pts, pts[1:]))
+        rises = all(b[1] > a[1] for a, b in zip(pts, pts[1:]))
+        trend = ("falls with every step of adhesion" if falls else "rises with every step of adhesion"
+                 if rises else "peaks at sigma_A = %g kPa (z0 %.2f)" % top)
+        md.append("- %s: z0 %s, from %.2f at %g kPa to %.2f at %g kPa (range %.2f-%.2f)." % (
+            branch, trend, pts[0][1], pts[0][0], pts[-1][1], pts[-1][0],
+            min(p[1] for p in pts), max(p[1] for p in pts)))
+    md.append("- The paper's trends: adhesion raises the connectivity of a dense sample and lowers "
+              "that of a loose one, whose range of adhesions starts high because a loose state "
+              "needs it (section 4.1). Where a branch peaks instead, adhesion beyond the peak "
+              "lowers its connectivity, which Fig. 5 does not show.")
+    if failures:
+        md += ["", "Runs the engine stopped, with its diagnosis:", ""] + ["- " + f for f in failures]
     md += ["", "![Fig. 5](replication/fig5.png)", ""]
     with open(os.path.join(args.out, "fig5.md"), "w") as f:
         f.write("\n".join(md) + "\n")
