@@ -153,6 +153,12 @@ def reading_notes(args, samples, results):
         "- Wall time: one thread per run; the machine (%s) was shared with other work, so a run "
         "may have had less than a core (load average %s at the end)." % (
             os.uname().machine, " ".join("%.1f" % v for v in os.getloadavg())))
+    drained = [wall for name, s, wall, fig in results if name.startswith("drained")]
+    if drained:
+        notes.append(
+            "- Speed: the paper reports 2 to 4 hours per simulation on one 2.5 GHz core (section "
+            "3, cyclic tests longer); here a drained test to %g %% axial strain took %.0f to %.0f s."
+            % (5 if args.quick else 20, min(drained), max(drained)))
     notes.append(
         "- Loose state: our loose recipe (n_t = 0.46, sigma_A = 3 MPa) gives n0 = %.3f against the "
         "paper's 0.444; with n0 near 0.444 our undrained tests did not liquefy statically, so "
