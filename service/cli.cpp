@@ -22,6 +22,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
@@ -752,6 +753,44 @@ std::vector<SvgChart> accuracy_charts(const json& view) {
     return charts;
 }
 
+/// The liquefaction curve of a campaign: q_cyc/(2 p0) against N_liq on a log axis, a scatter
+/// per seed and the regression line over the liquefied runs (Fig. 15).
+std::vector<SvgChart> liquefaction_charts(const json& view) {
+    const json& liq = view["liquefaction"];
+    SvgChart chart{view.value("name", std::string("liquefaction curve")),
+                   "N_liq (cycles)",
+                   "q_cyc/(2 p0)",
+                   true,
+                   false,
+                   {}};
+    std::map<std::int64_t, SvgSeries> by_seed;
+    double n_min = INFINITY, n_max = 0;
+    for (const json& r : liq["runs"]) {
+        if (!r.value("liquefied", false) || !r["N_liq"].is_number()) continue;
+        const double n = r["N_liq"], amplitude = r["amplitude"];
+        const std::int64_t seed = r.value("seed", std::int64_t{0});
+        SvgSeries& s = by_seed[seed];
+        s.label = "seed " + std::to_string(seed);
+        s.joined = false;
+        s.points.emplace_back(n, amplitude);
+        n_min = std::min(n_min, n);
+        n_max = std::max(n_max, n);
+    }
+    for (auto& [seed, s] : by_seed) chart.series.push_back(std::move(s));
+    const json& reg = liq["regression"];
+    if (reg.is_object() && n_max > n_min) {
+        const double a = reg["intercept"], b = reg["slope"];
+        char label[64];
+        std::snprintf(label, sizeof label, "regression, slope %.4f", b);
+        chart.series.push_back(
+            {label,
+             {{n_min, a + b * std::log10(n_min)}, {n_max, a + b * std::log10(n_max)}},
+             0,
+             true});
+    }
+    return {chart};
+}
+
 /// Each test's reference, seed scatter and the cheapest settings below it.
 void print_accuracy(const json& view) {
     for (const json& t : view["accuracy"]["tests"]) {
@@ -800,8 +839,17 @@ int cmd_campaign(const Args& a) {
     }
     print_table(view["table"]);
     if (view.contains("accuracy")) print_accuracy(view);
-    if (a.options.count("svg") && view.contains("accuracy"))
-        write_text(a.options.at("svg"), render_svg(accuracy_charts(view)));
+    if (a.options.count("svg")) {
+        if (view.contains("accuracy"))
+            write_text(a.options.at("svg"), render_svg(accuracy_charts(view)));
+        else if (view.contains("liquefaction"))
+            write_text(a.options.at("svg"), render_svg(liquefaction_charts(view)));
+        else
+            std::fprintf(stderr,
+                         "vsl: --svg: a %s campaign has no chart (liquefaction curves and "
+                         "accuracy studies have one); none written\n",
+                         view.value("kind", std::string("?")).c_str());
+    }
     if (view.contains("liquefaction")) {
         const json& reg = view["liquefaction"]["regression"];
         if (reg.is_object())

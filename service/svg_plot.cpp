@@ -123,7 +123,9 @@ std::string render_panel(const SvgChart& chart, double top) {
                 svg += fmt("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" ", ax.pixel(x), ay.pixel(y)) +
                        "fill=\"" + colour + "\"/>\n";
             }
-            svg += "<polyline fill=\"none\" stroke=\"" + colour + "\" points=\"" + path + "\"/>\n";
+            if (s.joined)
+                svg +=
+                    "<polyline fill=\"none\" stroke=\"" + colour + "\" points=\"" + path + "\"/>\n";
         }
         svg += fmt("<rect x=\"%g\" y=\"%g\" width=\"12\" height=\"3\" ", kWidth - kRight + 12,
                    legend_y - 4) +

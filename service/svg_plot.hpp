@@ -11,6 +11,7 @@ struct SvgSeries {
     std::string label;
     std::vector<std::pair<double, double>> points; ///< joined in order; empty with a level
     double level = 0;                              ///< > 0 with no points: a dashed line at y
+    bool joined = true;                            ///< false: markers only (a scatter)
 };
 
 struct SvgChart {

@@ -61,6 +61,22 @@ TEST_CASE("a liquefaction campaign of 3 amplitudes x 2 seeds runs to its regress
     const json listed = c.get("/api/campaigns").body;
     REQUIRE(listed["campaigns"].size() == 1);
     CHECK(listed["campaigns"][0]["state"] == "done");
+
+    // `vsl campaign show` prints its regression and draws the curve: a point per liquefied run
+    // (one marker series per seed) and the regression line
+    TempDir dir;
+    const Run shown = run_vsl(dir, "campaign show " + std::to_string(id) + " --db '" +
+                                       service.db_path() + "' --svg curve.svg");
+    INFO(shown.err);
+    REQUIRE(shown.code == 0);
+    CHECK(shown.out.find("log10 N") != std::string::npos);
+    const std::string svg = slurp(dir.file("curve.svg"));
+    REQUIRE(svg.rfind("<svg", 0) == 0);
+    CHECK(svg.find("regression, slope") != std::string::npos);
+    std::size_t circles = 0;
+    for (auto at = svg.find("<circle"); at != std::string::npos; at = svg.find("<circle", at + 1))
+        ++circles;
+    CHECK(circles == static_cast<std::size_t>(liquefied) + 2); // + the line's two ends
 }
 
 TEST_CASE("a sweep's table has a row per override set; a cancel reaches every job",
