@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 namespace vsl {
@@ -12,19 +14,35 @@ namespace {
 
 using KernelFn = void (*)(Scene&);
 
-template <int Bits>
+template <int Lanes, int Bits>
 constexpr KernelFn kernel_for() {
-    return &compute_forces_kernel<(Bits & 1) != 0, (Bits & 2) != 0, (Bits & 4) != 0,
-                                  (Bits & 8) != 0>;
+    return &ContactKernel<Lanes>::template compute_forces<(Bits & 1) != 0, (Bits & 2) != 0,
+                                                          (Bits & 4) != 0, (Bits & 8) != 0>;
 }
 
-template <int... Bits>
+template <int Lanes, int... Bits>
 constexpr std::array<KernelFn, sizeof...(Bits)> make_table(std::integer_sequence<int, Bits...>) {
-    return {kernel_for<Bits>()...};
+    return {kernel_for<Lanes, Bits>()...};
 }
 
 // All 16 feature combinations: rolling (1), Eq. 4 (2), adhesion (4), energy tracking (8).
-constexpr auto kernel_table = make_table(std::make_integer_sequence<int, 16>{});
+constexpr auto base_kernels =
+    make_table<VSL_KERNEL_BASE_LANES>(std::make_integer_sequence<int, 16>{});
+#ifdef VSL_HAVE_AVX2_KERNEL
+constexpr auto avx2_kernels = make_table<4>(std::make_integer_sequence<int, 16>{});
+#endif
+
+/// The AVX2 kernels where the CPU has AVX2, unless VSL_SIMD=base asks for the build's own
+/// (both give the same bits; the switch is there to show it).
+bool use_avx2() {
+#ifdef VSL_HAVE_AVX2_KERNEL
+    const char* simd = std::getenv("VSL_SIMD");
+    if (simd && std::strcmp(simd, "base") == 0) return false;
+    return __builtin_cpu_supports("avx2");
+#else
+    return false;
+#endif
+}
 
 std::string join(const std::vector<std::string>& v) {
     std::string s;
@@ -72,7 +90,13 @@ void Scene::check_inputs() const {
 void Scene::select_kernel() {
     const int bits = (contact_.rolling() ? 1 : 0) | (contact_.stress_dependent_friction() ? 2 : 0) |
                      (contact_.adhesion() ? 4 : 0) | (track_energy_ ? 8 : 0);
-    kernel_ = kernel_table[bits];
+#ifdef VSL_HAVE_AVX2_KERNEL
+    if (use_avx2()) {
+        kernel_ = avx2_kernels[bits];
+        return;
+    }
+#endif
+    kernel_ = base_kernels[bits];
 }
 
 void Scene::set_contact_params(const ContactParams& p) {
@@ -158,6 +182,8 @@ void Scene::integrate() {
     const Mat3 affine = Mat3::Identity() + ldt + 0.5 * ldt * ldt + (1.0 / 6.0) * ldt * ldt * ldt;
     auto& blocks = particle_blocks_;
     blocks.assign(block_count(P.size()), ParticleBlockSums{});
+    static constexpr double side_sign[2] = {1.0, -1.0};
+    const Vec3* const torque[2] = {C.torque_i.data(), C.torque_j.data()};
 
     for_blocks(
         P.size(), integrator_.threads, [&](std::size_t b, std::size_t begin, std::size_t end) {
@@ -165,16 +191,13 @@ void Scene::integrate() {
             for (std::size_t p = begin; p < end; ++p) {
                 // Gather in a fixed order: bit-identical sums whatever the thread count.
                 Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-                // Adjacency entry e: pair e >> 1, this particle its j side when e & 1.
+                // Adjacency entry e: pair e >> 1, this particle its j side when e & 1. The sides
+                // come in no predictable order, so the side picks by index, not by a branch:
+                // f - x is f + (-1 x) exactly in IEEE arithmetic, signed zeros included.
                 auto add = [&](Index e) {
-                    const Index c = e >> 1;
-                    if (e & 1) {
-                        f -= C.force[c];
-                        t += C.torque_j[c];
-                    } else {
-                        f += C.force[c];
-                        t += C.torque_i[c];
-                    }
+                    const Index c = e >> 1, side = e & 1;
+                    f += side_sign[side] * C.force[c];
+                    t += torque[side][c];
                 };
                 const Index first = C.adj_start[p];
                 if (compact) {

@@ -44,6 +44,10 @@ struct ParticleBlockSums {
     double max_drift2 = 0, damping = 0, kinetic_work = 0;
 };
 
+/// The contact law over the pair list, `Lanes` contacts at a time (contact_kernel.hpp).
+template <int Lanes>
+struct ContactKernel;
+
 class Scene {
   public:
     Scene() = default;
@@ -122,8 +126,8 @@ class Scene {
     std::vector<ParticleBlockSums> particle_blocks_;
     using Kernel = void (*)(Scene&);
     Kernel kernel_ = nullptr;
-    template <bool, bool, bool, bool>
-    friend void compute_forces_kernel(Scene&);
+    template <int>
+    friend struct ContactKernel;
 };
 
 } // namespace vsl

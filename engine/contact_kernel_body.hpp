@@ -1,0 +1,387 @@
+// The body of the contact kernel for one pack width, included by contact_kernel.hpp once per
+// instruction set with VSL_KERNEL_LANES (doubles per pack) and VSL_KERNEL_NS (a namespace for
+// its helpers) defined, and, for a wider set, inside a #pragma GCC target region: every function
+// defined here is compiled for that set, while the Eigen and library code it calls keeps the
+// default one. No include guard on purpose.
+
+namespace vsl {
+
+namespace VSL_KERNEL_NS {
+
+constexpr int lanes = VSL_KERNEL_LANES;
+/// A pack of `lanes` doubles and the matching comparison mask (all ones or all zeros per lane).
+using Pd = double __attribute__((vector_size(8 * lanes)));
+using Pm = std::int64_t __attribute__((vector_size(8 * lanes)));
+
+inline Pd splat(double x) {
+    return Pd{} + x;
+}
+inline Pd psqrt(Pd x) {
+#if VSL_KERNEL_LANES == 4
+    return _mm256_sqrt_pd(x);
+#else
+    return _mm_sqrt_pd(x);
+#endif
+}
+/// |x| by clearing the sign bit, as std::abs (|-0| = +0).
+inline Pd pabs(Pd x) {
+    return (Pd)((Pm)x & (Pm{} + 0x7fffffffffffffffLL));
+}
+/// m ? a : b per lane.
+inline Pd select(Pm m, Pd a, Pd b) {
+    return (Pd)(((Pm)a & m) | ((Pm)b & ~m));
+}
+/// Whether any lane, or every lane, of a mask is set.
+inline int lane_bits(Pm m) {
+#if VSL_KERNEL_LANES == 4
+    return _mm256_movemask_pd((__m256d)m);
+#else
+    return _mm_movemask_pd((__m128d)m);
+#endif
+}
+inline bool any(Pm m) {
+    return lane_bits(m) != 0;
+}
+inline bool all(Pm m) {
+    return lane_bits(m) == (1 << lanes) - 1;
+}
+/// std::min(a, b) = (b < a ? b : a) and std::max(0.0, a) = (0 < a ? a : 0) lane by lane, NaN
+/// and signed zeros included: MINPD/MAXPD return their second operand unless the first wins.
+inline Pd pmin_of(Pd a, Pd b) { // std::min(a, b)
+#if VSL_KERNEL_LANES == 4
+    return _mm256_min_pd(b, a);
+#else
+    return _mm_min_pd(b, a);
+#endif
+}
+inline Pd pmax0(Pd a) { // std::max(0.0, a)
+#if VSL_KERNEL_LANES == 4
+    return _mm256_max_pd(a, Pd{});
+#else
+    return _mm_max_pd(a, Pd{});
+#endif
+}
+
+/// Three coordinates, each a double or a pack.
+template <class T>
+struct V3 {
+    T x, y, z;
+};
+template <class T>
+inline V3<T> operator+(const V3<T>& a, const V3<T>& b) {
+    return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+template <class T>
+inline V3<T> operator-(const V3<T>& a, const V3<T>& b) {
+    return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+template <class T>
+inline V3<T> operator*(T s, const V3<T>& a) {
+    return {s * a.x, s * a.y, s * a.z};
+}
+/// Sums x, y, z from left to right, as Eigen's dot() and squaredNorm() on a Vec3.
+template <class T>
+inline T dot(const V3<T>& a, const V3<T>& b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <class T>
+inline V3<T> cross(const V3<T>& a, const V3<T>& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+using PV = V3<Pd>;
+/// Lane l of the pack from a Vec3 (a gather of one contact's vector).
+inline void put(PV& v, int l, const Vec3& a) {
+    v.x[l] = a[0];
+    v.y[l] = a[1];
+    v.z[l] = a[2];
+}
+inline void get(const PV& v, int l, Vec3& a) {
+    a[0] = v.x[l];
+    a[1] = v.y[l];
+    a[2] = v.z[l];
+}
+
+/// Carries a history vector (tangential force or rolling moment) to the new contact frame:
+/// projected onto the new tangent plane, turned by the mean spin about the normal, and given
+/// back its magnitude, so that a rigid-body rotation of the pair leaves it unchanged in size.
+/// Lanes with a zero vector (or a degenerate projection) give zero.
+inline PV rotate_history(const PV& v, const PV& n, Pd twist) {
+    const Pd m2 = dot(v, v);
+    PV p = v - dot(v, n) * n;
+    p = p + twist * cross(n, p);
+    const Pd p2 = dot(p, p);
+    const Pm keep = (m2 != 0) & (p2 > 0);
+    const Pd scale = psqrt(m2 / p2);
+    if (all(keep)) return scale * p;
+    const Pd zero{};
+    return {select(keep, scale * p.x, zero), select(keep, scale * p.y, zero),
+            select(keep, scale * p.z, zero)};
+}
+
+inline double abs_of(double x) {
+    return std::abs(x);
+}
+inline Pd abs_of(Pd x) {
+    return pabs(x);
+}
+
+/// Eq. 4 with the contact normal stress of Eqs. 5-6, for a double or a pack of them.
+template <class T>
+inline T friction_eq4(T fn, T r_mean, double mu_min, double mu_max, double inv_sigma_ref) {
+    const T sigma_c = abs_of(fn) / (pi * r_mean * r_mean);
+    return mu_min + (mu_max - mu_min) / (sigma_c * inv_sigma_ref + 1.0);
+}
+
+/// Touching contacts of one block, packed by the first pass (structure of arrays, padded to a
+/// whole number of packs by repeating the last entry).
+struct ActiveList {
+    static constexpr std::size_t capacity = block_size + lanes;
+    alignas(64) double dx[capacity], dy[capacity], dz[capacity], dist[capacity];
+    alignas(64) double ri[capacity], rj[capacity];
+    Index c[capacity];
+    std::size_t size = 0;
+};
+
+inline Pd load(const double* p) {
+    Pd v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+
+} // namespace VSL_KERNEL_NS
+
+template <>
+struct ContactKernel<VSL_KERNEL_LANES> {
+    template <bool Rolling, bool Eq4, bool Adhesion, bool Energy>
+    static void compute_forces(Scene& s) {
+        namespace detail = VSL_KERNEL_NS;
+        using detail::Pd;
+        using detail::Pm;
+        using detail::PV;
+        constexpr int W = detail::lanes;
+        Particles& P = s.particles;
+        ContactList& C = s.contacts;
+        const auto shifts = s.cell.shift_vectors();
+        const Mat3 L = s.cell.vel_grad;
+        const double dt = s.dt_;
+        const ContactParams& cp = s.contact_;
+        const double young = cp.young_c, alpha_t = cp.alpha_t, alpha_r = cp.alpha_r;
+        const double mu_const = cp.constant_friction(), mu_min = cp.mu_min, mu_max = cp.mu_max;
+        const double inv_sigma_ref = 1.0 / cp.sigma_c_ref, eta_r = cp.eta_r;
+        const double sigma_a = cp.sigma_adhesion;
+
+        auto& blocks = s.contact_blocks_;
+        blocks.assign(block_count(C.size()), ContactBlockSums{});
+        // Contacts that form are listed here, block b in its own range of pairs, so that the
+        // gather's lists of touching pairs can take them in after the pass.
+        auto& formed = s.formed_;
+        formed.resize(C.size());
+
+        for_blocks(
+            C.size(), s.integrator_.threads,
+            [&](std::size_t b, std::size_t begin, std::size_t end) {
+                ContactBlockSums acc;
+                acc.begin = begin;
+                detail::ActiveList a;
+
+                // Pass 1: contact test; contacts that open; the list of touching ones.
+                for (std::size_t c = begin; c < end; ++c) {
+                    const Index i = C.i[c], j = C.j[c];
+                    const double ri = P.radius[i], rj = P.radius[j];
+                    const double rsum = ri + rj;
+                    const Vec3& sh = shifts[C.shift[c]];
+                    const Vec3& pi_ = P.pos[i];
+                    const Vec3& pj = P.pos[j];
+                    const double dx = pj[0] - pi_[0] + sh[0], dy = pj[1] - pi_[1] + sh[1],
+                                 dz = pj[2] - pi_[2] + sh[2];
+                    const double dist2 = dx * dx + dy * dy + dz * dz;
+                    // A contact forms on overlap only; an adhesive one may then stretch (Eq.
+                    // 11). A pair that does not touch has zero outputs already (see
+                    // ContactList).
+                    if (!C.touching[c] && dist2 >= rsum * rsum) continue;
+                    const double dist = std::sqrt(dist2);
+                    const double delta = rsum - dist;
+                    if (delta < 0) {
+                        const double kn = young * C.r_mean[c]; // Eq. 9
+                        const double fn = kn * delta;          // Eq. 1
+                        const double r_min = std::min(ri, rj);
+                        double f_adh = 0;
+                        if constexpr (Adhesion) f_adh = sigma_a * r_min * r_min; // Eq. 10
+                        if (!(Adhesion && fn > -f_adh)) {                        // Eq. 11
+                            if constexpr (Energy) {
+                                const double kt = alpha_t * kn;
+                                double e = 0.5 * fn * fn / kn + 0.5 * C.ft[c].squaredNorm() / kt;
+                                if constexpr (Rolling)
+                                    e += 0.5 * C.mr[c].squaredNorm() / (alpha_r * ri * rj * kt);
+                                acc.broken += e;
+                            }
+                            C.touching[c] = 0; // stays in the gather's list, with zero outputs
+                            C.ft[c].setZero();
+                            if constexpr (Rolling) C.mr[c].setZero();
+                            C.force[c].setZero();
+                            C.torque_i[c].setZero();
+                            C.torque_j[c].setZero();
+                            continue;
+                        }
+                    }
+                    if (!C.touching[c]) {
+                        C.touching[c] = 1;
+                        formed[begin + acc.formed++] = static_cast<Index>(c);
+                    }
+                    const std::size_t k = a.size++;
+                    a.dx[k] = dx;
+                    a.dy[k] = dy;
+                    a.dz[k] = dz;
+                    a.dist[k] = dist;
+                    a.ri[k] = ri;
+                    a.rj[k] = rj;
+                    a.c[k] = static_cast<Index>(c);
+                }
+                for (std::size_t k = a.size; a.size > 0 && k % W != 0; ++k) {
+                    a.dx[k] = a.dx[a.size - 1];
+                    a.dy[k] = a.dy[a.size - 1];
+                    a.dz[k] = a.dz[a.size - 1];
+                    a.dist[k] = a.dist[a.size - 1];
+                    a.ri[k] = a.ri[a.size - 1];
+                    a.rj[k] = a.rj[a.size - 1];
+                    a.c[k] = a.c[a.size - 1];
+                }
+
+                // Pass 2: the law on W touching contacts at a time.
+                double st[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}; // acc.stress, row by column
+                for (std::size_t k0 = 0; k0 < a.size; k0 += W) {
+                    const int count = static_cast<int>(std::min<std::size_t>(W, a.size - k0));
+                    const PV d{detail::load(a.dx + k0), detail::load(a.dy + k0),
+                               detail::load(a.dz + k0)};
+                    const Pd dist = detail::load(a.dist + k0);
+                    const Pd ri = detail::load(a.ri + k0), rj = detail::load(a.rj + k0);
+                    PV vi{}, vj{}, wi{}, wj{}, ft_old{}, mr_old{};
+                    Pd r_mean{};
+                    for (int l = 0; l < W; ++l) {
+                        const Index c = a.c[k0 + l], i = C.i[c], j = C.j[c];
+                        detail::put(vi, l, P.vel[i]);
+                        detail::put(vj, l, P.vel[j]);
+                        detail::put(wi, l, P.angvel[i]);
+                        detail::put(wj, l, P.angvel[j]);
+                        detail::put(ft_old, l, C.ft[c]);
+                        if constexpr (Rolling) detail::put(mr_old, l, C.mr[c]);
+                        r_mean[l] = C.r_mean[c]; // Eq. 6, computed at the rebuild
+                    }
+                    const PV n{d.x / dist, d.y / dist, d.z / dist};
+                    const Pd delta = (ri + rj) - dist;
+                    const Pd r_min = detail::pmin_of(ri, rj);
+                    const Pd kn = young * r_mean; // Eq. 9
+                    const Pd kt = alpha_t * kn;   // Eq. 9
+                    const Pd fn = kn * delta;     // Eq. 1, compressive positive
+                    Pd f_adh{};
+                    if constexpr (Adhesion) f_adh = sigma_a * r_min * r_min; // Eq. 10
+
+                    // Relative velocity of j's contact point with respect to i's, the affine
+                    // part L d included so that pairs across a cell face see the cell's
+                    // deformation.
+                    const Pd ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;
+                    const PV ld{L(0, 0) * d.x + L(0, 1) * d.y + L(0, 2) * d.z,
+                                L(1, 0) * d.x + L(1, 1) * d.y + L(1, 2) * d.z,
+                                L(2, 0) * d.x + L(2, 1) * d.y + L(2, 2) * d.z};
+                    const PV vrel = vj - vi + ld - cross(ai * wi + aj * wj, n);
+                    const PV vt = vrel - dot(vrel, n) * n;
+                    const Pd twist = 0.5 * dot(wi + wj, n) * dt;
+
+                    // Eq. 2: incremental tangential spring in the rotated frame.
+                    PV ft = detail::rotate_history(ft_old, n, twist) + (kt * dt) * vt;
+                    // Eq. 3 with mu constant or from Eq. 4; Eq. 12 adds the adhesive shear
+                    // strength.
+                    Pd mu;
+                    if constexpr (Eq4)
+                        mu = detail::friction_eq4(fn, r_mean, mu_min, mu_max, inv_sigma_ref);
+                    else
+                        mu = detail::splat(mu_const);
+                    const Pd trial = mu * fn + f_adh;
+                    const Pd limit = detail::pmax0(trial);
+                    const Pd ft2 = dot(ft, ft);
+                    const Pm slide = ft2 > limit * limit;
+                    if (detail::any(slide)) {
+                        const Pd scale = limit / detail::psqrt(ft2);
+                        // Energy lost to sliding: stored before plus the work of the rotated
+                        // force over the increment, minus stored after, i.e. (|trial|^2 -
+                        // limit^2)/2kt - kt|du|^2/2. Exact for steady sliding and for a limit
+                        // that drops (Eq. 4, a change of mu).
+                        if constexpr (Energy) {
+                            const Pd e =
+                                0.5 * (ft2 - limit * limit) / kt - 0.5 * kt * dt * dt * dot(vt, vt);
+                            for (int l = 0; l < count; ++l)
+                                if (slide[l]) acc.sliding += e[l];
+                        }
+                        ft = {detail::select(slide, scale * ft.x, ft.x),
+                              detail::select(slide, scale * ft.y, ft.y),
+                              detail::select(slide, scale * ft.z, ft.z)};
+                    }
+
+                    const PV f = (-fn) * n + ft; // on i
+                    const PV nxft = cross(n, ft);
+                    PV ti = ai * nxft, tj = aj * nxft;
+                    PV mr{};
+                    if constexpr (Rolling) {
+                        // Eq. 7: rolling moment from the relative rotation, twist excluded (the
+                        // model has no twisting resistance); Eq. 8: plastic cap.
+                        const Pd kr = alpha_r * ri * rj * kt; // Eq. 9
+                        PV dtheta = detail::splat(dt) * (wj - wi);
+                        dtheta = dtheta - dot(dtheta, n) * n;
+                        mr = detail::rotate_history(mr_old, n, twist) + kr * dtheta;
+                        const Pd m_limit = detail::pabs(fn) * eta_r * r_min;
+                        const Pd m2 = dot(mr, mr);
+                        const Pm cap = m2 > m_limit * m_limit;
+                        if (detail::any(cap)) {
+                            const Pd scale = m_limit / detail::psqrt(m2);
+                            if constexpr (Energy) {
+                                const Pd e = 0.5 * (m2 - m_limit * m_limit) / kr -
+                                             0.5 * kr * dot(dtheta, dtheta);
+                                for (int l = 0; l < count; ++l)
+                                    if (cap[l]) acc.rolling += e[l];
+                            }
+                            mr = {detail::select(cap, scale * mr.x, mr.x),
+                                  detail::select(cap, scale * mr.y, mr.y),
+                                  detail::select(cap, scale * mr.z, mr.z)};
+                        }
+                        ti = ti + mr;
+                        tj = tj - mr;
+                    }
+
+                    // Force on j (x) branch: Love-Weber, added lane by lane in contact order.
+                    const Pd fa[3] = {f.x, f.y, f.z}, da[3] = {d.x, d.y, d.z};
+                    Pd prod[3][3];
+                    for (int r = 0; r < 3; ++r)
+                        for (int q = 0; q < 3; ++q) prod[r][q] = fa[r] * da[q];
+                    const Pd overlap = delta / r_mean;
+                    for (int l = 0; l < count; ++l) {
+                        const Index c = a.c[k0 + l];
+                        detail::get(ft, l, C.ft[c]);
+                        if constexpr (Rolling) detail::get(mr, l, C.mr[c]);
+                        detail::get(f, l, C.force[c]);
+                        detail::get(ti, l, C.torque_i[c]);
+                        detail::get(tj, l, C.torque_j[c]);
+                        for (int r = 0; r < 3; ++r)
+                            for (int q = 0; q < 3; ++q) st[r][q] -= prod[r][q][l];
+                        acc.max_overlap = std::max(acc.max_overlap, overlap[l]);
+                    }
+                }
+                for (int r = 0; r < 3; ++r)
+                    for (int q = 0; q < 3; ++q) acc.stress(r, q) = st[r][q];
+                blocks[b] = acc;
+            });
+
+        StepSums sums;
+        for (const auto& b : blocks) {
+            for (std::size_t k = 0; k < b.formed; ++k) C.add_touching(formed[b.begin + k]);
+            sums.stress_sum += b.stress;
+            sums.max_overlap_ratio = std::max(sums.max_overlap_ratio, b.max_overlap);
+            s.energy.sliding += b.sliding;
+            s.energy.rolling += b.rolling;
+            s.energy.broken += b.broken;
+        }
+        s.sums_ = sums;
+    }
+};
+
+} // namespace vsl
