@@ -5,6 +5,7 @@
 #include "engine/packing_io.hpp"
 
 #include <catch2/catch.hpp>
+#include <cstdlib>
 #include <map>
 
 using namespace vsl;
@@ -62,6 +63,35 @@ TEST_CASE("1 and 2 threads give bit-identical states after 1000 steps", "[engine
     CHECK(connectivity(one).contacts > 0);
     CHECK(state_hash(one) == state_hash(two));
     CHECK(one.stress() == two.stress());
+}
+
+TEST_CASE("the kernel of each instruction set gives bit-identical states",
+          "[engine][determinism]") {
+    // VSL_SIMD=base picks the build's own kernel where the CPU would get the AVX2 one. On a CPU
+    // without AVX2 both scenes run the same kernel.
+    for (double adhesion : {0.0, 1e4}) {
+        auto make = [&](bool base) {
+            if (base)
+                setenv("VSL_SIMD", "base", 1);
+            else
+                unsetenv("VSL_SIMD");
+            Scene s = loaded_scene(300, 1, true);
+            ContactParams cp = s.contact_params();
+            cp.sigma_adhesion = adhesion;
+            s.set_contact_params(cp);
+            unsetenv("VSL_SIMD");
+            return s;
+        };
+        Scene a = make(true), b = make(false);
+        a.run(1500);
+        b.run(1500);
+        INFO("adhesion " << adhesion);
+        CHECK(state_hash(a) == state_hash(b));
+        CHECK(a.stress() == b.stress());
+        CHECK(a.energy.sliding == b.energy.sliding);
+        CHECK(a.energy.rolling == b.energy.rolling);
+        CHECK(a.energy.broken == b.energy.broken);
+    }
 }
 
 TEST_CASE("checkpoint then restore continues bit-identically", "[engine][checkpoint]") {
