@@ -12,10 +12,10 @@
 // order, so the results are bit-identical to a scalar loop over the pairs, whatever the pack
 // width.
 //
-// Two widths are compiled: ContactKernel<2> for the build's instruction set (SSE2, or 4 lanes
-// with -march=native on an AVX machine), and on x86-64 ContactKernel<4> for AVX2, chosen at run
-// time where the CPU has it (after LAMMPS' and GROMACS' per-CPU kernels, here without changing
-// a bit). Neither width uses FMA, which would round differently.
+// The build's instruction set gets ContactKernel<2> (SSE2; 4 lanes with -march=native on an AVX
+// machine); on x86-64 ContactKernel<4> (AVX2) and ContactKernel<8> (AVX-512 F and DQ) are
+// compiled as well, and the scene takes the widest its CPU has (after GROMACS' per-CPU kernels,
+// here without changing a bit). No width uses FMA, which would round differently.
 #include "engine/parallel.hpp"
 #include "engine/scene.hpp"
 
@@ -45,6 +45,16 @@
 #pragma GCC target("avx2")
 #define VSL_KERNEL_LANES 4
 #define VSL_KERNEL_NS kernel_avx2
+#include "engine/contact_kernel_body.hpp"
+#undef VSL_KERNEL_NS
+#undef VSL_KERNEL_LANES
+#pragma GCC pop_options
+
+#define VSL_HAVE_AVX512_KERNEL 1
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq")
+#define VSL_KERNEL_LANES 8
+#define VSL_KERNEL_NS kernel_avx512
 #include "engine/contact_kernel_body.hpp"
 #undef VSL_KERNEL_NS
 #undef VSL_KERNEL_LANES

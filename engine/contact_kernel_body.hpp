@@ -17,7 +17,9 @@ inline Pd splat(double x) {
     return Pd{} + x;
 }
 inline Pd psqrt(Pd x) {
-#if VSL_KERNEL_LANES == 4
+#if VSL_KERNEL_LANES == 8
+    return _mm512_sqrt_pd(x);
+#elif VSL_KERNEL_LANES == 4
     return _mm256_sqrt_pd(x);
 #else
     return _mm_sqrt_pd(x);
@@ -33,7 +35,9 @@ inline Pd select(Pm m, Pd a, Pd b) {
 }
 /// Whether any lane, or every lane, of a mask is set.
 inline int lane_bits(Pm m) {
-#if VSL_KERNEL_LANES == 4
+#if VSL_KERNEL_LANES == 8
+    return _mm512_movepi64_mask((__m512i)m);
+#elif VSL_KERNEL_LANES == 4
     return _mm256_movemask_pd((__m256d)m);
 #else
     return _mm_movemask_pd((__m128d)m);
@@ -48,14 +52,18 @@ inline bool all(Pm m) {
 /// std::min(a, b) = (b < a ? b : a) and std::max(0.0, a) = (0 < a ? a : 0) lane by lane, NaN
 /// and signed zeros included: MINPD/MAXPD return their second operand unless the first wins.
 inline Pd pmin_of(Pd a, Pd b) { // std::min(a, b)
-#if VSL_KERNEL_LANES == 4
+#if VSL_KERNEL_LANES == 8
+    return _mm512_min_pd(b, a);
+#elif VSL_KERNEL_LANES == 4
     return _mm256_min_pd(b, a);
 #else
     return _mm_min_pd(b, a);
 #endif
 }
 inline Pd pmax0(Pd a) { // std::max(0.0, a)
-#if VSL_KERNEL_LANES == 4
+#if VSL_KERNEL_LANES == 8
+    return _mm512_max_pd(a, Pd{});
+#elif VSL_KERNEL_LANES == 4
     return _mm256_max_pd(a, Pd{});
 #else
     return _mm_max_pd(a, Pd{});
@@ -137,9 +145,9 @@ inline T friction_eq4(T fn, T r_mean, double mu_min, double mu_max, double inv_s
 /// whole number of packs by repeating the last entry).
 struct ActiveList {
     static constexpr std::size_t capacity = block_size + lanes;
-    alignas(64) double dx[capacity], dy[capacity], dz[capacity], dist[capacity];
+    alignas(64) double dx[capacity], dy[capacity], dz[capacity], dist2[capacity];
     alignas(64) double ri[capacity], rj[capacity];
-    Index c[capacity];
+    alignas(64) Index c[capacity], i[capacity], j[capacity];
     std::size_t size = 0;
 };
 
@@ -148,6 +156,31 @@ inline Pd load(const double* p) {
     std::memcpy(&v, p, sizeof v);
     return v;
 }
+
+#if VSL_KERNEL_LANES == 8
+/// Indices of the contacts or particles of a pack, one per lane.
+using Pi = Index __attribute__((vector_size(sizeof(Index) * lanes)));
+inline Pi load_index(const Index* p) {
+    Pi v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+/// Lane l gets base[index[l]], by the CPU's gather: filling the lanes one by one through memory
+/// stalls the wide load that reads them back.
+inline Pd gather(const double* base, Pi index) {
+#if VSL_KERNEL_LANES == 8
+    return _mm512_i32gather_pd((__m256i)index, base, 8);
+#else
+    return _mm256_i32gather_pd(base, (__m128i)index, 8);
+#endif
+}
+/// Lane l gets base[index[l]] of an array of Vec3 (three contiguous doubles each).
+inline PV gather(const Vec3* base, Pi index) {
+    const Pi at = index * 3;
+    const double* b = base->data();
+    return {gather(b, at), gather(b + 1, at), gather(b + 2, at)};
+}
+#endif
 
 } // namespace VSL_KERNEL_NS
 
@@ -163,13 +196,6 @@ struct ContactKernel<VSL_KERNEL_LANES> {
         Particles& P = s.particles;
         ContactList& C = s.contacts;
         const auto shifts = s.cell.shift_vectors();
-        const Mat3 L = s.cell.vel_grad;
-        const double dt = s.dt_;
-        const ContactParams& cp = s.contact_;
-        const double young = cp.young_c, alpha_t = cp.alpha_t, alpha_r = cp.alpha_r;
-        const double mu_const = cp.constant_friction(), mu_min = cp.mu_min, mu_max = cp.mu_max;
-        const double inv_sigma_ref = 1.0 / cp.sigma_c_ref, eta_r = cp.eta_r;
-        const double sigma_a = cp.sigma_adhesion;
 
         auto& blocks = s.contact_blocks_;
         blocks.assign(block_count(C.size()), ContactBlockSums{});
@@ -181,71 +207,110 @@ struct ContactKernel<VSL_KERNEL_LANES> {
         for_blocks(
             C.size(), s.integrator_.threads,
             [&](std::size_t b, std::size_t begin, std::size_t end) {
+                // The law's constants and the arrays as locals of the block: a byte or a double
+                // stored in the loop may alias anything captured as far as the compiler knows,
+                // and it would reload them for each pair.
+                const Mat3 L = s.cell.vel_grad;
+                const double dt = s.dt_;
+                const ContactParams& cp = s.contact_;
+                const double young = cp.young_c, alpha_t = cp.alpha_t, alpha_r = cp.alpha_r;
+                const double mu_const = cp.constant_friction(), mu_min = cp.mu_min,
+                             mu_max = cp.mu_max;
+                const double inv_sigma_ref = 1.0 / cp.sigma_c_ref, eta_r = cp.eta_r;
+                const double sigma_a = cp.sigma_adhesion;
+                const Index* const pair_i = C.i.data();
+                const Index* const pair_j = C.j.data();
+                const std::uint8_t* const pair_shift = C.shift.data();
+                std::uint8_t* const touching = C.touching.data();
+                const double* const r_mean_c = C.r_mean.data();
+                Vec3* const ft_c = C.ft.data();
+                Vec3* const mr_c = C.mr.data();
+                Vec3* const force_c = C.force.data();
+                Vec3* const torque_i = C.torque_i.data();
+                Vec3* const torque_j = C.torque_j.data();
+                const Vec3* const shift_vec = shifts.data();
+                const Vec3* const pos = P.pos.data();
+                const Vec3* const vel = P.vel.data();
+                const Vec3* const angvel = P.angvel.data();
+                const double* const radius = P.radius.data();
+                Index* const formed_at = formed.data();
                 ContactBlockSums acc;
                 acc.begin = begin;
                 detail::ActiveList a;
 
                 // Pass 1: contact test; contacts that open; the list of touching ones.
                 for (std::size_t c = begin; c < end; ++c) {
-                    const Index i = C.i[c], j = C.j[c];
-                    const double ri = P.radius[i], rj = P.radius[j];
+                    const Index i = pair_i[c], j = pair_j[c];
+                    const double ri = radius[i], rj = radius[j];
                     const double rsum = ri + rj;
-                    const Vec3& sh = shifts[C.shift[c]];
-                    const Vec3& pi_ = P.pos[i];
-                    const Vec3& pj = P.pos[j];
+                    const Vec3& sh = shift_vec[pair_shift[c]];
+                    const Vec3& pi_ = pos[i];
+                    const Vec3& pj = pos[j];
                     const double dx = pj[0] - pi_[0] + sh[0], dy = pj[1] - pi_[1] + sh[1],
                                  dz = pj[2] - pi_[2] + sh[2];
                     const double dist2 = dx * dx + dy * dy + dz * dz;
                     // A contact forms on overlap only; an adhesive one may then stretch (Eq.
                     // 11). A pair that does not touch has zero outputs already (see
                     // ContactList).
-                    if (!C.touching[c] && dist2 >= rsum * rsum) continue;
-                    const double dist = std::sqrt(dist2);
-                    const double delta = rsum - dist;
-                    if (delta < 0) {
-                        const double kn = young * C.r_mean[c]; // Eq. 9
-                        const double fn = kn * delta;          // Eq. 1
-                        const double r_min = std::min(ri, rj);
-                        double f_adh = 0;
-                        if constexpr (Adhesion) f_adh = sigma_a * r_min * r_min; // Eq. 10
-                        if (!(Adhesion && fn > -f_adh)) {                        // Eq. 11
-                            if constexpr (Energy) {
-                                const double kt = alpha_t * kn;
-                                double e = 0.5 * fn * fn / kn + 0.5 * C.ft[c].squaredNorm() / kt;
-                                if constexpr (Rolling)
-                                    e += 0.5 * C.mr[c].squaredNorm() / (alpha_r * ri * rj * kt);
-                                acc.broken += e;
+                    const double rsum2 = rsum * rsum;
+                    const bool was = touching[c] != 0;
+                    if (!was && dist2 >= rsum2) continue;
+                    // A touching pair below this bound keeps delta > 0: sqrt(dist2), rounded, is
+                    // below rsum (the margin is millions of times the rounding of either side),
+                    // so its distance waits for pass 2, a pack at a time. Others: a contact that
+                    // forms, or one that may open.
+                    if (!was || !(dist2 < rsum2 * (1 - 1e-9))) {
+                        const double delta = rsum - std::sqrt(dist2);
+                        if (delta < 0) {
+                            const double kn = young * r_mean_c[c]; // Eq. 9
+                            const double fn = kn * delta;          // Eq. 1
+                            const double r_min = std::min(ri, rj);
+                            double f_adh = 0;
+                            if constexpr (Adhesion) f_adh = sigma_a * r_min * r_min; // Eq. 10
+                            if (!(Adhesion && fn > -f_adh)) {                        // Eq. 11
+                                if constexpr (Energy) {
+                                    const double kt = alpha_t * kn;
+                                    double e =
+                                        0.5 * fn * fn / kn + 0.5 * ft_c[c].squaredNorm() / kt;
+                                    if constexpr (Rolling)
+                                        e += 0.5 * mr_c[c].squaredNorm() / (alpha_r * ri * rj * kt);
+                                    acc.broken += e;
+                                }
+                                touching[c] = 0; // stays in the gather's list, with zero outputs
+                                ft_c[c].setZero();
+                                if constexpr (Rolling) mr_c[c].setZero();
+                                force_c[c].setZero();
+                                torque_i[c].setZero();
+                                torque_j[c].setZero();
+                                continue;
                             }
-                            C.touching[c] = 0; // stays in the gather's list, with zero outputs
-                            C.ft[c].setZero();
-                            if constexpr (Rolling) C.mr[c].setZero();
-                            C.force[c].setZero();
-                            C.torque_i[c].setZero();
-                            C.torque_j[c].setZero();
-                            continue;
                         }
-                    }
-                    if (!C.touching[c]) {
-                        C.touching[c] = 1;
-                        formed[begin + acc.formed++] = static_cast<Index>(c);
+                        if (!was) {
+                            touching[c] = 1;
+                            formed_at[begin + acc.formed++] = static_cast<Index>(c);
+                        }
                     }
                     const std::size_t k = a.size++;
                     a.dx[k] = dx;
                     a.dy[k] = dy;
                     a.dz[k] = dz;
-                    a.dist[k] = dist;
+                    a.dist2[k] = dist2;
                     a.ri[k] = ri;
                     a.rj[k] = rj;
                     a.c[k] = static_cast<Index>(c);
+                    a.i[k] = i;
+                    a.j[k] = j;
                 }
                 for (std::size_t k = a.size; a.size > 0 && k % W != 0; ++k) {
                     a.dx[k] = a.dx[a.size - 1];
                     a.dy[k] = a.dy[a.size - 1];
                     a.dz[k] = a.dz[a.size - 1];
-                    a.dist[k] = a.dist[a.size - 1];
+                    a.dist2[k] = a.dist2[a.size - 1];
                     a.ri[k] = a.ri[a.size - 1];
                     a.rj[k] = a.rj[a.size - 1];
                     a.c[k] = a.c[a.size - 1];
+                    a.i[k] = a.i[a.size - 1];
+                    a.j[k] = a.j[a.size - 1];
                 }
 
                 // Pass 2: the law on W touching contacts at a time.
@@ -254,20 +319,35 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     const int count = static_cast<int>(std::min<std::size_t>(W, a.size - k0));
                     const PV d{detail::load(a.dx + k0), detail::load(a.dy + k0),
                                detail::load(a.dz + k0)};
-                    const Pd dist = detail::load(a.dist + k0);
+                    const Pd dist = detail::psqrt(detail::load(a.dist2 + k0));
                     const Pd ri = detail::load(a.ri + k0), rj = detail::load(a.rj + k0);
                     PV vi{}, vj{}, wi{}, wj{}, ft_old{}, mr_old{};
                     Pd r_mean{};
-                    for (int l = 0; l < W; ++l) {
-                        const Index c = a.c[k0 + l], i = C.i[c], j = C.j[c];
-                        detail::put(vi, l, P.vel[i]);
-                        detail::put(vj, l, P.vel[j]);
-                        detail::put(wi, l, P.angvel[i]);
-                        detail::put(wj, l, P.angvel[j]);
-                        detail::put(ft_old, l, C.ft[c]);
-                        if constexpr (Rolling) detail::put(mr_old, l, C.mr[c]);
-                        r_mean[l] = C.r_mean[c]; // Eq. 6, computed at the rebuild
+#if VSL_KERNEL_LANES == 8
+                    {
+                        const detail::Pi c = detail::load_index(a.c + k0);
+                        const detail::Pi i = detail::load_index(a.i + k0);
+                        const detail::Pi j = detail::load_index(a.j + k0);
+                        vi = detail::gather(vel, i);
+                        vj = detail::gather(vel, j);
+                        wi = detail::gather(angvel, i);
+                        wj = detail::gather(angvel, j);
+                        ft_old = detail::gather(ft_c, c);
+                        if constexpr (Rolling) mr_old = detail::gather(mr_c, c);
+                        r_mean = detail::gather(r_mean_c, c); // Eq. 6, at the rebuild
                     }
+#else
+                    for (int l = 0; l < W; ++l) {
+                        const Index c = a.c[k0 + l], i = a.i[k0 + l], j = a.j[k0 + l];
+                        detail::put(vi, l, vel[i]);
+                        detail::put(vj, l, vel[j]);
+                        detail::put(wi, l, angvel[i]);
+                        detail::put(wj, l, angvel[j]);
+                        detail::put(ft_old, l, ft_c[c]);
+                        if constexpr (Rolling) detail::put(mr_old, l, mr_c[c]);
+                        r_mean[l] = r_mean_c[c]; // Eq. 6, computed at the rebuild
+                    }
+#endif
                     const PV n{d.x / dist, d.y / dist, d.z / dist};
                     const Pd delta = (ri + rj) - dist;
                     const Pd r_min = detail::pmin_of(ri, rj);
@@ -356,11 +436,11 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     const Pd overlap = delta / r_mean;
                     for (int l = 0; l < count; ++l) {
                         const Index c = a.c[k0 + l];
-                        detail::get(ft, l, C.ft[c]);
-                        if constexpr (Rolling) detail::get(mr, l, C.mr[c]);
-                        detail::get(f, l, C.force[c]);
-                        detail::get(ti, l, C.torque_i[c]);
-                        detail::get(tj, l, C.torque_j[c]);
+                        detail::get(ft, l, ft_c[c]);
+                        if constexpr (Rolling) detail::get(mr, l, mr_c[c]);
+                        detail::get(f, l, force_c[c]);
+                        detail::get(ti, l, torque_i[c]);
+                        detail::get(tj, l, torque_j[c]);
                         for (int r = 0; r < 3; ++r)
                             for (int q = 0; q < 3; ++q) st[r][q] -= prod[r][q][l];
                         acc.max_overlap = std::max(acc.max_overlap, overlap[l]);

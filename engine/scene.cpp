@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-#include <cstring>
 #include <stdexcept>
 
 namespace vsl {
@@ -30,18 +29,21 @@ constexpr auto base_kernels =
     make_table<VSL_KERNEL_BASE_LANES>(std::make_integer_sequence<int, 16>{});
 #ifdef VSL_HAVE_AVX2_KERNEL
 constexpr auto avx2_kernels = make_table<4>(std::make_integer_sequence<int, 16>{});
+constexpr auto avx512_kernels = make_table<8>(std::make_integer_sequence<int, 16>{});
 #endif
 
-/// The AVX2 kernels where the CPU has AVX2, unless VSL_SIMD=base asks for the build's own
-/// (both give the same bits; the switch is there to show it).
-bool use_avx2() {
+/// The widest kernel the CPU runs, or no wider than VSL_SIMD asks: "base" (the build's own),
+/// "avx2" or "avx512". All give the same bits; the switch is there to show it.
+const std::array<KernelFn, 16>& kernels_for_cpu() {
 #ifdef VSL_HAVE_AVX2_KERNEL
     const char* simd = std::getenv("VSL_SIMD");
-    if (simd && std::strcmp(simd, "base") == 0) return false;
-    return __builtin_cpu_supports("avx2");
-#else
-    return false;
+    const std::string cap = simd ? simd : "";
+    if (cap != "base" && cap != "avx2" && __builtin_cpu_supports("avx512f") &&
+        __builtin_cpu_supports("avx512dq"))
+        return avx512_kernels;
+    if (cap != "base" && __builtin_cpu_supports("avx2")) return avx2_kernels;
 #endif
+    return base_kernels;
 }
 
 std::string join(const std::vector<std::string>& v) {
@@ -90,13 +92,7 @@ void Scene::check_inputs() const {
 void Scene::select_kernel() {
     const int bits = (contact_.rolling() ? 1 : 0) | (contact_.stress_dependent_friction() ? 2 : 0) |
                      (contact_.adhesion() ? 4 : 0) | (track_energy_ ? 8 : 0);
-#ifdef VSL_HAVE_AVX2_KERNEL
-    if (use_avx2()) {
-        kernel_ = avx2_kernels[bits];
-        return;
-    }
-#endif
-    kernel_ = base_kernels[bits];
+    kernel_ = kernels_for_cpu()[bits];
 }
 
 void Scene::set_contact_params(const ContactParams& p) {
@@ -183,59 +179,118 @@ void Scene::integrate() {
     auto& blocks = particle_blocks_;
     blocks.assign(block_count(P.size()), ParticleBlockSums{});
     static constexpr double side_sign[2] = {1.0, -1.0};
-    const Vec3* const torque[2] = {C.torque_i.data(), C.torque_j.data()};
 
     for_blocks(
         P.size(), integrator_.threads, [&](std::size_t b, std::size_t begin, std::size_t end) {
+            // The loop works on plain doubles through local pointers: with Eigen's Vec3 it kept
+            // its temporaries on the stack and reloaded every array pointer after each store.
+            // The sums keep Eigen's order: dot products and norms left to right, a matrix times
+            // a vector (x0 + x1) + x2 in rows 0 and 1 and x0 + (x1 + x2) in row 2 (one SSE2
+            // packet for the first two rows, a scalar reduction for the last).
+            const double l[3][3] = {{L(0, 0), L(0, 1), L(0, 2)},
+                                    {L(1, 0), L(1, 1), L(1, 2)},
+                                    {L(2, 0), L(2, 1), L(2, 2)}};
+            const double m[3][3] = {{affine(0, 0), affine(0, 1), affine(0, 2)},
+                                    {affine(1, 0), affine(1, 1), affine(1, 2)},
+                                    {affine(2, 0), affine(2, 1), affine(2, 2)}};
+            auto times = [](const double(&a)[3][3], const double* x, double* y) {
+                y[0] = (a[0][0] * x[0] + a[0][1] * x[1]) + a[0][2] * x[2];
+                y[1] = (a[1][0] * x[0] + a[1][1] * x[1]) + a[1][2] * x[2];
+                y[2] = a[2][0] * x[0] + (a[2][1] * x[1] + a[2][2] * x[2]);
+            };
+            auto dot3 = [](const double* x, const double* y) {
+                return x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+            };
+            const double h = dt, cd = damp;
+            const bool energy = energy_on, full_list = !compact;
+            const double* const force = C.force.data()->data();
+            const double* const torque[2] = {C.torque_i.data()->data(), C.torque_j.data()->data()};
+            const Index* const adj_start = C.adj_start.data();
+            const Index* const adj = C.adj.data();
+            const std::uint8_t* const touching = C.touching.data();
+            Index* const touching_adj = C.touching_adj.data();
+            Index* const touching_count = C.touching_count.data();
+            double* const pos = P.pos.data()->data();
+            double* const vel = P.vel.data()->data();
+            double* const angvel = P.angvel.data()->data();
+            double* const force_p = P.force.data()->data();
+            double* const torque_p = P.torque.data()->data();
+            double* const drift = P.drift.data()->data();
+            const double* const inv_mass = P.inv_mass.data();
+            const double* const inv_inertia = P.inv_inertia.data();
+
             ParticleBlockSums acc;
             for (std::size_t p = begin; p < end; ++p) {
                 // Gather in a fixed order: bit-identical sums whatever the thread count.
-                Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+                double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
                 // Adjacency entry e: pair e >> 1, this particle its j side when e & 1. The sides
                 // come in no predictable order, so the side picks by index, not by a branch:
                 // f - x is f + (-1 x) exactly in IEEE arithmetic, signed zeros included.
                 auto add = [&](Index e) {
-                    const Index c = e >> 1, side = e & 1;
-                    f += side_sign[side] * C.force[c];
-                    t += torque[side][c];
+                    const std::size_t c = 3 * static_cast<std::size_t>(e >> 1);
+                    const Index side = e & 1;
+                    const double sign = side_sign[side];
+                    const double* tc = torque[side] + c;
+                    for (int a = 0; a < 3; ++a) {
+                        f[a] += sign * force[c + a];
+                        t[a] += tc[a];
+                    }
                 };
-                const Index first = C.adj_start[p];
-                if (compact) {
-                    const Index last = first + C.touching_count[p];
-                    for (Index k = first; k < last; ++k) add(C.touching_adj[k]);
+                const Index first = adj_start[p];
+                if (!full_list) {
+                    const Index last = first + touching_count[p];
+                    for (Index k = first; k < last; ++k) add(touching_adj[k]);
                 } else {
                     // All pairs, and the list of the touching ones for the next steps.
                     Index kept = first;
-                    for (Index k = first; k < C.adj_start[p + 1]; ++k) {
-                        const Index e = C.adj[k];
+                    for (Index k = first; k < adj_start[p + 1]; ++k) {
+                        const Index e = adj[k];
                         add(e);
-                        C.touching_adj[kept] = e;
-                        kept += C.touching[e >> 1];
+                        touching_adj[kept] = e;
+                        kept += touching[e >> 1];
                     }
-                    C.touching_count[p] = kept - first;
+                    touching_count[p] = kept - first;
                 }
-                P.force[p] = f;
-                P.torque[p] = t;
-                Vec3& v = P.vel[p];
-                Vec3& w = P.angvel[p];
-                // Cundall's local non-viscous damping on the fluctuating motion: each component of
-                // the force is reduced when it accelerates the particle and raised when it brakes
-                // it.
-                Vec3 fd = f, td = t;
+                const std::size_t q = 3 * p;
+                double v[3], w[3], fd[3], td[3];
                 for (int a = 0; a < 3; ++a) {
-                    fd[a] -= damp * std::abs(f[a]) * static_cast<double>((v[a] > 0) - (v[a] < 0));
-                    td[a] -= damp * std::abs(t[a]) * static_cast<double>((w[a] > 0) - (w[a] < 0));
+                    force_p[q + a] = f[a];
+                    torque_p[q + a] = t[a];
+                    v[a] = vel[q + a];
+                    w[a] = angvel[q + a];
+                    // Cundall's local non-viscous damping on the fluctuating motion: each
+                    // component of the force is reduced when it accelerates the particle and
+                    // raised when it brakes it.
+                    fd[a] =
+                        f[a] - cd * std::abs(f[a]) * static_cast<double>((v[a] > 0) - (v[a] < 0));
+                    td[a] =
+                        t[a] - cd * std::abs(t[a]) * static_cast<double>((w[a] > 0) - (w[a] < 0));
                 }
-                if (energy_on) acc.kinetic_work -= dt * v.dot(L * v) / P.inv_mass[p];
+                double lv[3];
+                times(l, v, lv);
+                if (energy) acc.kinetic_work -= h * dot3(v, lv) / inv_mass[p];
                 // Fluctuating velocity in the deforming cell: dv/dt = F/m - L v.
-                v += dt * (P.inv_mass[p] * fd - L * v);
-                w += dt * P.inv_inertia[p] * td;
+                const double im = inv_mass[p], hii = h * inv_inertia[p];
+                for (int a = 0; a < 3; ++a) {
+                    v[a] += h * (im * fd[a] - lv[a]);
+                    w[a] += hii * td[a];
+                }
                 // Work of the damping force over the step: the position advances with the new
                 // velocity, so that is the displacement the force acts along.
-                if (energy_on) acc.damping += dt * ((f - fd).dot(v) + (t - td).dot(w));
-                P.pos[p] = affine * P.pos[p] + dt * v;
-                P.drift[p] += dt * v;
-                acc.max_drift2 = std::max(acc.max_drift2, P.drift[p].squaredNorm());
+                if (energy) {
+                    const double df[3] = {f[0] - fd[0], f[1] - fd[1], f[2] - fd[2]};
+                    const double dm[3] = {t[0] - td[0], t[1] - td[1], t[2] - td[2]};
+                    acc.damping += h * (dot3(df, v) + dot3(dm, w));
+                }
+                double mx[3];
+                times(m, pos + q, mx);
+                for (int a = 0; a < 3; ++a) {
+                    vel[q + a] = v[a];
+                    angvel[q + a] = w[a];
+                    pos[q + a] = mx[a] + h * v[a];
+                    drift[q + a] += h * v[a];
+                }
+                acc.max_drift2 = std::max(acc.max_drift2, dot3(drift + q, drift + q));
             }
             blocks[b] = acc;
         });

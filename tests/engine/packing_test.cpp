@@ -67,12 +67,12 @@ TEST_CASE("1 and 2 threads give bit-identical states after 1000 steps", "[engine
 
 TEST_CASE("the kernel of each instruction set gives bit-identical states",
           "[engine][determinism]") {
-    // VSL_SIMD=base picks the build's own kernel where the CPU would get the AVX2 one. On a CPU
-    // without AVX2 both scenes run the same kernel.
+    // VSL_SIMD caps the kernel's width: the build's own (base), AVX2, or the widest the CPU has
+    // (AVX-512 where present). On a CPU without them the scenes run the same kernel.
     for (double adhesion : {0.0, 1e4}) {
-        auto make = [&](bool base) {
-            if (base)
-                setenv("VSL_SIMD", "base", 1);
+        auto make = [&](const char* simd) {
+            if (simd)
+                setenv("VSL_SIMD", simd, 1);
             else
                 unsetenv("VSL_SIMD");
             Scene s = loaded_scene(300, 1, true);
@@ -80,17 +80,20 @@ TEST_CASE("the kernel of each instruction set gives bit-identical states",
             cp.sigma_adhesion = adhesion;
             s.set_contact_params(cp);
             unsetenv("VSL_SIMD");
+            s.run(1500);
             return s;
         };
-        Scene a = make(true), b = make(false);
-        a.run(1500);
-        b.run(1500);
-        INFO("adhesion " << adhesion);
-        CHECK(state_hash(a) == state_hash(b));
-        CHECK(a.stress() == b.stress());
-        CHECK(a.energy.sliding == b.energy.sliding);
-        CHECK(a.energy.rolling == b.energy.rolling);
-        CHECK(a.energy.broken == b.energy.broken);
+        const Scene base = make("base");
+        for (const char* simd : {"avx2", static_cast<const char*>(nullptr)}) {
+            const Scene s = make(simd);
+            INFO("adhesion " << adhesion << ", VSL_SIMD " << (simd ? simd : "unset"));
+            CHECK(state_hash(s) == state_hash(base));
+            CHECK(s.stress() == base.stress());
+            CHECK(s.energy.sliding == base.energy.sliding);
+            CHECK(s.energy.rolling == base.energy.rolling);
+            CHECK(s.energy.broken == base.energy.broken);
+            CHECK(s.energy.damping == base.energy.damping);
+        }
     }
 }
 
