@@ -5,6 +5,7 @@
 #include "engine/packing_io.hpp"
 
 #include <catch2/catch.hpp>
+#include <cstdlib>
 #include <map>
 
 using namespace vsl;
@@ -62,6 +63,38 @@ TEST_CASE("1 and 2 threads give bit-identical states after 1000 steps", "[engine
     CHECK(connectivity(one).contacts > 0);
     CHECK(state_hash(one) == state_hash(two));
     CHECK(one.stress() == two.stress());
+}
+
+TEST_CASE("the kernel of each instruction set gives bit-identical states",
+          "[engine][determinism]") {
+    // VSL_SIMD caps the kernel's width: the build's own (base), AVX2, or the widest the CPU has
+    // (AVX-512 where present). On a CPU without them the scenes run the same kernel.
+    for (double adhesion : {0.0, 1e4}) {
+        auto make = [&](const char* simd) {
+            if (simd)
+                setenv("VSL_SIMD", simd, 1);
+            else
+                unsetenv("VSL_SIMD");
+            Scene s = loaded_scene(300, 1, true);
+            ContactParams cp = s.contact_params();
+            cp.sigma_adhesion = adhesion;
+            s.set_contact_params(cp);
+            unsetenv("VSL_SIMD");
+            s.run(1500);
+            return s;
+        };
+        const Scene base = make("base");
+        for (const char* simd : {"avx2", static_cast<const char*>(nullptr)}) {
+            const Scene s = make(simd);
+            INFO("adhesion " << adhesion << ", VSL_SIMD " << (simd ? simd : "unset"));
+            CHECK(state_hash(s) == state_hash(base));
+            CHECK(s.stress() == base.stress());
+            CHECK(s.energy.sliding == base.energy.sliding);
+            CHECK(s.energy.rolling == base.energy.rolling);
+            CHECK(s.energy.broken == base.energy.broken);
+            CHECK(s.energy.damping == base.energy.damping);
+        }
+    }
 }
 
 TEST_CASE("checkpoint then restore continues bit-identically", "[engine][checkpoint]") {
