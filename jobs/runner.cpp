@@ -5,6 +5,7 @@
 #include "engine/measure.hpp"
 #include "engine/spatial_order.hpp"
 #include "jobs/job_state.hpp"
+#include "jobs/pacer.hpp"
 #include "jobs/state_point.hpp"
 
 #include <chrono>
@@ -93,8 +94,11 @@ class Runner {
 
     JobOutput run() {
         const auto start = std::chrono::steady_clock::now();
-        auto last_ckpt = start;
         const Numerics& num = spec_.generation ? spec_.generation->numerics : spec_.test->numerics;
+        // the hooks decide how often progress and series are written; these only bound the calls
+        Pacer progress_calls(std::chrono::milliseconds(20)),
+            series_calls(std::chrono::milliseconds(200));
+        Pacer checkpoints(std::chrono::duration<double>(num.checkpoint_every_s), false);
         while (!finished()) {
             if (hooks_.cancelled && hooks_.cancelled()) {
                 // A stop (service shutdown, Slurm pre-emption or time limit) resumes from here
@@ -111,11 +115,9 @@ class Runner {
                     throw JobError(stage() + ": " + e.what());
                 }
             }
-            const auto now = std::chrono::steady_clock::now();
-            const double elapsed = std::chrono::duration<double>(now - start).count();
-            // the hooks decide how often progress is written; this only bounds the calls
-            if (hooks_.progress && (now - last_progress_) > std::chrono::milliseconds(20)) {
-                last_progress_ = now;
+            if (hooks_.progress && progress_calls.due()) {
+                const double elapsed =
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
                 Progress p;
                 p.fraction = std::clamp(fraction(), 0.0, 1.0);
                 const double done_here = p.fraction - start_fraction_;
@@ -123,15 +125,8 @@ class Runner {
                 p.stage = stage();
                 hooks_.progress(p);
             }
-            if (hooks_.series && now - last_series_ > std::chrono::milliseconds(200)) {
-                last_series_ = now;
-                hooks_.series(st_.series);
-            }
-            if (hooks_.checkpoint &&
-                std::chrono::duration<double>(now - last_ckpt).count() >= num.checkpoint_every_s) {
-                last_ckpt = now;
-                hooks_.checkpoint(save_job_state(st_));
-            }
+            if (hooks_.series && series_calls.due()) hooks_.series(st_.series);
+            if (hooks_.checkpoint && checkpoints.due()) hooks_.checkpoint(save_job_state(st_));
         }
         JobOutput out;
         out.summary = st_.summary;
@@ -955,8 +950,6 @@ class Runner {
     const JobHooks& hooks_;
     JobState st_;
     double start_fraction_ = 0;
-    std::chrono::steady_clock::time_point last_progress_{};
-    std::chrono::steady_clock::time_point last_series_{};
 };
 
 } // namespace

@@ -1,6 +1,7 @@
 #include "service/cli.hpp"
 
 #include "jobs/accuracy_study.hpp"
+#include "jobs/pacer.hpp"
 #include "jobs/stability_study.hpp"
 #include "service/api.hpp"
 #include "service/auth.hpp"
@@ -254,9 +255,7 @@ class ProgressPrinter {
   public:
     explicit ProgressPrinter(std::string label) : label_(std::move(label)), tty_(::isatty(2)) {}
     void update(double fraction, double eta_s, const std::string& stage) {
-        const auto now = std::chrono::steady_clock::now();
-        if (tty_ && fraction < 1 && now - last_draw_ < std::chrono::milliseconds(100)) return;
-        last_draw_ = now;
+        if (tty_ && fraction < 1 && !draws_.due()) return;
         const std::string line = label_ + " " + progress_line(fraction, eta_s, stage);
         if (tty_) {
             std::fprintf(stderr, "\r%s\x1b[K", line.c_str());
@@ -277,7 +276,7 @@ class ProgressPrinter {
     bool tty_;
     bool dirty_ = false;
     double next_ = 0;
-    std::chrono::steady_clock::time_point last_draw_{};
+    jobs::Pacer draws_{std::chrono::milliseconds(100)};
 };
 
 // ---- commands ------------------------------------------------------------------------------

@@ -1,6 +1,7 @@
 #include "service/execution.hpp"
 
 #include "db/error.hpp"
+#include "jobs/pacer.hpp"
 #include "jobs/runner.hpp"
 #include "jobs/spec.hpp"
 
@@ -12,8 +13,6 @@
 namespace vsl::service {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 /// A store write that must not be lost to a briefly locked database.
 template <class F>
@@ -87,15 +86,13 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
         if (auto blob = store.load_checkpoint(id)) resume.emplace(blob->begin(), blob->end());
     }
 
-    auto last_progress = Clock::now() - options.progress_interval;
-    auto last_poll = Clock::now() - options.cancel_poll_interval;
+    jobs::Pacer progress_writes(options.progress_interval),
+        cancel_polls(options.cancel_poll_interval);
     bool cancel_seen = false;
     jobs::JobHooks hooks;
     hooks.progress = [&](const jobs::Progress& p) {
         if (options.on_progress) options.on_progress(p);
-        const auto now = Clock::now();
-        if (now - last_progress < options.progress_interval) return;
-        last_progress = now;
+        if (!progress_writes.due()) return;
         try {
             store.update_progress(id, std::clamp(p.fraction, 0.0, 1.0),
                                   p.eta_s >= 0 ? std::optional<double>(p.eta_s) : std::nullopt,
@@ -104,32 +101,40 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
             spdlog::warn("job {}: progress not written: {}", id, e.what()); // the next one will be
         }
     };
-    auto last_series = Clock::now();
-    std::map<std::string, std::size_t> rows_written;
+    jobs::Pacer series_writes(options.series_interval, false);
+    std::map<std::string, std::size_t> rows_stored; // by this attempt, per series
     hooks.series = [&](const std::vector<jobs::Series>& so_far) {
-        const auto now = Clock::now();
-        if (now - last_series < options.series_interval) return;
-        last_series = now;
+        if (!series_writes.due()) return;
         try {
             auto tx = store.transaction();
             for (const jobs::Series& s : so_far) {
                 const std::size_t rows = s.data.empty() ? 0 : s.data.front().size();
-                if (rows == 0 || rows_written[s.name] == rows) continue;
-                store.write_series(id, s.name, s.columns, s.data);
-                rows_written[s.name] = rows;
+                const auto stored = rows_stored.find(s.name);
+                if (rows == 0 || (stored != rows_stored.end() && stored->second == rows)) continue;
+                if (stored == rows_stored.end()) {
+                    // the attempt's first write replaces what an earlier attempt left
+                    store.write_series(id, s.name, s.columns, s.data);
+                } else {
+                    // series only grow: the rows since the last write
+                    db::Columns tail;
+                    for (const auto& column : s.data)
+                        tail.emplace_back(column.begin() +
+                                              static_cast<std::ptrdiff_t>(stored->second),
+                                          column.end());
+                    store.append_series(id, s.name, s.columns, tail);
+                }
+                rows_stored[s.name] = rows;
             }
             tx.commit();
         } catch (const db::Error& e) {
-            rows_written.clear(); // rolled back: all of them again next time
+            rows_stored.clear(); // rolled back: written whole again next time
             spdlog::warn("job {}: series so far not written: {}", id, e.what());
         }
     };
     hooks.cancelled = [&] {
         if (options.stop && options.stop->load()) return true;
         if (options.cancel && options.cancel->load()) return cancel_seen = true;
-        const auto now = Clock::now();
-        if (now - last_poll < options.cancel_poll_interval) return false;
-        last_poll = now;
+        if (!cancel_polls.due()) return false;
         try {
             cancel_seen = store.cancel_requested(id);
         } catch (const db::Error& e) {

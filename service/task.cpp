@@ -1,5 +1,6 @@
 #include "service/task.hpp"
 
+#include "jobs/pacer.hpp"
 #include "jobs/runner.hpp"
 #include "service/execution.hpp"
 #include "service/job_folder.hpp"
@@ -16,8 +17,6 @@
 namespace vsl::service {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 /// The folder's lock, held for the life of the task (released by the kernel if it is killed).
 class FolderLock {
@@ -84,23 +83,19 @@ TaskResult run_task(const std::filesystem::path& dir, const TaskOptions& options
     const std::optional<std::string> resume = read_file_if_exists(folder.checkpoint());
     record_start(folder, resume.has_value());
 
-    auto last_progress = Clock::now() - options.progress_interval;
+    jobs::Pacer progress_writes(options.progress_interval);
     jobs::JobHooks hooks;
     hooks.progress = [&](const jobs::Progress& p) {
-        const auto now = Clock::now();
-        if (now - last_progress < options.progress_interval) return;
-        last_progress = now;
+        if (!progress_writes.due()) return;
         try {
             write_file_atomic(folder.progress(), progress_text(p));
         } catch (const std::exception& e) {
             spdlog::warn("task: progress not written: {}", e.what()); // the next one will be
         }
     };
-    auto last_series = Clock::now();
+    jobs::Pacer series_writes(options.series_interval, false);
     hooks.series = [&](const std::vector<jobs::Series>& so_far) {
-        const auto now = Clock::now();
-        if (now - last_series < options.series_interval) return;
-        last_series = now;
+        if (!series_writes.due()) return;
         jobs::JobOutput partial;
         partial.series = so_far;
         try {

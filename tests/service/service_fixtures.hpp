@@ -252,6 +252,16 @@ inline bool same_result_bits(vsl::db::Store& store, std::int64_t a, std::int64_t
 
 /// API + HTTP server on 127.0.0.1 (any free port) + `workers` worker processes, on a database
 /// in a temporary folder.
+/// The API served on a free loopback port, started.
+inline std::unique_ptr<HttpServer> serve_on_loopback(Api& api, ServerOptions server = {}) {
+    server.host = "127.0.0.1";
+    server.port = 0;
+    server.access_log = false;
+    auto http = std::make_unique<HttpServer>(api, server);
+    http->start();
+    return http;
+}
+
 class LiveService {
   public:
     explicit LiveService(int workers, ServerOptions server = {}, std::string db = {})
@@ -269,11 +279,7 @@ class LiveService {
         ao.db_path = db_path_;
         ao.workers_status = [s = supervisor_.get()] { return s->status(); };
         api_ = std::make_unique<Api>(ao);
-        server.host = "127.0.0.1";
-        server.port = 0;
-        server.access_log = false;
-        http_ = std::make_unique<HttpServer>(*api_, server);
-        http_->start();
+        http_ = serve_on_loopback(*api_, server);
         supervisor_->start();
     }
     ~LiveService() {

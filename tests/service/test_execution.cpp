@@ -96,10 +96,12 @@ TEST_CASE("a running job's series grow in the store; its result replaces them",
 
     ExecuteOptions options;
     options.series_interval = std::chrono::milliseconds(100);
-    std::set<std::int64_t> rows_seen; // rows of "main" in the store while the job ran
+    std::set<std::int64_t> rows_seen;          // rows of "main" in the store while the job ran
+    std::optional<vsl::db::SeriesData> latest; // the longest of them, as stored
     options.on_progress = [&](const vsl::jobs::Progress&) {
         for (const auto& info : store.series_info(watched))
-            if (info.name == "main") rows_seen.insert(info.rows);
+            if (info.name == "main" && rows_seen.insert(info.rows).second)
+                latest = store.read_series(watched, "main");
     };
     const auto job = claim(store);
     REQUIRE(job.id == watched);
@@ -110,6 +112,15 @@ TEST_CASE("a running job's series grow in the store; its result replaces them",
     CHECK(*rows_seen.begin() > 0);
     CHECK(*rows_seen.begin() < final_rows);
     CHECK(same_series_bits(store, plain, watched)); // the partial writes change nothing
+    // what was stored while it ran, appended write after write, is the start of the result
+    const auto result = store.read_series(watched, "main");
+    REQUIRE(latest);
+    REQUIRE(latest->columns == result->columns);
+    for (std::size_t c = 0; c < latest->data.size(); ++c) {
+        const auto& part = latest->data[c];
+        REQUIRE(part.size() <= result->data[c].size());
+        CHECK(std::memcmp(part.data(), result->data[c].data(), part.size() * sizeof(double)) == 0);
+    }
 }
 
 TEST_CASE("cancel: the flag in the store stops a running job", "[service][execution]") {

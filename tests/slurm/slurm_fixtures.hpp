@@ -38,12 +38,7 @@ class SlurmService {
         ao.default_executor = "slurm";
         ao.slurm_status = [e = executor_.get()] { return e->status(); };
         api_ = std::make_unique<Api>(ao);
-        ServerOptions server;
-        server.host = "127.0.0.1";
-        server.port = 0;
-        server.access_log = false;
-        http_ = std::make_unique<HttpServer>(*api_, server);
-        http_->start();
+        http_ = serve_on_loopback(*api_);
         supervisor_->start();
         executor_->start();
     }
