@@ -18,7 +18,7 @@ inline std::size_t block_count(std::size_t n) {
 template <class Body>
 void for_blocks(std::size_t n, int threads, Body&& body) {
     const long nb = static_cast<long>(block_count(n));
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && nb > 1)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1 && nb > 1)
     for (long b = 0; b < nb; ++b) {
         const std::size_t begin = static_cast<std::size_t>(b) * block_size;
         body(static_cast<std::size_t>(b), begin, std::min(n, begin + block_size));
