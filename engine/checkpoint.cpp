@@ -38,11 +38,12 @@ struct SceneAccess {
         w.put_vector(c.j);
         w.put_vector(c.shift);
         w.put_vector(c.touching);
-        w.put_vector(c.ft);
-        w.put_vector(c.mr);
-        w.put_vector(c.force);
-        w.put_vector(c.torque_i);
-        w.put_vector(c.torque_j);
+        // Per pair, as before slots: the file does not depend on the kernel's block layout.
+        w.put_vector(c.per_pair(&ContactList::ft_of));
+        w.put_vector(s.contact_.rolling() ? c.per_pair(&ContactList::mr_of) : std::vector<Vec3>{});
+        w.put_vector(c.per_pair(&ContactList::force_of));
+        w.put_vector(c.per_pair(&ContactList::torque_i_of));
+        w.put_vector(c.per_pair(&ContactList::torque_j_of));
     }
 
     static Scene load(ByteReader& r) {
@@ -76,21 +77,23 @@ struct SceneAccess {
         c.j = r.get_vector<Index>();
         c.shift = r.get_vector<std::uint8_t>();
         c.touching = r.get_vector<std::uint8_t>();
-        c.ft = r.get_vector<Vec3>();
-        c.mr = r.get_vector<Vec3>();
-        c.force = r.get_vector<Vec3>();
-        c.torque_i = r.get_vector<Vec3>();
-        c.torque_j = r.get_vector<Vec3>();
+        const auto ft = r.get_vector<Vec3>(), mr = r.get_vector<Vec3>();
+        const auto force = r.get_vector<Vec3>(), torque_i = r.get_vector<Vec3>(),
+                   torque_j = r.get_vector<Vec3>();
         if (!r.at_end()) throw std::runtime_error("checkpoint has trailing bytes");
         const std::size_t n = p.radius.size();
         for (auto sz : {p.pos.size(), p.vel.size(), p.angvel.size(), p.inv_mass.size()})
             if (sz != n) throw std::runtime_error("checkpoint particle arrays disagree");
-        for (auto sz : {c.j.size(), c.shift.size(), c.touching.size(), c.ft.size(), c.force.size()})
+        for (auto sz : {c.j.size(), c.shift.size(), c.touching.size(), ft.size(), force.size(),
+                        torque_i.size(), torque_j.size()})
             if (sz != c.i.size()) throw std::runtime_error("checkpoint contact arrays disagree");
+        if (!mr.empty() && mr.size() != c.i.size())
+            throw std::runtime_error("checkpoint contact arrays disagree");
         for (std::size_t k = 0; k < c.i.size(); ++k)
             if (c.i[k] < 0 || c.j[k] < 0 || static_cast<std::size_t>(c.i[k]) >= n ||
                 static_cast<std::size_t>(c.j[k]) >= n || c.shift[k] > 26)
                 throw std::runtime_error("checkpoint contact index out of range");
+        c.set_slots(ft, mr, &force, &torque_i, &torque_j);
         c.build_adjacency(n);
         c.set_pair_constants(p.radius);
         s.select_kernel();
@@ -119,8 +122,12 @@ std::uint64_t state_hash(const Scene& s) {
     mix(p.pos.data(), p.pos.size() * sizeof(Vec3));
     mix(p.vel.data(), p.vel.size() * sizeof(Vec3));
     mix(p.angvel.data(), p.angvel.size() * sizeof(Vec3));
-    mix(s.contacts.ft.data(), s.contacts.ft.size() * sizeof(Vec3));
-    mix(s.contacts.mr.data(), s.contacts.mr.size() * sizeof(Vec3));
+    const auto ft = s.contacts.per_pair(&ContactList::ft_of);
+    mix(ft.data(), ft.size() * sizeof(Vec3));
+    if (s.contact_params().rolling()) {
+        const auto mr = s.contacts.per_pair(&ContactList::mr_of);
+        mix(mr.data(), mr.size() * sizeof(Vec3));
+    }
     mix(s.cell.h.data(), sizeof(double) * 9);
     mix(&s.time, sizeof(double));
     return h;

@@ -104,11 +104,6 @@ inline void put(PV& v, int l, const Vec3& a) {
     v.y[l] = a[1];
     v.z[l] = a[2];
 }
-inline void get(const PV& v, int l, Vec3& a) {
-    a[0] = v.x[l];
-    a[1] = v.y[l];
-    a[2] = v.z[l];
-}
 
 /// Carries a history vector (tangential force or rolling moment) to the new contact frame:
 /// projected onto the new tangent plane, turned by the mean spin about the normal, and given
@@ -142,12 +137,13 @@ inline T friction_eq4(T fn, T r_mean, double mu_min, double mu_max, double inv_s
 }
 
 /// Touching contacts of one block, packed by the first pass (structure of arrays, padded to a
-/// whole number of packs by repeating the last entry).
+/// whole number of packs by repeating the last entry). `from` is the slot that held the
+/// contact's history before this step, -1 for a contact that forms.
 struct ActiveList {
     static constexpr std::size_t capacity = block_size + lanes;
     alignas(64) double dx[capacity], dy[capacity], dz[capacity], dist2[capacity];
-    alignas(64) double ri[capacity], rj[capacity];
-    alignas(64) Index c[capacity], i[capacity], j[capacity];
+    alignas(64) double ri[capacity], rj[capacity], r_mean[capacity];
+    alignas(64) Index i[capacity], j[capacity], from[capacity];
     std::size_t size = 0;
 };
 
@@ -155,6 +151,43 @@ inline Pd load(const double* p) {
     Pd v;
     std::memcpy(&v, p, sizeof v);
     return v;
+}
+inline void store(double* p, Pd v) {
+    std::memcpy(p, &v, sizeof v);
+}
+/// The rows `row`, `row` + 1, `row` + 2 of `lanes` slots from s0 (a multiple of `lanes`).
+inline PV load_rows(const double* rows, std::size_t s0, int row) {
+    return {load(rows + history_at(s0, row)), load(rows + history_at(s0, row + 1)),
+            load(rows + history_at(s0, row + 2))};
+}
+inline void store_rows(double* rows, std::size_t s0, int row, const PV& v) {
+    store(rows + history_at(s0, row), v.x);
+    store(rows + history_at(s0, row + 1), v.y);
+    store(rows + history_at(s0, row + 2), v.z);
+}
+inline void store_outputs(double* rows, std::size_t s0, int row, const PV& v) {
+    store(rows + output_at(s0, row), v.x);
+    store(rows + output_at(s0, row + 1), v.y);
+    store(rows + output_at(s0, row + 2), v.z);
+}
+
+/// After contacts of a block formed or opened: moves its history to the new slots (the
+/// touching contacts in pair order from the block's first slot); a formed contact starts at
+/// zero. Rare, so it may allocate.
+inline void move_history(double* rows, std::size_t base, const ActiveList& a) {
+    std::vector<double> moved(history_rows * a.size);
+    for (std::size_t k = 0; k < a.size; ++k)
+        for (int r = 0; r < history_rows; ++r)
+            moved[r * a.size + k] =
+                a.from[k] < 0 ? 0.0 : rows[history_at(static_cast<std::size_t>(a.from[k]), r)];
+    for (std::size_t k = 0; k < a.size; ++k)
+        for (int r = 0; r < history_rows; ++r)
+            rows[history_at(base + k, r)] = moved[r * a.size + k];
+}
+inline Vec3 history_vec(const double* rows, Index slot, int row) {
+    if (slot < 0) return Vec3::Zero();
+    const auto s = static_cast<std::size_t>(slot);
+    return {rows[history_at(s, row)], rows[history_at(s, row + 1)], rows[history_at(s, row + 2)]};
 }
 
 #if VSL_KERNEL_LANES == 8
@@ -223,11 +256,13 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 const std::uint8_t* const pair_shift = C.shift.data();
                 std::uint8_t* const touching = C.touching.data();
                 const double* const r_mean_c = C.r_mean.data();
-                Vec3* const ft_c = C.ft.data();
-                Vec3* const mr_c = C.mr.data();
-                Vec3* const force_c = C.force.data();
-                Vec3* const torque_i = C.torque_i.data();
-                Vec3* const torque_j = C.torque_j.data();
+                double* const hist = C.history.data();
+                double* const out = C.outputs.data();
+                Index* const slot_of = C.slot_of.data();
+                const Index zero_slot = C.zero_slot();
+                const std::size_t base = b * slot_stride;
+                std::size_t old_slot = base; // the block's slots follow its touching pairs
+                bool moved = false;          // a contact formed or opened: the slots move
                 const Vec3* const shift_vec = shifts.data();
                 const Vec3* const pos = P.pos.data();
                 const Vec3* const vel = P.vel.data();
@@ -255,6 +290,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     const double rsum2 = rsum * rsum;
                     const bool was = touching[c] != 0;
                     if (!was && dist2 >= rsum2) continue;
+                    const Index from = was ? static_cast<Index>(old_slot++) : -1;
                     // A touching pair below this bound keeps delta > 0: sqrt(dist2), rounded, is
                     // below rsum (the margin is millions of times the rounding of either side),
                     // so its distance waits for pass 2, a pack at a time. Others: a contact that
@@ -271,23 +307,24 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                                 if constexpr (Energy) {
                                     const double kt = alpha_t * kn;
                                     double e =
-                                        0.5 * fn * fn / kn + 0.5 * ft_c[c].squaredNorm() / kt;
+                                        0.5 * fn * fn / kn +
+                                        0.5 * detail::history_vec(hist, from, 0).squaredNorm() / kt;
                                     if constexpr (Rolling)
-                                        e += 0.5 * mr_c[c].squaredNorm() / (alpha_r * ri * rj * kt);
+                                        e += 0.5 *
+                                             detail::history_vec(hist, from, 3).squaredNorm() /
+                                             (alpha_r * ri * rj * kt);
                                     acc.broken += e;
                                 }
                                 touching[c] = 0; // stays in the gather's list, with zero outputs
-                                ft_c[c].setZero();
-                                if constexpr (Rolling) mr_c[c].setZero();
-                                force_c[c].setZero();
-                                torque_i[c].setZero();
-                                torque_j[c].setZero();
+                                slot_of[c] = zero_slot;
+                                moved = true;
                                 continue;
                             }
                         }
                         if (!was) {
                             touching[c] = 1;
                             formed_at[begin + acc.formed++] = static_cast<Index>(c);
+                            moved = true;
                         }
                     }
                     const std::size_t k = a.size++;
@@ -297,10 +334,14 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     a.dist2[k] = dist2;
                     a.ri[k] = ri;
                     a.rj[k] = rj;
-                    a.c[k] = static_cast<Index>(c);
+                    a.r_mean[k] = r_mean_c[c];
                     a.i[k] = i;
                     a.j[k] = j;
+                    a.from[k] = from;
+                    slot_of[c] = static_cast<Index>(base + k);
                 }
+                C.slot_count[b] = static_cast<Index>(a.size);
+                if (moved) detail::move_history(hist, base, a);
                 for (std::size_t k = a.size; a.size > 0 && k % W != 0; ++k) {
                     a.dx[k] = a.dx[a.size - 1];
                     a.dy[k] = a.dy[a.size - 1];
@@ -308,7 +349,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     a.dist2[k] = a.dist2[a.size - 1];
                     a.ri[k] = a.ri[a.size - 1];
                     a.rj[k] = a.rj[a.size - 1];
-                    a.c[k] = a.c[a.size - 1];
+                    a.r_mean[k] = a.r_mean[a.size - 1];
                     a.i[k] = a.i[a.size - 1];
                     a.j[k] = a.j[a.size - 1];
                 }
@@ -321,31 +362,28 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                                detail::load(a.dz + k0)};
                     const Pd dist = detail::psqrt(detail::load(a.dist2 + k0));
                     const Pd ri = detail::load(a.ri + k0), rj = detail::load(a.rj + k0);
-                    PV vi{}, vj{}, wi{}, wj{}, ft_old{}, mr_old{};
-                    Pd r_mean{};
+                    const std::size_t s0 = base + k0; // the pack's first slot
+                    const PV ft_old = detail::load_rows(hist, s0, 0);
+                    PV mr_old{};
+                    if constexpr (Rolling) mr_old = detail::load_rows(hist, s0, 3);
+                    const Pd r_mean = detail::load(a.r_mean + k0); // Eq. 6, at the rebuild
+                    PV vi{}, vj{}, wi{}, wj{};
 #if VSL_KERNEL_LANES == 8
                     {
-                        const detail::Pi c = detail::load_index(a.c + k0);
                         const detail::Pi i = detail::load_index(a.i + k0);
                         const detail::Pi j = detail::load_index(a.j + k0);
                         vi = detail::gather(vel, i);
                         vj = detail::gather(vel, j);
                         wi = detail::gather(angvel, i);
                         wj = detail::gather(angvel, j);
-                        ft_old = detail::gather(ft_c, c);
-                        if constexpr (Rolling) mr_old = detail::gather(mr_c, c);
-                        r_mean = detail::gather(r_mean_c, c); // Eq. 6, at the rebuild
                     }
 #else
                     for (int l = 0; l < W; ++l) {
-                        const Index c = a.c[k0 + l], i = a.i[k0 + l], j = a.j[k0 + l];
+                        const Index i = a.i[k0 + l], j = a.j[k0 + l];
                         detail::put(vi, l, vel[i]);
                         detail::put(vj, l, vel[j]);
                         detail::put(wi, l, angvel[i]);
                         detail::put(wj, l, angvel[j]);
-                        detail::put(ft_old, l, ft_c[c]);
-                        if constexpr (Rolling) detail::put(mr_old, l, mr_c[c]);
-                        r_mean[l] = r_mean_c[c]; // Eq. 6, computed at the rebuild
                     }
 #endif
                     const PV n{d.x / dist, d.y / dist, d.z / dist};
@@ -434,13 +472,12 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     for (int r = 0; r < 3; ++r)
                         for (int q = 0; q < 3; ++q) prod[r][q] = fa[r] * da[q];
                     const Pd overlap = delta / r_mean;
+                    detail::store_rows(hist, s0, 0, ft);
+                    if constexpr (Rolling) detail::store_rows(hist, s0, 3, mr);
+                    detail::store_outputs(out, s0, 0, f);
+                    detail::store_outputs(out, s0, 3, ti);
+                    detail::store_outputs(out, s0, 6, tj);
                     for (int l = 0; l < count; ++l) {
-                        const Index c = a.c[k0 + l];
-                        detail::get(ft, l, ft_c[c]);
-                        if constexpr (Rolling) detail::get(mr, l, mr_c[c]);
-                        detail::get(f, l, force_c[c]);
-                        detail::get(ti, l, torque_i[c]);
-                        detail::get(tj, l, torque_j[c]);
                         for (int r = 0; r < 3; ++r)
                             for (int q = 0; q < 3; ++q) st[r][q] -= prod[r][q][l];
                         acc.max_overlap = std::max(acc.max_overlap, overlap[l]);

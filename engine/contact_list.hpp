@@ -1,29 +1,47 @@
 #pragma once
-// Neighbour pairs (within the Verlet cutoff) and their contact history, as arrays parallel to the
-// pair list, in the manner of LAMMPS' shear history. Pairs are sorted by (i, j), i < j, so the
-// history can be carried over a rebuild by a merge and the per-particle gather runs in a fixed
-// order whatever the thread count.
+// Neighbour pairs (within the Verlet cutoff) and their contact history, in the manner of LAMMPS'
+// shear history. Pairs are sorted by (i, j), i < j, so the history can be carried over a rebuild
+// by a merge and the per-particle gather runs in a fixed order whatever the thread count.
 //
-// Invariant the kernel relies on: a pair that is not touching has zero force and torques, so a
-// step leaves the outputs of pairs that stay apart untouched instead of rewriting zeros.
+// The touching contacts live in slots: the kernel's block b of pairs (parallel.hpp) keeps its
+// touching pairs, in pair order, in slots [b * slot_stride, b * slot_stride + slot_count[b]).
+// The history and this step's outputs are stored by slot, eight slots at a time with one row per
+// component (history: ft x y z, mr x y z; outputs: force x y z, torque_i x y z, torque_j x y z),
+// so the kernel loads and stores them a pack at a time instead of contact by contact. A slot
+// keeps its place from step to step while no contact of its block forms or opens; when one does,
+// the kernel moves its block's slots (rare). A pair that does not touch has slot_of = zero_slot,
+// whose outputs are always zero, so the gather needs no test.
+#include "engine/parallel.hpp"
 #include "engine/types.hpp"
 
 #include <vector>
 
 namespace vsl {
 
+/// Slots per block: a block's pairs, padded to a whole number of the widest pack (8 doubles).
+constexpr std::size_t slot_stride = block_size + 8;
+constexpr int history_rows = 6, output_rows = 9;
+/// Index of row `row` of slot s in the history or output rows (8 slots per group of rows).
+constexpr std::size_t history_at(std::size_t s, int row) {
+    return (s >> 3) * (8 * history_rows) + 8 * static_cast<std::size_t>(row) + (s & 7);
+}
+constexpr std::size_t output_at(std::size_t s, int row) {
+    return (s >> 3) * (8 * output_rows) + 8 * static_cast<std::size_t>(row) + (s & 7);
+}
+
 struct ContactList {
     std::vector<Index> i, j;
     std::vector<std::uint8_t> shift;    ///< image of j: Cell::shift_index of k in {-1,0,1}^3
     std::vector<std::uint8_t> touching; ///< 1 while the contact exists (overlap, or adhesive)
-    std::vector<Vec3> ft;               ///< tangential force on i, history of Eq. 2
-    std::vector<Vec3> mr;               ///< rolling moment on i, history of Eq. 7 (if rolling)
     // Per-pair constants, derived from the radii at each rebuild (and on checkpoint load), so
     // the kernel does not divide for them every step.
     std::vector<double> r_mean; ///< R_mean = 2 R_i R_j / (R_i + R_j), Eq. 6
-    // This step's outputs, read back by the per-particle gather.
-    std::vector<Vec3> force; ///< total contact force on i (j gets the opposite)
-    std::vector<Vec3> torque_i, torque_j;
+    // Slots (see above). History: ft, the tangential force on i (Eq. 2), and mr, the rolling
+    // moment on i (Eq. 7, zero without rolling). Outputs: the total contact force on i (j gets
+    // the opposite) and the torques on i and j, read back by the per-particle gather.
+    std::vector<double> history, outputs;
+    std::vector<Index> slot_of;    ///< per pair: its slot while touching, else zero_slot()
+    std::vector<Index> slot_count; ///< per block: touching pairs (its slots in use)
     // CSR adjacency: entries adj[adj_start[p] .. adj_start[p+1]) are 2*c + (p is j of c).
     std::vector<Index> adj_start, adj;
     // A subset of each particle's adjacency that holds every touching pair, in the same order:
@@ -44,12 +62,54 @@ struct ContactList {
 
     std::size_t size() const { return i.size(); }
 
-    void resize_outputs(bool rolling) {
-        const std::size_t n = size();
-        force.assign(n, Vec3::Zero());
-        torque_i.assign(n, Vec3::Zero());
-        torque_j.assign(n, Vec3::Zero());
-        if (rolling && mr.size() != n) mr.resize(n, Vec3::Zero());
+    Index zero_slot() const { return static_cast<Index>(block_count(size()) * slot_stride); }
+
+    /// Fills the slots from per-pair history (pairs in order; an empty mr means zero) and, if
+    /// given, per-pair outputs; a pair that does not touch gets zero_slot and is not stored.
+    void set_slots(const std::vector<Vec3>& ft, const std::vector<Vec3>& mr,
+                   const std::vector<Vec3>* force = nullptr,
+                   const std::vector<Vec3>* torque_i = nullptr,
+                   const std::vector<Vec3>* torque_j = nullptr) {
+        const std::size_t groups = (static_cast<std::size_t>(zero_slot()) + 8) / 8;
+        history.assign(groups * 8 * history_rows, 0.0);
+        outputs.assign(groups * 8 * output_rows, 0.0);
+        slot_of.assign(size(), zero_slot());
+        slot_count.assign(block_count(size()), 0);
+        for (std::size_t c = 0; c < size(); ++c) {
+            if (!touching[c]) continue;
+            const std::size_t b = c / block_size;
+            const std::size_t s = b * slot_stride + static_cast<std::size_t>(slot_count[b]++);
+            slot_of[c] = static_cast<Index>(s);
+            for (int a = 0; a < 3; ++a) {
+                history[history_at(s, a)] = ft[c][a];
+                if (!mr.empty()) history[history_at(s, 3 + a)] = mr[c][a];
+                if (force) {
+                    outputs[output_at(s, a)] = (*force)[c][a];
+                    outputs[output_at(s, 3 + a)] = (*torque_i)[c][a];
+                    outputs[output_at(s, 6 + a)] = (*torque_j)[c][a];
+                }
+            }
+        }
+    }
+
+    /// Sets every rolling moment to zero (when rolling resistance is switched on).
+    void clear_rolling_history() {
+        for (std::size_t g = 0; g < history.size(); g += 8 * history_rows)
+            for (std::size_t k = 3 * 8; k < 6 * 8; ++k) history[g + k] = 0.0;
+    }
+
+    // Per pair, zero for a pair that does not touch.
+    Vec3 ft_of(std::size_t c) const { return history_row(c, 0); }
+    Vec3 mr_of(std::size_t c) const { return history_row(c, 3); }
+    Vec3 force_of(std::size_t c) const { return output_row(c, 0); }
+    Vec3 torque_i_of(std::size_t c) const { return output_row(c, 3); }
+    Vec3 torque_j_of(std::size_t c) const { return output_row(c, 6); }
+    /// A per-pair copy of one of the above, for checkpoints and hashes.
+    template <class Of>
+    std::vector<Vec3> per_pair(Of of) const {
+        std::vector<Vec3> v(size());
+        for (std::size_t c = 0; c < size(); ++c) v[c] = (this->*of)(c);
+        return v;
     }
 
     /// Computes the per-pair constants; radii are those of the particles (constant in a scene).
@@ -59,6 +119,18 @@ struct ContactList {
             const double ri = radius[i[c]], rj = radius[j[c]];
             r_mean[c] = 2.0 * ri * rj / (ri + rj); // Eq. 6, as the kernel wrote it before
         }
+    }
+
+    Vec3 history_row(std::size_t c, int row) const {
+        if (!touching[c]) return Vec3::Zero();
+        const std::size_t s = static_cast<std::size_t>(slot_of[c]);
+        return {history[history_at(s, row)], history[history_at(s, row + 1)],
+                history[history_at(s, row + 2)]};
+    }
+    Vec3 output_row(std::size_t c, int row) const {
+        const std::size_t s = static_cast<std::size_t>(slot_of[c]);
+        return {outputs[output_at(s, row)], outputs[output_at(s, row + 1)],
+                outputs[output_at(s, row + 2)]};
     }
 
     void insert_touching(Index p, Index e) {

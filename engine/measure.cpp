@@ -39,7 +39,7 @@ double unbalanced_force_ratio(const Scene& s) {
     for (const auto& f : s.particles.force) sum_net += f.norm();
     for (std::size_t k = 0; k < s.contacts.size(); ++k)
         if (s.contacts.touching[k]) {
-            sum_contact += s.contacts.force[k].norm();
+            sum_contact += s.contacts.force_of(k).norm();
             ++nc;
         }
     if (nc == 0 || sum_contact == 0) return 0.0;
@@ -70,8 +70,8 @@ double elastic_energy(const Scene& s) {
         const double delta = ri + rj - (P.pos[j] - P.pos[i] + shifts[C.shift[k]]).norm();
         const double kn = cp.young_c * 2 * ri * rj / (ri + rj);
         const double kt = cp.alpha_t * kn;
-        e += 0.5 * kn * delta * delta + 0.5 * C.ft[k].squaredNorm() / kt;
-        if (rolling) e += 0.5 * C.mr[k].squaredNorm() / (cp.alpha_r * ri * rj * kt);
+        e += 0.5 * kn * delta * delta + 0.5 * C.ft_of(k).squaredNorm() / kt;
+        if (rolling) e += 0.5 * C.mr_of(k).squaredNorm() / (cp.alpha_r * ri * rj * kt);
     }
     return e;
 }

@@ -110,8 +110,8 @@ void Scene::update_neighbours(bool force) {
     next.j.resize(m);
     next.shift.resize(m);
     next.touching.assign(m, 0);
-    next.ft.assign(m, Vec3::Zero());
-    if (rolling) next.mr.assign(m, Vec3::Zero());
+    std::vector<Vec3> ft(m, Vec3::Zero()), mr;
+    if (rolling) mr.assign(m, Vec3::Zero());
     std::size_t old = 0;
     const ContactList& prev = contacts;
     for (std::size_t c = 0; c < m; ++c) {
@@ -122,14 +122,14 @@ void Scene::update_neighbours(bool force) {
         if (old < prev.size() && pair_key(prev.i[old], prev.j[old]) == cand[c].key &&
             prev.touching[old]) {
             next.touching[c] = 1;
-            next.ft[c] = prev.ft[old];
-            if (rolling && prev.mr.size() == prev.size()) next.mr[c] = prev.mr[old];
+            ft[c] = prev.ft_of(old);
+            if (rolling) mr[c] = prev.mr_of(old);
         }
     }
     // A touching pair that left the list has opened (its distance exceeds the cutoff) unless it
     // is adhesive and stretched beyond the skin, which Eq. 11 forbids for realistic sigma_A.
+    next.set_slots(ft, mr);
     contacts = std::move(next);
-    contacts.resize_outputs(rolling);
     contacts.build_adjacency(n);
     contacts.set_pair_constants(P.radius);
     for (auto& d : P.drift) d.setZero();

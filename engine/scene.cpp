@@ -100,8 +100,7 @@ void Scene::set_contact_params(const ContactParams& p) {
     contact_ = p;
     check_inputs();
     select_kernel();
-    if (contact_.rolling() && !had_rolling) contacts.mr.assign(contacts.size(), Vec3::Zero());
-    contacts.resize_outputs(contact_.rolling());
+    if (contact_.rolling() && !had_rolling) contacts.clear_rolling_history();
     refresh_time_step();
 }
 
@@ -203,8 +202,8 @@ void Scene::integrate() {
             };
             const double h = dt, cd = damp;
             const bool energy = energy_on, full_list = !compact;
-            const double* const force = C.force.data()->data();
-            const double* const torque[2] = {C.torque_i.data()->data(), C.torque_j.data()->data()};
+            const double* const out = C.outputs.data();
+            const Index* const slot_of = C.slot_of.data();
             const Index* const adj_start = C.adj_start.data();
             const Index* const adj = C.adj.data();
             const std::uint8_t* const touching = C.touching.data();
@@ -227,13 +226,14 @@ void Scene::integrate() {
                 // come in no predictable order, so the side picks by index, not by a branch:
                 // f - x is f + (-1 x) exactly in IEEE arithmetic, signed zeros included.
                 auto add = [&](Index e) {
-                    const std::size_t c = 3 * static_cast<std::size_t>(e >> 1);
                     const Index side = e & 1;
                     const double sign = side_sign[side];
-                    const double* tc = torque[side] + c;
+                    const double* fc =
+                        out + output_at(static_cast<std::size_t>(slot_of[e >> 1]), 0);
+                    const double* tc = fc + 8 * (3 + 3 * side);
                     for (int a = 0; a < 3; ++a) {
-                        f[a] += sign * force[c + a];
-                        t[a] += tc[a];
+                        f[a] += sign * fc[8 * a];
+                        t[a] += tc[8 * a];
                     }
                 };
                 const Index first = adj_start[p];

@@ -41,7 +41,7 @@ TEST_CASE("normal force follows Eq. 1 with kn from Eq. 9", "[engine][contact]") 
     s.compute_forces();
     REQUIRE(s.contacts.size() == 1);
     const double kn = ContactParams{}.young_c * 2 * r1 * r2 / (r1 + r2);
-    const Vec3 f0 = s.contacts.force[0];
+    const Vec3 f0 = s.contacts.force_of(0);
     CHECK(f0.x() == Approx(-kn * delta).epsilon(1e-9)); // pushes sphere 0 away from sphere 1
     CHECK(std::abs(f0.y()) < 1e-20);
     CHECK(std::abs(f0.z()) < 1e-20);
@@ -68,20 +68,20 @@ TEST_CASE("sliding stops at the Coulomb limit of Eq. 3 with mu from Eq. 4", "[en
         const double fn = cp.sigma_c_ref * pi * rm * rm;
         Scene s = two_spheres(r1, r2, r1 + r2 - fn / kn, cp, fixed_step(1e-7));
         load_kinematically(s, Vec3(0, 0.05, 0), Vec3::Zero(), 2000);
-        CHECK(s.contacts.ft[0].norm() == Approx(0.5 * (0.35 + 1.22) * fn).epsilon(1e-9));
-        CHECK(s.contacts.ft[0].y() > 0); // drags sphere 0 along sphere 1's motion
+        CHECK(s.contacts.ft_of(0).norm() == Approx(0.5 * (0.35 + 1.22) * fn).epsilon(1e-9));
+        CHECK(s.contacts.ft_of(0).y() > 0); // drags sphere 0 along sphere 1's motion
     }
     SECTION("at a vanishing contact stress, mu -> mu_max") {
         const double fn = 1e-6 * cp.sigma_c_ref * pi * rm * rm;
         Scene s = two_spheres(r1, r2, r1 + r2 - fn / kn, cp, fixed_step(1e-7));
         load_kinematically(s, Vec3(0, 0, -0.05), Vec3::Zero(), 2000);
-        CHECK(s.contacts.ft[0].norm() == Approx(1.22 * fn).epsilon(1e-5));
+        CHECK(s.contacts.ft_of(0).norm() == Approx(1.22 * fn).epsilon(1e-5));
     }
     SECTION("below the limit the spring is elastic: |ft| = kt |u_t| (Eq. 2)") {
         const double fn = cp.sigma_c_ref * pi * rm * rm;
         Scene s = two_spheres(r1, r2, r1 + r2 - fn / kn, cp, fixed_step(1e-9));
         load_kinematically(s, Vec3(0, 1e-3, 0), Vec3::Zero(), 10);
-        CHECK(s.contacts.ft[0].norm() == Approx(cp.alpha_t * kn * 10 * 1e-3 * 1e-9));
+        CHECK(s.contacts.ft_of(0).norm() == Approx(cp.alpha_t * kn * 10 * 1e-3 * 1e-9));
     }
 }
 
@@ -95,17 +95,17 @@ TEST_CASE("rolling moment is capped by Eq. 8", "[engine][contact]") {
     SECTION("elastic: Eq. 7 with kr from Eq. 9") {
         load_kinematically(s, Vec3::Zero(), Vec3(0, 0, 1e-3), 10);
         const double kr = cp.alpha_r * r1 * r2 * cp.alpha_t * kn;
-        CHECK(s.contacts.mr[0].z() == Approx(kr * 10 * 1e-3 * 1e-7));
+        CHECK(s.contacts.mr_of(0).z() == Approx(kr * 10 * 1e-3 * 1e-7));
     }
     SECTION("plastic cap") {
         load_kinematically(s, Vec3::Zero(), Vec3(0, 0, 50.0), 5000);
-        CHECK(s.contacts.mr[0].norm() == Approx(kn * delta * 0.25 * r1).epsilon(1e-9));
+        CHECK(s.contacts.mr_of(0).norm() == Approx(kn * delta * 0.25 * r1).epsilon(1e-9));
         // Moment on sphere 0 opposes the relative rotation: same sense as sphere 1's spin.
-        CHECK(s.contacts.mr[0].z() > 0);
+        CHECK(s.contacts.mr_of(0).z() > 0);
     }
     SECTION("twisting creates no moment: the model has no twisting resistance") {
         load_kinematically(s, Vec3::Zero(), Vec3(10.0, 0, 0), 100);
-        CHECK(s.contacts.mr[0].norm() == 0.0);
+        CHECK(s.contacts.mr_of(0).norm() == 0.0);
     }
 }
 
@@ -123,17 +123,17 @@ TEST_CASE("adhesion: tensile limit of Eq. 11 and shear limit of Eq. 12", "[engin
         s.particles.pos[1].x() = s.particles.pos[0].x() + r1 + r2 + stretch_ok;
         s.compute_forces();
         CHECK(s.contacts.touching[0] == 1);
-        CHECK(s.contacts.force[0].x() == Approx(0.9 * fa)); // pulls sphere 0 toward sphere 1
+        CHECK(s.contacts.force_of(0).x() == Approx(0.9 * fa)); // pulls sphere 0 toward sphere 1
         s.particles.pos[1].x() = s.particles.pos[0].x() + r1 + r2 + stretch_bad;
         s.compute_forces();
         CHECK(s.contacts.touching[0] == 0);
-        CHECK(s.contacts.force[0].norm() == 0.0);
+        CHECK(s.contacts.force_of(0).norm() == 0.0);
     }
     SECTION("shear strength mu Fn + F_A") {
         const double fn = 0.5 * fa;
         Scene s = two_spheres(r1, r2, r1 + r2 - fn / kn, cp, fixed_step(1e-7));
         load_kinematically(s, Vec3(0, 0.5, 0), Vec3::Zero(), 3000);
-        CHECK(s.contacts.ft[0].norm() == Approx(0.4 * fn + fa).epsilon(1e-9));
+        CHECK(s.contacts.ft_of(0).norm() == Approx(0.4 * fn + fa).epsilon(1e-9));
     }
     SECTION("without adhesion a separated pair carries nothing") {
         ContactParams dry = cp;
@@ -158,8 +158,8 @@ TEST_CASE("a rigid-body rotation of a loaded pair leaves force and moment magnit
     s.particles.vel[1].setZero();
     s.particles.angvel[1].setZero();
     s.compute_forces();
-    const double f0 = s.contacts.force[0].norm(), m0 = s.contacts.mr[0].norm();
-    REQUIRE(s.contacts.ft[0].norm() > 0.01 * f0);
+    const double f0 = s.contacts.force_of(0).norm(), m0 = s.contacts.mr_of(0).norm();
+    REQUIRE(s.contacts.ft_of(0).norm() > 0.01 * f0);
     REQUIRE(m0 > 0);
 
     // Rotate the pair rigidly by 90 degrees about an oblique axis through its centre, with the
@@ -177,9 +177,9 @@ TEST_CASE("a rigid-body rotation of a loaded pair leaves force and moment magnit
         }
         s.compute_forces();
     }
-    CHECK(s.contacts.force[0].norm() == Approx(f0).epsilon(1e-9));
-    CHECK(s.contacts.mr[0].norm() == Approx(m0).epsilon(1e-9));
+    CHECK(s.contacts.force_of(0).norm() == Approx(f0).epsilon(1e-9));
+    CHECK(s.contacts.mr_of(0).norm() == Approx(m0).epsilon(1e-9));
     // The normal part is unchanged too; the tangential force turned with the pair.
     const Vec3 n_now = (s.particles.pos[1] - s.particles.pos[0]).normalized();
-    CHECK(std::abs(s.contacts.ft[0].dot(n_now)) < 1e-9 * f0);
+    CHECK(std::abs(s.contacts.ft_of(0).dot(n_now)) < 1e-9 * f0);
 }

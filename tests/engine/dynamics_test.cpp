@@ -87,10 +87,10 @@ TEST_CASE("a pair across a cell face gets the same forces as inside the cell",
     REQUIRE(inside.contacts.touching[0] == 1);
     REQUIRE(across.contacts.touching[0] == 1);
     REQUIRE(across.contacts.shift[0] != Cell::zero_shift);
-    const Vec3 fi = inside.contacts.force[0], fa = across.contacts.force[0];
+    const Vec3 fi = inside.contacts.force_of(0), fa = across.contacts.force_of(0);
     CHECK((fi - fa).norm() <= 1e-9 * fi.norm());
-    CHECK((inside.contacts.mr[0] - across.contacts.mr[0]).norm() <=
-          1e-9 * inside.contacts.mr[0].norm());
+    CHECK((inside.contacts.mr_of(0) - across.contacts.mr_of(0)).norm() <=
+          1e-9 * inside.contacts.mr_of(0).norm());
 }
 
 TEST_CASE("affine deformation: particles with no fluctuating velocity follow H",
