@@ -273,7 +273,9 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 acc.begin = begin;
                 detail::ActiveList a;
 
-                // Pass 1: contact test; contacts that open; the list of touching ones.
+                // Pass 1: contact test; contacts that open; the list of touching ones, counted in
+                // a local (as a member of `a` the count went through memory from pair to pair).
+                std::size_t listed = 0;
                 for (std::size_t c = begin; c < end; ++c) {
                     const Index i = pair_i[c], j = pair_j[c];
                     const double ri = radius[i], rj = radius[j];
@@ -327,7 +329,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                             moved = true;
                         }
                     }
-                    const std::size_t k = a.size++;
+                    const std::size_t k = listed++;
                     a.dx[k] = dx;
                     a.dy[k] = dy;
                     a.dz[k] = dz;
@@ -340,6 +342,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     a.from[k] = from;
                     slot_of[c] = static_cast<Index>(base + k);
                 }
+                a.size = listed;
                 C.slot_count[b] = static_cast<Index>(a.size);
                 if (moved) detail::move_history(hist, base, a);
                 for (std::size_t k = a.size; a.size > 0 && k % W != 0; ++k) {
