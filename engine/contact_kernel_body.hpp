@@ -504,4 +504,154 @@ struct ContactKernel<VSL_KERNEL_LANES> {
     }
 };
 
+namespace VSL_KERNEL_NS {
+
+/// sign(x) as static_cast<double>((x > 0) - (x < 0)), for a double or a pack.
+inline double sign_of(double x) {
+    return (x > 0 ? 1.0 : 0.0) - (x < 0 ? 1.0 : 0.0);
+}
+inline Pd sign_of(Pd x) {
+    return select(x > 0, splat(1.0), Pd{}) - select(x < 0, splat(1.0), Pd{});
+}
+
+/// `lanes` records of three doubles (x y z, as a Vec3 array) from three consecutive packs:
+/// component `Comp` of record l is element 3 l + Comp of the packs a, b, c taken end to end.
+template <int Comp>
+inline Pd unzip(Pd a, Pd b, Pd c) {
+    Pm from_ab{}, from_c{};
+    for (int l = 0; l < lanes; ++l) {
+        const int e = 3 * l + Comp;
+        from_ab[l] = e < 2 * lanes ? e : 0;
+        from_c[l] = e < 2 * lanes ? l : lanes + (e - 2 * lanes);
+    }
+    return __builtin_shuffle(__builtin_shuffle(a, b, from_ab), c, from_c);
+}
+/// Pack k (0, 1, 2) of the records whose components are x, y, z, the inverse of unzip.
+template <int K>
+inline Pd zip(const PV& v) {
+    Pm from_xy{}, from_z{};
+    for (int e = 0; e < lanes; ++e) {
+        const int g = K * lanes + e, l = g / 3, comp = g % 3;
+        from_xy[e] = comp == 0 ? l : (comp == 1 ? lanes + l : 0);
+        from_z[e] = comp == 2 ? lanes + l : e;
+    }
+    return __builtin_shuffle(__builtin_shuffle(v.x, v.y, from_xy), v.z, from_z);
+}
+inline PV load_records(const double* p) {
+    const Pd a = load(p), b = load(p + lanes), c = load(p + 2 * lanes);
+    return {unzip<0>(a, b, c), unzip<1>(a, b, c), unzip<2>(a, b, c)};
+}
+inline void store_records(double* p, const PV& v) {
+    store(p, zip<0>(v));
+    store(p + lanes, zip<1>(v));
+    store(p + 2 * lanes, zip<2>(v));
+}
+inline V3<double> load_records_1(const double* p) {
+    return {p[0], p[1], p[2]};
+}
+inline void store_records_1(double* p, const V3<double>& v) {
+    p[0] = v.x;
+    p[1] = v.y;
+    p[2] = v.z;
+}
+
+/// A matrix times a vector in Eigen's order: (x0 + x1) + x2 in rows 0 and 1 and
+/// x0 + (x1 + x2) in row 2 (one SSE2 packet for the first two rows, a scalar reduction for
+/// the last), as the Eigen code this replaced.
+template <class T>
+inline V3<T> times(const double (&a)[3][3], const V3<T>& x) {
+    return {(a[0][0] * x.x + a[0][1] * x.y) + a[0][2] * x.z,
+            (a[1][0] * x.x + a[1][1] * x.y) + a[1][2] * x.z,
+            a[2][0] * x.x + (a[2][1] * x.y + a[2][2] * x.z)};
+}
+
+/// What one particle's (or one pack of particles') update gives back to the block sums.
+template <class T>
+struct MotionSums {
+    T drift2, kinetic_work, damping;
+};
+
+/// The update of a particle (T = double) or of `lanes` of them (T = Pd), by the same IEEE
+/// operations in the same order either way.
+template <bool Energy, class T>
+inline MotionSums<T> move(const MotionStep& u, V3<T>& x, V3<T>& v, V3<T>& w, V3<T>& drift,
+                          const V3<T>& f, const V3<T>& t, T inv_mass, T inv_inertia) {
+    const double h = u.h, cd = u.damping;
+    MotionSums<T> sums{};
+    // Cundall's local non-viscous damping on the fluctuating motion: each component of the
+    // force is reduced when it accelerates the particle and raised when it brakes it.
+    const V3<T> fd{f.x - cd * abs_of(f.x) * sign_of(v.x), f.y - cd * abs_of(f.y) * sign_of(v.y),
+                   f.z - cd * abs_of(f.z) * sign_of(v.z)};
+    const V3<T> td{t.x - cd * abs_of(t.x) * sign_of(w.x), t.y - cd * abs_of(t.y) * sign_of(w.y),
+                   t.z - cd * abs_of(t.z) * sign_of(w.z)};
+    const V3<T> lv = times(u.l, v);
+    if constexpr (Energy) sums.kinetic_work = h * dot(v, lv) / inv_mass;
+    // Fluctuating velocity in the deforming cell: dv/dt = F/m - L v.
+    const T hii = h * inv_inertia;
+    v = {v.x + h * (inv_mass * fd.x - lv.x), v.y + h * (inv_mass * fd.y - lv.y),
+         v.z + h * (inv_mass * fd.z - lv.z)};
+    w = {w.x + hii * td.x, w.y + hii * td.y, w.z + hii * td.z};
+    // Work of the damping force over the step: the position advances with the new velocity,
+    // so that is the displacement the force acts along.
+    if constexpr (Energy) sums.damping = h * (dot(f - fd, v) + dot(t - td, w));
+    const V3<T> mx = times(u.m, x);
+    x = {mx.x + h * v.x, mx.y + h * v.y, mx.z + h * v.z};
+    drift = {drift.x + h * v.x, drift.y + h * v.y, drift.z + h * v.z};
+    sums.drift2 = dot(drift, drift);
+    return sums;
+}
+
+} // namespace VSL_KERNEL_NS
+
+/// The particle update of Scene::integrate for the particles [begin, end), after their forces
+/// and torques were gathered: `lanes` particles at a time, their x y z records turned into
+/// packs of x, y and z and back by shuffles. With energy tracking the block sums are added in
+/// particle order, so that case runs one particle at a time.
+template <>
+struct MotionKernel<VSL_KERNEL_LANES> {
+    template <bool Energy>
+    static ParticleBlockSums update(const MotionStep& u, std::size_t begin, std::size_t end) {
+        namespace detail = VSL_KERNEL_NS;
+        constexpr int W = detail::lanes;
+        ParticleBlockSums acc;
+        std::size_t p = begin;
+        if constexpr (!Energy) {
+            for (; p + W <= end; p += W) {
+                const std::size_t q = 3 * p;
+                detail::PV x = detail::load_records(u.pos + q), v = detail::load_records(u.vel + q),
+                           w = detail::load_records(u.angvel + q),
+                           drift = detail::load_records(u.drift + q);
+                const detail::PV f = detail::load_records(u.force + q),
+                                 t = detail::load_records(u.torque + q);
+                const auto sums =
+                    detail::move<false>(u, x, v, w, drift, f, t, detail::load(u.inv_mass + p),
+                                        detail::load(u.inv_inertia + p));
+                detail::store_records(u.pos + q, x);
+                detail::store_records(u.vel + q, v);
+                detail::store_records(u.angvel + q, w);
+                detail::store_records(u.drift + q, drift);
+                for (int l = 0; l < W; ++l)
+                    acc.max_drift2 = std::max(acc.max_drift2, sums.drift2[l]);
+            }
+        }
+        for (; p < end; ++p) {
+            const std::size_t q = 3 * p;
+            auto x = detail::load_records_1(u.pos + q), v = detail::load_records_1(u.vel + q),
+                 w = detail::load_records_1(u.angvel + q),
+                 drift = detail::load_records_1(u.drift + q);
+            const auto sums = detail::move<Energy>(
+                u, x, v, w, drift, detail::load_records_1(u.force + q),
+                detail::load_records_1(u.torque + q), u.inv_mass[p], u.inv_inertia[p]);
+            detail::store_records_1(u.pos + q, x);
+            detail::store_records_1(u.vel + q, v);
+            detail::store_records_1(u.angvel + q, w);
+            detail::store_records_1(u.drift + q, drift);
+            acc.max_drift2 = std::max(acc.max_drift2, sums.drift2);
+            acc.kinetic_work -= sums.kinetic_work;
+            acc.damping += sums.damping;
+        }
+        return acc;
+    }
+};
+
 } // namespace vsl

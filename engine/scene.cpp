@@ -32,18 +32,50 @@ constexpr auto avx2_kernels = make_table<4>(std::make_integer_sequence<int, 16>{
 constexpr auto avx512_kernels = make_table<8>(std::make_integer_sequence<int, 16>{});
 #endif
 
-/// The widest kernel the CPU runs, or no wider than VSL_SIMD asks: "base" (the build's own),
-/// "avx2" or "avx512". All give the same bits; the switch is there to show it.
-const std::array<KernelFn, 16>& kernels_for_cpu() {
+using MotionFn = ParticleBlockSums (*)(const MotionStep&, std::size_t, std::size_t);
+template <int Lanes>
+constexpr std::array<MotionFn, 2> motion_table() {
+    return {&MotionKernel<Lanes>::template update<false>,
+            &MotionKernel<Lanes>::template update<true>};
+}
+
+/// The widest instruction set the CPU runs, or no wider than VSL_SIMD asks: "base" (the
+/// build's own), "avx2" or "avx512": 0, 1 or 2. All give the same bits; the switch is there
+/// to show it.
+int simd_level() {
 #ifdef VSL_HAVE_AVX2_KERNEL
     const char* simd = std::getenv("VSL_SIMD");
     const std::string cap = simd ? simd : "";
     if (cap != "base" && cap != "avx2" && __builtin_cpu_supports("avx512f") &&
         __builtin_cpu_supports("avx512dq"))
+        return 2;
+    if (cap != "base" && __builtin_cpu_supports("avx2")) return 1;
+#endif
+    return 0;
+}
+
+const std::array<KernelFn, 16>& kernels_for_cpu() {
+#ifdef VSL_HAVE_AVX2_KERNEL
+    switch (simd_level()) {
+    case 2:
         return avx512_kernels;
-    if (cap != "base" && __builtin_cpu_supports("avx2")) return avx2_kernels;
+    case 1:
+        return avx2_kernels;
+    }
 #endif
     return base_kernels;
+}
+
+std::array<MotionFn, 2> motion_for_cpu() {
+#ifdef VSL_HAVE_AVX2_KERNEL
+    switch (simd_level()) {
+    case 2:
+        return motion_table<8>();
+    case 1:
+        return motion_table<4>();
+    }
+#endif
+    return motion_table<VSL_KERNEL_BASE_LANES>();
 }
 
 std::string join(const std::vector<std::string>& v) {
@@ -93,6 +125,7 @@ void Scene::select_kernel() {
     const int bits = (contact_.rolling() ? 1 : 0) | (contact_.stress_dependent_friction() ? 2 : 0) |
                      (contact_.adhesion() ? 4 : 0) | (track_energy_ ? 8 : 0);
     kernel_ = kernels_for_cpu()[bits];
+    motion_ = motion_for_cpu()[track_energy_ ? 1 : 0];
 }
 
 void Scene::set_contact_params(const ContactParams& p) {
@@ -168,7 +201,7 @@ void Scene::integrate() {
     ContactList& C = contacts;
     const bool compact = C.touching_list_valid;
     const Mat3 L = cell.vel_grad;
-    const double dt = dt_, damp = integrator_.damping;
+    const double dt = dt_;
     const bool energy_on = track_energy_;
     // The homogeneous part of the motion over the step, x -> M x with M = exp(dt L) (third-order
     // series): det M = exp(dt tr L), so an isochoric path (tr L = 0) keeps the volume to rounding,
@@ -179,121 +212,76 @@ void Scene::integrate() {
     blocks.assign(block_count(P.size()), ParticleBlockSums{});
     static constexpr double side_sign[2] = {1.0, -1.0};
 
-    for_blocks(
-        P.size(), integrator_.threads, [&](std::size_t b, std::size_t begin, std::size_t end) {
-            // The loop works on plain doubles through local pointers: with Eigen's Vec3 it kept
-            // its temporaries on the stack and reloaded every array pointer after each store.
-            // The sums keep Eigen's order: dot products and norms left to right, a matrix times
-            // a vector (x0 + x1) + x2 in rows 0 and 1 and x0 + (x1 + x2) in row 2 (one SSE2
-            // packet for the first two rows, a scalar reduction for the last).
-            const double l[3][3] = {{L(0, 0), L(0, 1), L(0, 2)},
-                                    {L(1, 0), L(1, 1), L(1, 2)},
-                                    {L(2, 0), L(2, 1), L(2, 2)}};
-            const double m[3][3] = {{affine(0, 0), affine(0, 1), affine(0, 2)},
-                                    {affine(1, 0), affine(1, 1), affine(1, 2)},
-                                    {affine(2, 0), affine(2, 1), affine(2, 2)}};
-            auto times = [](const double(&a)[3][3], const double* x, double* y) {
-                y[0] = (a[0][0] * x[0] + a[0][1] * x[1]) + a[0][2] * x[2];
-                y[1] = (a[1][0] * x[0] + a[1][1] * x[1]) + a[1][2] * x[2];
-                y[2] = a[2][0] * x[0] + (a[2][1] * x[1] + a[2][2] * x[2]);
-            };
-            auto dot3 = [](const double* x, const double* y) {
-                return x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
-            };
-            const double h = dt, cd = damp;
-            const bool energy = energy_on, full_list = !compact;
-            const double* const out = C.outputs.data();
-            const Index* const slot_of = C.slot_of.data();
-            const Index* const adj_start = C.adj_start.data();
-            const Index* const adj = C.adj.data();
-            const std::uint8_t* const touching = C.touching.data();
-            Index* const touching_adj = C.touching_adj.data();
-            Index* const touching_count = C.touching_count.data();
-            double* const pos = P.pos.data()->data();
-            double* const vel = P.vel.data()->data();
-            double* const angvel = P.angvel.data()->data();
-            double* const force_p = P.force.data()->data();
-            double* const torque_p = P.torque.data()->data();
-            double* const drift = P.drift.data()->data();
-            const double* const inv_mass = P.inv_mass.data();
-            const double* const inv_inertia = P.inv_inertia.data();
+    MotionStep u;
+    for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q) {
+            u.l[r][q] = L(r, q);
+            u.m[r][q] = affine(r, q);
+        }
+    u.h = dt;
+    u.damping = integrator_.damping;
+    u.pos = P.pos.data()->data();
+    u.vel = P.vel.data()->data();
+    u.angvel = P.angvel.data()->data();
+    u.drift = P.drift.data()->data();
+    u.force = P.force.data()->data();
+    u.torque = P.torque.data()->data();
+    u.inv_mass = P.inv_mass.data();
+    u.inv_inertia = P.inv_inertia.data();
+    const Motion motion = motion_;
 
-            ParticleBlockSums acc;
-            for (std::size_t p = begin; p < end; ++p) {
-                // Gather in a fixed order: bit-identical sums whatever the thread count.
-                double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
-                // Adjacency entry e: pair e >> 1, this particle its j side when e & 1. The sides
-                // come in no predictable order, so the side picks by index, not by a branch:
-                // f - x is f + (-1 x) exactly in IEEE arithmetic, signed zeros included.
-                auto add = [&](Index e) {
-                    const Index side = e & 1;
-                    const double sign = side_sign[side];
-                    const double* fc =
-                        out + output_at(static_cast<std::size_t>(slot_of[e >> 1]), 0);
-                    const double* tc = fc + 8 * (3 + 3 * side);
-                    for (int a = 0; a < 3; ++a) {
-                        f[a] += sign * fc[8 * a];
-                        t[a] += tc[8 * a];
-                    }
-                };
-                const Index first = adj_start[p];
-                if (!full_list) {
-                    const Index last = first + touching_count[p];
-                    for (Index k = first; k < last; ++k) add(touching_adj[k]);
-                } else {
-                    // All pairs, and the list of the touching ones for the next steps.
-                    Index kept = first;
-                    for (Index k = first; k < adj_start[p + 1]; ++k) {
-                        const Index e = adj[k];
-                        add(e);
-                        touching_adj[kept] = e;
-                        kept += touching[e >> 1];
-                    }
-                    touching_count[p] = kept - first;
-                }
-                const std::size_t q = 3 * p;
-                double v[3], w[3], fd[3], td[3];
-                for (int a = 0; a < 3; ++a) {
-                    force_p[q + a] = f[a];
-                    torque_p[q + a] = t[a];
-                    v[a] = vel[q + a];
-                    w[a] = angvel[q + a];
-                    // Cundall's local non-viscous damping on the fluctuating motion: each
-                    // component of the force is reduced when it accelerates the particle and
-                    // raised when it brakes it.
-                    fd[a] =
-                        f[a] - cd * std::abs(f[a]) * static_cast<double>((v[a] > 0) - (v[a] < 0));
-                    td[a] =
-                        t[a] - cd * std::abs(t[a]) * static_cast<double>((w[a] > 0) - (w[a] < 0));
-                }
-                double lv[3];
-                times(l, v, lv);
-                if (energy) acc.kinetic_work -= h * dot3(v, lv) / inv_mass[p];
-                // Fluctuating velocity in the deforming cell: dv/dt = F/m - L v.
-                const double im = inv_mass[p], hii = h * inv_inertia[p];
-                for (int a = 0; a < 3; ++a) {
-                    v[a] += h * (im * fd[a] - lv[a]);
-                    w[a] += hii * td[a];
-                }
-                // Work of the damping force over the step: the position advances with the new
-                // velocity, so that is the displacement the force acts along.
-                if (energy) {
-                    const double df[3] = {f[0] - fd[0], f[1] - fd[1], f[2] - fd[2]};
-                    const double dm[3] = {t[0] - td[0], t[1] - td[1], t[2] - td[2]};
-                    acc.damping += h * (dot3(df, v) + dot3(dm, w));
-                }
-                double mx[3];
-                times(m, pos + q, mx);
-                for (int a = 0; a < 3; ++a) {
-                    vel[q + a] = v[a];
-                    angvel[q + a] = w[a];
-                    pos[q + a] = mx[a] + h * v[a];
-                    drift[q + a] += h * v[a];
-                }
-                acc.max_drift2 = std::max(acc.max_drift2, dot3(drift + q, drift + q));
-            }
-            blocks[b] = acc;
-        });
+    for_blocks(P.size(), integrator_.threads,
+               [&](std::size_t b, std::size_t begin, std::size_t end) {
+                   const bool full_list = !compact;
+                   const double* const out = C.outputs.data();
+                   const Index* const slot_of = C.slot_of.data();
+                   const Index* const adj_start = C.adj_start.data();
+                   const Index* const adj = C.adj.data();
+                   const std::uint8_t* const touching = C.touching.data();
+                   Index* const touching_adj = C.touching_adj.data();
+                   Index* const touching_count = C.touching_count.data();
+                   double* const force_p = P.force.data()->data();
+                   double* const torque_p = P.torque.data()->data();
+                   for (std::size_t p = begin; p < end; ++p) {
+                       // Gather in a fixed order: bit-identical sums whatever the thread count.
+                       double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
+                       // Adjacency entry e: pair e >> 1, this particle its j side when e & 1. The
+                       // sides come in no predictable order, so the side picks by index, not by a
+                       // branch: f - x is f + (-1 x) exactly in IEEE arithmetic, signed zeros
+                       // included.
+                       auto add = [&](Index e) {
+                           const Index side = e & 1;
+                           const double sign = side_sign[side];
+                           const double* fc =
+                               out + output_at(static_cast<std::size_t>(slot_of[e >> 1]), 0);
+                           const double* tc = fc + 8 * (3 + 3 * side);
+                           for (int a = 0; a < 3; ++a) {
+                               f[a] += sign * fc[8 * a];
+                               t[a] += tc[8 * a];
+                           }
+                       };
+                       const Index first = adj_start[p];
+                       if (!full_list) {
+                           const Index last = first + touching_count[p];
+                           for (Index k = first; k < last; ++k) add(touching_adj[k]);
+                       } else {
+                           // All pairs, and the list of the touching ones for the next steps.
+                           Index kept = first;
+                           for (Index k = first; k < adj_start[p + 1]; ++k) {
+                               const Index e = adj[k];
+                               add(e);
+                               touching_adj[kept] = e;
+                               kept += touching[e >> 1];
+                           }
+                           touching_count[p] = kept - first;
+                       }
+                       for (int a = 0; a < 3; ++a) {
+                           force_p[3 * p + a] = f[a];
+                           torque_p[3 * p + a] = t[a];
+                       }
+                   }
+                   blocks[b] = motion(u, begin, end);
+               });
 
     double max_drift2 = 0;
     for (const auto& b : blocks) {

@@ -48,6 +48,18 @@ struct ParticleBlockSums {
 template <int Lanes>
 struct ContactKernel;
 
+/// What the particle update of one step needs (Scene::integrate): the velocity gradient, the
+/// affine map of the step, and the particle arrays as plain doubles (x, y, z per particle).
+struct MotionStep {
+    double l[3][3], m[3][3];
+    double h, damping;
+    double *pos, *vel, *angvel, *drift;
+    const double *force, *torque, *inv_mass, *inv_inertia;
+};
+/// The particle update for one instruction set (contact_kernel.hpp).
+template <int Lanes>
+struct MotionKernel;
+
 class Scene {
   public:
     Scene() = default;
@@ -126,6 +138,8 @@ class Scene {
     std::vector<ParticleBlockSums> particle_blocks_;
     using Kernel = void (*)(Scene&);
     Kernel kernel_ = nullptr;
+    using Motion = ParticleBlockSums (*)(const MotionStep&, std::size_t, std::size_t);
+    Motion motion_ = nullptr;
     template <int>
     friend struct ContactKernel;
 };
