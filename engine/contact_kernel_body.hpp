@@ -139,12 +139,43 @@ inline T friction_eq4(T fn, T r_mean, double mu_min, double mu_max, double inv_s
 /// Touching contacts of one block, packed by the first pass (structure of arrays, padded to a
 /// whole number of packs by repeating the last entry). `from` is the slot that held the
 /// contact's history before this step, -1 for a contact that forms.
+struct Entry {
+    double dx, dy, dz, dist2, ri, rj, r_mean;
+    Index c, i, j, from;
+};
 struct ActiveList {
     static constexpr std::size_t capacity = block_size + lanes;
     alignas(64) double dx[capacity], dy[capacity], dz[capacity], dist2[capacity];
     alignas(64) double ri[capacity], rj[capacity], r_mean[capacity];
-    alignas(64) Index i[capacity], j[capacity], from[capacity];
+    alignas(64) Index c[capacity], i[capacity], j[capacity], from[capacity];
     std::size_t size = 0;
+
+    void put(std::size_t k, const Entry& e) {
+        dx[k] = e.dx;
+        dy[k] = e.dy;
+        dz[k] = e.dz;
+        dist2[k] = e.dist2;
+        ri[k] = e.ri;
+        rj[k] = e.rj;
+        r_mean[k] = e.r_mean;
+        c[k] = e.c;
+        i[k] = e.i;
+        j[k] = e.j;
+        from[k] = e.from;
+    }
+    Entry at(std::size_t k) const {
+        return {dx[k], dy[k], dz[k], dist2[k], ri[k], rj[k], r_mean[k], c[k], i[k], j[k], from[k]};
+    }
+    /// Takes contacts that formed (in pair order) into the first n entries, in pair order.
+    std::size_t merge(std::size_t n, const std::vector<Entry>& formed) {
+        std::vector<Entry> kept(n);
+        for (std::size_t k = 0; k < n; ++k) kept[k] = at(k);
+        std::size_t out = 0, p = 0, q = 0;
+        while (p < n || q < formed.size())
+            put(out++,
+                q == formed.size() || (p < n && kept[p].c < formed[q].c) ? kept[p++] : formed[q++]);
+        return out;
+    }
 };
 
 inline Pd load(const double* p) {
@@ -261,8 +292,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 Index* const slot_of = C.slot_of.data();
                 const Index zero_slot = C.zero_slot();
                 const std::size_t base = b * slot_stride;
-                std::size_t old_slot = base; // the block's slots follow its touching pairs
-                bool moved = false;          // a contact formed or opened: the slots move
+                bool moved = false; // a contact formed or opened: the slots move
                 const Vec3* const shift_vec = shifts.data();
                 const Vec3* const pos = P.pos.data();
                 const Vec3* const vel = P.vel.data();
@@ -273,78 +303,103 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 acc.begin = begin;
                 detail::ActiveList a;
 
-                // Pass 1: contact test; contacts that open; the list of touching ones, counted in
-                // a local (as a member of `a` the count went through memory from pair to pair).
-                std::size_t listed = 0;
-                for (std::size_t c = begin; c < end; ++c) {
+                // Pass 1: contact test; contacts that open or form; the list of touching ones.
+                // A contact forms on overlap only; an adhesive one may then stretch (Eq. 11).
+                const auto geometry = [&](std::size_t c) {
+                    detail::Entry e;
+                    e.c = static_cast<Index>(c);
+                    e.i = pair_i[c];
+                    e.j = pair_j[c];
+                    e.ri = radius[e.i];
+                    e.rj = radius[e.j];
+                    e.r_mean = r_mean_c[c];
+                    const Vec3& sh = shift_vec[pair_shift[c]];
+                    const Vec3& pi_ = pos[e.i];
+                    const Vec3& pj = pos[e.j];
+                    e.dx = pj[0] - pi_[0] + sh[0];
+                    e.dy = pj[1] - pi_[1] + sh[1];
+                    e.dz = pj[2] - pi_[2] + sh[2];
+                    e.dist2 = e.dx * e.dx + e.dy * e.dy + e.dz * e.dz;
+                    return e;
+                };
+                // Whether a pair at or beyond contact (delta < 0) opens (Eq. 11): then it is
+                // taken out, with the elastic energy it stored counted as lost.
+                const auto opens = [&](const detail::Entry& e, double delta) {
+                    const double kn = young * e.r_mean; // Eq. 9
+                    const double fn = kn * delta;       // Eq. 1
+                    const double r_min = std::min(e.ri, e.rj);
+                    double f_adh = 0;
+                    if constexpr (Adhesion) f_adh = sigma_a * r_min * r_min; // Eq. 10
+                    if (Adhesion && fn > -f_adh) return false;               // Eq. 11
+                    if constexpr (Energy) {
+                        const double kt = alpha_t * kn;
+                        double en = 0.5 * fn * fn / kn +
+                                    0.5 * detail::history_vec(hist, e.from, 0).squaredNorm() / kt;
+                        if constexpr (Rolling)
+                            en += 0.5 * detail::history_vec(hist, e.from, 3).squaredNorm() /
+                                  (alpha_r * e.ri * e.rj * kt);
+                        acc.broken += en;
+                    }
+                    touching[e.c] = 0; // stays in the gather's list, with zero outputs
+                    slot_of[e.c] = zero_slot;
+                    return true;
+                };
+                // The touching contacts, from their slots (pair order). One that stays below
+                // the bound keeps delta > 0: sqrt(dist2), rounded, is below rsum (the margin is
+                // millions of times the rounding of either side), so its distance waits for
+                // pass 2, a pack at a time; one above it may open.
+                std::size_t listed = 0; // a local: as a member of `a` it went through memory
+                const std::size_t was_touching = static_cast<std::size_t>(C.slot_count[b]);
+                for (std::size_t k = 0; k < was_touching; ++k) {
+                    detail::Entry e = geometry(static_cast<std::size_t>(C.slot_pair[base + k]));
+                    e.from = static_cast<Index>(base + k);
+                    const double rsum = e.ri + e.rj;
+                    if (!(e.dist2 < rsum * rsum * (1 - 1e-9))) {
+                        const double delta = rsum - std::sqrt(e.dist2);
+                        if (delta < 0 && opens(e, delta)) {
+                            moved = true;
+                            continue;
+                        }
+                    }
+                    a.put(listed++, e);
+                }
+                // The pairs apart: a contact forms on overlap (rare; taken in below).
+                std::vector<detail::Entry> formed_here;
+                const Index* const apart = C.apart.data() + begin;
+                const std::size_t apart_count = static_cast<std::size_t>(C.apart_count[b]);
+                for (std::size_t k = 0; k < apart_count; ++k) {
+                    const std::size_t c = static_cast<std::size_t>(apart[k]);
                     const Index i = pair_i[c], j = pair_j[c];
-                    const double ri = radius[i], rj = radius[j];
-                    const double rsum = ri + rj;
+                    const double rsum = radius[i] + radius[j];
                     const Vec3& sh = shift_vec[pair_shift[c]];
                     const Vec3& pi_ = pos[i];
                     const Vec3& pj = pos[j];
                     const double dx = pj[0] - pi_[0] + sh[0], dy = pj[1] - pi_[1] + sh[1],
                                  dz = pj[2] - pi_[2] + sh[2];
-                    const double dist2 = dx * dx + dy * dy + dz * dz;
-                    // A contact forms on overlap only; an adhesive one may then stretch (Eq.
-                    // 11). A pair that does not touch has zero outputs already (see
-                    // ContactList).
-                    const double rsum2 = rsum * rsum;
-                    const bool was = touching[c] != 0;
-                    if (!was && dist2 >= rsum2) continue;
-                    const Index from = was ? static_cast<Index>(old_slot++) : -1;
-                    // A touching pair below this bound keeps delta > 0: sqrt(dist2), rounded, is
-                    // below rsum (the margin is millions of times the rounding of either side),
-                    // so its distance waits for pass 2, a pack at a time. Others: a contact that
-                    // forms, or one that may open.
-                    if (!was || !(dist2 < rsum2 * (1 - 1e-9))) {
-                        const double delta = rsum - std::sqrt(dist2);
-                        if (delta < 0) {
-                            const double kn = young * r_mean_c[c]; // Eq. 9
-                            const double fn = kn * delta;          // Eq. 1
-                            const double r_min = std::min(ri, rj);
-                            double f_adh = 0;
-                            if constexpr (Adhesion) f_adh = sigma_a * r_min * r_min; // Eq. 10
-                            if (!(Adhesion && fn > -f_adh)) {                        // Eq. 11
-                                if constexpr (Energy) {
-                                    const double kt = alpha_t * kn;
-                                    double e =
-                                        0.5 * fn * fn / kn +
-                                        0.5 * detail::history_vec(hist, from, 0).squaredNorm() / kt;
-                                    if constexpr (Rolling)
-                                        e += 0.5 *
-                                             detail::history_vec(hist, from, 3).squaredNorm() /
-                                             (alpha_r * ri * rj * kt);
-                                    acc.broken += e;
-                                }
-                                touching[c] = 0; // stays in the gather's list, with zero outputs
-                                slot_of[c] = zero_slot;
-                                moved = true;
-                                continue;
-                            }
-                        }
-                        if (!was) {
-                            touching[c] = 1;
-                            formed_at[begin + acc.formed++] = static_cast<Index>(c);
-                            moved = true;
-                        }
-                    }
-                    const std::size_t k = listed++;
-                    a.dx[k] = dx;
-                    a.dy[k] = dy;
-                    a.dz[k] = dz;
-                    a.dist2[k] = dist2;
-                    a.ri[k] = ri;
-                    a.rj[k] = rj;
-                    a.r_mean[k] = r_mean_c[c];
-                    a.i[k] = i;
-                    a.j[k] = j;
-                    a.from[k] = from;
-                    slot_of[c] = static_cast<Index>(base + k);
+                    if (dx * dx + dy * dy + dz * dz >= rsum * rsum) continue; // NaN goes on
+                    detail::Entry e = geometry(c);
+                    e.from = -1;
+                    // Rounding may still put it at delta < 0, where it does not form unless
+                    // adhesion holds it.
+                    const double delta = rsum - std::sqrt(e.dist2);
+                    if (delta < 0 && opens(e, delta)) continue;
+                    touching[c] = 1;
+                    formed_at[begin + acc.formed++] = static_cast<Index>(c);
+                    formed_here.push_back(e);
+                }
+                if (!formed_here.empty()) {
+                    listed = a.merge(listed, formed_here);
+                    moved = true;
                 }
                 a.size = listed;
+                for (std::size_t k = 0; k < a.size; ++k)
+                    slot_of[a.c[k]] = static_cast<Index>(base + k);
                 C.slot_count[b] = static_cast<Index>(a.size);
-                if (moved) detail::move_history(hist, base, a);
+                if (moved) {
+                    detail::move_history(hist, base, a);
+                    for (std::size_t k = 0; k < a.size; ++k) C.slot_pair[base + k] = a.c[k];
+                    C.list_apart(b);
+                }
                 for (std::size_t k = a.size; a.size > 0 && k % W != 0; ++k) {
                     a.dx[k] = a.dx[a.size - 1];
                     a.dy[k] = a.dy[a.size - 1];

@@ -14,6 +14,7 @@
 #include "engine/parallel.hpp"
 #include "engine/types.hpp"
 
+#include <algorithm>
 #include <vector>
 
 namespace vsl {
@@ -42,6 +43,11 @@ struct ContactList {
     std::vector<double> history, outputs;
     std::vector<Index> slot_of;    ///< per pair: its slot while touching, else zero_slot()
     std::vector<Index> slot_count; ///< per block: touching pairs (its slots in use)
+    std::vector<Index> slot_pair;  ///< per slot in use: its pair
+    // Per block, its pairs that do not touch, in pair order, at [b * block_size, +
+    // apart_count[b]): the kernel tests them apart from the touching ones, so that neither
+    // loop branches on whether a pair touches.
+    std::vector<Index> apart, apart_count;
     // CSR adjacency: entries adj[adj_start[p] .. adj_start[p+1]) are 2*c + (p is j of c).
     std::vector<Index> adj_start, adj;
     // A subset of each particle's adjacency that holds every touching pair, in the same order:
@@ -75,11 +81,16 @@ struct ContactList {
         outputs.assign(groups * 8 * output_rows, 0.0);
         slot_of.assign(size(), zero_slot());
         slot_count.assign(block_count(size()), 0);
+        slot_pair.assign(static_cast<std::size_t>(zero_slot()), 0);
+        apart.resize(size());
+        apart_count.assign(block_count(size()), 0);
+        for (std::size_t b = 0; b < block_count(size()); ++b) list_apart(b);
         for (std::size_t c = 0; c < size(); ++c) {
             if (!touching[c]) continue;
             const std::size_t b = c / block_size;
             const std::size_t s = b * slot_stride + static_cast<std::size_t>(slot_count[b]++);
             slot_of[c] = static_cast<Index>(s);
+            slot_pair[s] = static_cast<Index>(c);
             for (int a = 0; a < 3; ++a) {
                 history[history_at(s, a)] = ft[c][a];
                 if (!mr.empty()) history[history_at(s, 3 + a)] = mr[c][a];
@@ -90,6 +101,15 @@ struct ContactList {
                 }
             }
         }
+    }
+
+    /// Lists block b's pairs that do not touch.
+    void list_apart(std::size_t b) {
+        const std::size_t begin = b * block_size, end = std::min(size(), begin + block_size);
+        Index n = 0;
+        for (std::size_t c = begin; c < end; ++c)
+            if (!touching[c]) apart[begin + static_cast<std::size_t>(n++)] = static_cast<Index>(c);
+        apart_count[b] = n;
     }
 
     /// Sets every rolling moment to zero (when rolling resistance is switched on).
