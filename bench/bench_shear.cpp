@@ -169,29 +169,34 @@ vsl::Scene make_scene(const vsl::Packing& p, const Config& c, const Options& o, 
     return s;
 }
 
-Result run_config(const vsl::Packing& p, const Config& c, const Options& o, double dt,
-                  double skin_factor) {
-    Result best;
-    for (int rep = 0; rep < o.repeat; ++rep) {
-        vsl::Scene s = make_scene(p, c, o, dt, skin_factor);
-        s.run(o.warmup);
-        Result r;
-        r.cfg = c;
-        r.particles = s.particles.size();
-        r.steps = o.steps;
-        r.p_start = vsl::mean_stress(s);
-        r.z_start = vsl::connectivity(s).z;
-        const std::int64_t rb0 = s.rebuild_count;
-        const double w0 = wall_now(), c0 = cpu_now();
-        s.run(o.steps);
-        r.seconds = wall_now() - w0;
-        r.cpu_seconds = cpu_now() - c0;
-        r.rebuilds = s.rebuild_count - rb0;
-        r.p_end = vsl::mean_stress(s);
-        r.z_end = vsl::connectivity(s).z;
-        r.pairs = s.contacts.size();
-        if (rep == 0 || r.seconds < best.seconds) best = r;
-    }
+/// Times every configuration `repeat` times, round by round (each round runs them all once, in
+/// order), and keeps each one's fastest run: a slow phase of a shared machine then falls on
+/// all configurations alike instead of on whichever ran first.
+std::vector<Result> run_configs(const vsl::Packing& p, const std::vector<Config>& configs,
+                                const Options& o, double dt, double skin_factor) {
+    std::vector<Result> best(configs.size());
+    for (int rep = 0; rep < o.repeat; ++rep)
+        for (std::size_t k = 0; k < configs.size(); ++k) {
+            const Config& c = configs[k];
+            vsl::Scene s = make_scene(p, c, o, dt, skin_factor);
+            s.run(o.warmup);
+            Result r;
+            r.cfg = c;
+            r.particles = s.particles.size();
+            r.steps = o.steps;
+            r.p_start = vsl::mean_stress(s);
+            r.z_start = vsl::connectivity(s).z;
+            const std::int64_t rb0 = s.rebuild_count;
+            const double w0 = wall_now(), c0 = cpu_now();
+            s.run(o.steps);
+            r.seconds = wall_now() - w0;
+            r.cpu_seconds = cpu_now() - c0;
+            r.rebuilds = s.rebuild_count - rb0;
+            r.p_end = vsl::mean_stress(s);
+            r.z_end = vsl::connectivity(s).z;
+            r.pairs = s.contacts.size();
+            if (rep == 0 || r.seconds < best[k].seconds) best[k] = r;
+        }
     return best;
 }
 
@@ -323,14 +328,15 @@ int main(int argc, char** argv) {
                 "rate(0); damping %.2g, density %.0f, density_scale 1\n",
                 o.rate, defaults.damping, defaults.density);
     std::printf("# skin = %.4g m (skin_factor %.4f of r_mean%s); warm-up %ld steps untimed, then "
-                "%ld timed steps, best of %d\n",
+                "%ld timed steps, best of %d (rounds: every configuration once per round)\n",
                 skin_factor * r_mean, skin_factor, o.skin_factor > 0 ? "" : " = r_min, as peers",
                 o.warmup, o.steps, o.repeat);
     const char* wait = std::getenv("OMP_WAIT_POLICY");
     std::printf("# OMP_WAIT_POLICY=%s (passive avoids spinning at barriers on a shared machine)\n",
                 wait ? wait : "(unset: libgomp spins a while, then sleeps)");
     std::printf("# sphere order: %s\n",
-                o.sort ? "Morton-sorted (the engine's order for imported packings)" : "as in the file (--no-sort)");
+                o.sort ? "Morton-sorted (the engine's order for imported packings)"
+                       : "as in the file (--no-sort)");
     std::printf("# configs: full = rolling + Eq.4 (Table 1); plain = no rolling, constant mu=%g; "
                 "+rolling = rolling, constant mu (the peers' physics); +adhesion = full + "
                 "sigma_A=%g Pa\n",
@@ -341,15 +347,27 @@ int main(int argc, char** argv) {
                     "the run stayed stable\n");
     std::fflush(stdout);
 
-    std::vector<Result> results;
-    std::printf("\n# full model by thread count\n");
-    print_header();
+    std::vector<Config> configs;
     for (int t : o.threads) {
         Config c = full1;
         c.threads = t;
-        Result r = run_config(p, c, o, dt, skin_factor);
-        print_result(r, nullptr);
-        results.push_back(r);
+        configs.push_back(c);
+    }
+    const std::size_t thread_configs = configs.size();
+    if (o.features)
+        for (const Config& c : std::vector<Config>{{"plain", false, false, false, 1},
+                                                   {"+rolling", true, false, false, 1},
+                                                   {"+eq4", true, true, false, 1},
+                                                   {"+adhesion", true, true, true, 1}})
+            configs.push_back(c);
+    const std::vector<Result> timed = run_configs(p, configs, o, dt, skin_factor);
+
+    std::vector<Result> results;
+    std::printf("\n# full model by thread count\n");
+    print_header();
+    for (std::size_t k = 0; k < thread_configs; ++k) {
+        print_result(timed[k], nullptr);
+        results.push_back(timed[k]);
     }
     const Result* r1 = nullptr;
     const Result* r2 = nullptr;
@@ -365,14 +383,10 @@ int main(int argc, char** argv) {
         std::printf("\n# feature cost, 1 thread (ratio = particle-steps/s relative to plain, by "
                     "wall / by CPU time)\n");
         print_header();
-        const std::vector<Config> feats = {{"plain", false, false, false, 1},
-                                           {"+rolling", true, false, false, 1},
-                                           {"+eq4", true, true, false, 1},
-                                           {"+adhesion", true, true, true, 1}};
-        Result plain;
-        for (const auto& c : feats) {
-            Result r = run_config(p, c, o, dt, skin_factor);
-            if (c.name == "plain") plain = r;
+        const Result plain = timed[thread_configs];
+        for (std::size_t k = thread_configs; k < timed.size(); ++k) {
+            Result r = timed[k];
+            const Config& c = r.cfg;
             print_result(r, &plain);
             r.cfg.name = c.name == "+eq4"        ? "rolling_eq4"
                          : c.name == "+rolling"  ? "rolling"
