@@ -1,12 +1,10 @@
 // The `vsl` binary: everything it does lives in service/cli.cpp.
 #include "service/cli.hpp"
 
-#include <cstdlib>
-
 int main(int argc, char** argv) {
-    // OpenMP threads sleep at barriers instead of spinning: workers share hosts, and a spinning
-    // thread whose partner is descheduled wastes its core (the bench measured 2 threads slower
-    // than 1 under load when spinning). Set before the first parallel region; a user's value wins.
-    setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
+    // No OpenMP settings here: libgomp reads OMP_WAIT_POLICY and GOMP_SPINCOUNT before main()
+    // runs, so a setenv here has no effect (an earlier PASSIVE here never took). Its default
+    // suits the workers: threads spin a while at a barrier, then sleep, and spin only 1000 polls
+    // when there are more threads than CPUs.
     return vsl::service::cli_main(argc, argv);
 }

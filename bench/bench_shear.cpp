@@ -275,9 +275,7 @@ void stage_breakdown(const vsl::Packing& p, const Options& o, double dt, double 
 } // namespace
 
 int main(int argc, char** argv) {
-    // Threads sleep at barriers instead of spinning: on a shared host a spinning thread whose
-    // partner was descheduled wastes its core (measured: 2 threads 5.8x slower when spinning).
-    setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
+
     const Options o = parse_args(argc, argv);
     std::ifstream in(o.packing);
     if (!in) {
@@ -332,8 +330,10 @@ int main(int argc, char** argv) {
                 skin_factor * r_mean, skin_factor, o.skin_factor > 0 ? "" : " = r_min, as peers",
                 o.warmup, o.steps, o.repeat);
     const char* wait = std::getenv("OMP_WAIT_POLICY");
-    std::printf("# OMP_WAIT_POLICY=%s (passive avoids spinning at barriers on a shared machine)\n",
-                wait ? wait : "(unset: libgomp spins a while, then sleeps)");
+    const char* spin = std::getenv("GOMP_SPINCOUNT");
+    std::printf("# OMP_WAIT_POLICY=%s GOMP_SPINCOUNT=%s (as set when the program started: "
+                "libgomp reads them before main)\n",
+                wait ? wait : "(unset)", spin ? spin : "(unset)");
     std::printf("# sphere order: %s\n",
                 o.sort ? "Morton-sorted (the engine's order for imported packings)"
                        : "as in the file (--no-sort)");

@@ -267,6 +267,12 @@ struct ContactKernel<VSL_KERNEL_LANES> {
         // gather's lists of touching pairs can take them in after the pass.
         auto& formed = s.formed_;
         formed.resize(C.size());
+        // The cost of a block, for the threads' shares: its touching contacts (the law, from
+        // the last step) weigh about three pairs apart (a distance test).
+        auto& cost = s.contact_cost_;
+        cost.resize(blocks.size());
+        for (std::size_t b = 0; b < blocks.size(); ++b)
+            cost[b] = 3.0 * C.slot_count[b] + C.apart_count[b];
 
         for_blocks(
             C.size(), s.integrator_.threads,
@@ -544,7 +550,8 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 for (int r = 0; r < 3; ++r)
                     for (int q = 0; q < 3; ++q) acc.stress(r, q) = st[r][q];
                 blocks[b] = acc;
-            });
+            },
+            &cost);
 
         StepSums sums;
         for (const auto& b : blocks) {

@@ -134,6 +134,7 @@ class Scene {
     Mat3 stiffness_cache_ = Mat3::Zero();
     std::int64_t stiffness_step_ = -1;
     std::vector<ContactBlockSums> contact_blocks_;
+    std::vector<double> contact_cost_; ///< per block of pairs, for the threads' shares
     std::vector<Index> formed_;
     std::vector<ParticleBlockSums> particle_blocks_;
     using Kernel = void (*)(Scene&);
