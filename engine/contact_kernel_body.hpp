@@ -369,11 +369,20 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     }
                     a.put(listed++, e);
                 }
-                // The pairs apart: a contact forms on overlap (rare; taken in below).
+                // The pairs apart: a contact forms on overlap (rare; taken in below). One whose
+                // deadlines have not passed cannot touch yet (Scene::moved_sum_) and is skipped.
                 std::vector<detail::Entry> formed_here;
                 const Index* const apart = C.apart.data() + begin;
+                double* const deadline = C.apart_deadline.data() + 2 * begin;
                 const std::size_t apart_count = static_cast<std::size_t>(C.apart_count[b]);
+                const bool skip = s.trust_deadlines_;
+                const double moved_now = s.moved_sum_, affine_now = s.affine_exp_sum_;
+                // Deadlines are set for pairs that the last step's pace would take some ten
+                // steps to bring into contact; the others are tested again next step.
+                const double horizon = 60 * s.last_move_;
                 for (std::size_t k = 0; k < apart_count; ++k) {
+                    if (skip && deadline[2 * k] > moved_now && deadline[2 * k + 1] > affine_now)
+                        continue;
                     const std::size_t c = static_cast<std::size_t>(apart[k]);
                     const Index i = pair_i[c], j = pair_j[c];
                     const double rsum = radius[i] + radius[j];
@@ -382,7 +391,15 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     const Vec3& pj = pos[j];
                     const double dx = pj[0] - pi_[0] + sh[0], dy = pj[1] - pi_[1] + sh[1],
                                  dz = pj[2] - pi_[2] + sh[2];
-                    if (dx * dx + dy * dy + dz * dz >= rsum * rsum) continue; // NaN goes on
+                    const double dist2 = dx * dx + dy * dy + dz * dz;
+                    if (dist2 >= rsum * rsum) { // NaN goes on
+                        if (dist2 > (rsum + horizon) * (rsum + horizon)) {
+                            const double dist = std::sqrt(dist2), gap = dist - rsum;
+                            deadline[2 * k] = moved_now + gap / 6;
+                            deadline[2 * k + 1] = affine_now + gap / (2 * dist);
+                        }
+                        continue;
+                    }
                     detail::Entry e = geometry(c);
                     e.from = -1;
                     // Rounding may still put it at delta < 0, where it does not form unless
@@ -630,7 +647,7 @@ inline V3<T> times(const double (&a)[3][3], const V3<T>& x) {
 /// What one particle's (or one pack of particles') update gives back to the block sums.
 template <class T>
 struct MotionSums {
-    T drift2, kinetic_work, damping;
+    T drift2, move2, kinetic_work, damping;
 };
 
 /// The update of a particle (T = double) or of `lanes` of them (T = Pd), by the same IEEE
@@ -658,8 +675,10 @@ inline MotionSums<T> move(const MotionStep& u, V3<T>& x, V3<T>& v, V3<T>& w, V3<
     if constexpr (Energy) sums.damping = h * (dot(f - fd, v) + dot(t - td, w));
     const V3<T> mx = times(u.m, x);
     x = {mx.x + h * v.x, mx.y + h * v.y, mx.z + h * v.z};
-    drift = {drift.x + h * v.x, drift.y + h * v.y, drift.z + h * v.z};
+    const V3<T> move{h * v.x, h * v.y, h * v.z};
+    drift = drift + move;
     sums.drift2 = dot(drift, drift);
+    sums.move2 = dot(move, move);
     return sums;
 }
 
@@ -692,8 +711,10 @@ struct MotionKernel<VSL_KERNEL_LANES> {
                 detail::store_records(u.vel + q, v);
                 detail::store_records(u.angvel + q, w);
                 detail::store_records(u.drift + q, drift);
-                for (int l = 0; l < W; ++l)
+                for (int l = 0; l < W; ++l) {
                     acc.max_drift2 = std::max(acc.max_drift2, sums.drift2[l]);
+                    acc.max_move2 = std::max(acc.max_move2, sums.move2[l]);
+                }
             }
         }
         for (; p < end; ++p) {
@@ -709,6 +730,7 @@ struct MotionKernel<VSL_KERNEL_LANES> {
             detail::store_records_1(u.angvel + q, w);
             detail::store_records_1(u.drift + q, drift);
             acc.max_drift2 = std::max(acc.max_drift2, sums.drift2);
+            acc.max_move2 = std::max(acc.max_move2, sums.move2);
             acc.kinetic_work -= sums.kinetic_work;
             acc.damping += sums.damping;
         }

@@ -46,8 +46,10 @@ struct ContactList {
     std::vector<Index> slot_pair;  ///< per slot in use: its pair
     // Per block, its pairs that do not touch, in pair order, at [b * block_size, +
     // apart_count[b]): the kernel tests them apart from the touching ones, so that neither
-    // loop branches on whether a pair touches.
+    // loop branches on whether a pair touches. With each, two deadlines (Scene::step): the
+    // pair cannot touch while the scene's motion sums stay below them.
     std::vector<Index> apart, apart_count;
+    std::vector<double> apart_deadline; ///< 2 per entry: fluctuation sum, affine exp sum
     // CSR adjacency: entries adj[adj_start[p] .. adj_start[p+1]) are 2*c + (p is j of c).
     std::vector<Index> adj_start, adj;
     // A subset of each particle's adjacency that holds every touching pair, in the same order:
@@ -83,6 +85,7 @@ struct ContactList {
         slot_count.assign(block_count(size()), 0);
         slot_pair.assign(static_cast<std::size_t>(zero_slot()), 0);
         apart.resize(size());
+        apart_deadline.resize(2 * size());
         apart_count.assign(block_count(size()), 0);
         for (std::size_t b = 0; b < block_count(size()); ++b) list_apart(b);
         for (std::size_t c = 0; c < size(); ++c) {
@@ -103,13 +106,18 @@ struct ContactList {
         }
     }
 
-    /// Lists block b's pairs that do not touch.
+    /// Lists block b's pairs that do not touch, each to be tested at the next step.
     void list_apart(std::size_t b) {
         const std::size_t begin = b * block_size, end = std::min(size(), begin + block_size);
-        Index n = 0;
+        std::size_t n = 0;
         for (std::size_t c = begin; c < end; ++c)
-            if (!touching[c]) apart[begin + static_cast<std::size_t>(n++)] = static_cast<Index>(c);
-        apart_count[b] = n;
+            if (!touching[c]) {
+                apart[begin + n] = static_cast<Index>(c);
+                apart_deadline[2 * (begin + n)] = -1.0; // the sums are never negative
+                apart_deadline[2 * (begin + n) + 1] = -1.0;
+                ++n;
+            }
+        apart_count[b] = static_cast<Index>(n);
     }
 
     /// Sets every rolling moment to zero (when rolling resistance is switched on).

@@ -153,7 +153,11 @@ void Scene::refresh_time_step() {
 
 void Scene::step() {
     update_neighbours();
-    compute_forces();
+    // Within a step every motion went through integrate(), so the deadlines of the pairs apart
+    // hold; a caller of compute_forces() may have moved spheres by hand.
+    trust_deadlines_ = true;
+    kernel_(*this);
+    trust_deadlines_ = false;
     apply_controller();
     integrate();
 }
@@ -283,15 +287,20 @@ void Scene::integrate() {
                    blocks[b] = motion(u, begin, end);
                });
 
-    double max_drift2 = 0;
+    double max_drift2 = 0, max_move2 = 0;
     for (const auto& b : blocks) {
         max_drift2 = std::max(max_drift2, b.max_drift2);
+        max_move2 = std::max(max_move2, b.max_move2);
         energy.damping += b.damping;
         energy.boundary_work += b.kinetic_work;
     }
     if (energy_on) energy.boundary_work -= dt * (sums_.stress_sum.cwiseProduct(L)).sum();
     C.touching_list_valid = true;
     max_drift_ = std::sqrt(max_drift2);
+    last_move_ = std::sqrt(max_move2);
+    moved_sum_ += last_move_;
+    affine_sum_ += (affine - Mat3::Identity()).norm();
+    affine_exp_sum_ = std::exp(affine_sum_);
     cell.h = affine * cell.h;
     time += dt;
     ++step_count;

@@ -41,7 +41,7 @@ struct ContactBlockSums {
     std::size_t formed = 0; ///< contacts that formed, listed in Scene::formed_ from begin
 };
 struct ParticleBlockSums {
-    double max_drift2 = 0, damping = 0, kinetic_work = 0;
+    double max_drift2 = 0, max_move2 = 0, damping = 0, kinetic_work = 0;
 };
 
 /// The contact law over the pair list, `Lanes` contacts at a time (contact_kernel.hpp).
@@ -130,6 +130,17 @@ class Scene {
     double r_max_ = 0;
     Mat3 h_at_build_ = Mat3::Identity();
     double max_drift_ = 0; ///< largest fluctuating displacement since the last rebuild
+    // Bounds on how far any pair can have moved, as sums over the steps (never decreasing):
+    // the largest fluctuating displacement of the step, and exp of the sum of ||M - I||_F of
+    // the step's affine maps M. A pair apart with gap g = |d| - r_i - r_j and distance |d|
+    // cannot touch while the first grows by less than g / 6 and the second by less than
+    // g / (2 |d|): its distance changes by at most 3 (growth of the first; the factor 3 holds
+    // 2 exp(sum ||M - I||) <= 3) plus |d| (growth of the second).
+    double moved_sum_ = 0;
+    double affine_sum_ = 0;
+    double affine_exp_sum_ = 1;
+    double last_move_ = 0;         ///< the largest fluctuating displacement of the last step
+    bool trust_deadlines_ = false; ///< set by step(): the kernel may skip pairs apart
     StepSums sums_;
     Mat3 stiffness_cache_ = Mat3::Zero();
     std::int64_t stiffness_step_ = -1;

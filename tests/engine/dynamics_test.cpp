@@ -184,3 +184,42 @@ TEST_CASE("the critical time step estimate is tight", "[engine][timestep]") {
         CHECK((bad.broke || bad.spin > 100.0));
     }
 }
+
+namespace {
+/// Steps a two-sphere scene until the pair first overlaps, and returns the step at which the
+/// kernel first saw it touching and the step at which it first overlapped by the positions
+/// the step started from (the two are the same unless the kernel skipped the pair too long).
+std::pair<int, int> first_touch(Scene& s, int max_steps) {
+    int seen = -1, overlapped = -1;
+    for (int k = 0; k < max_steps && seen < 0; ++k) {
+        const Vec3 d = s.particles.pos[1] - s.particles.pos[0];
+        const double rsum = s.particles.radius[0] + s.particles.radius[1];
+        if (overlapped < 0 && d.squaredNorm() < rsum * rsum) overlapped = k;
+        s.step();
+        if (s.contacts.touching[0]) seen = k;
+    }
+    return {seen, overlapped};
+}
+} // namespace
+
+TEST_CASE("a pair apart is tested again in time, however far it was (deadlines of the kernel)",
+          "[engine][neighbours]") {
+    const double r = 1e-4;
+    IntegratorParams ip;
+    ip.fixed_dt = 1e-7;
+    ip.damping = 0;
+    SECTION("closing by the spheres' own motion") {
+        Scene s = two_spheres(r, r, 2.25 * r, ContactParams{}, ip);
+        s.particles.vel[1] = Vec3(-0.25 * r / (150 * ip.fixed_dt), 0, 0); // about 150 steps
+        const auto [seen, overlapped] = first_touch(s, 400);
+        REQUIRE(overlapped > 100);
+        CHECK(seen == overlapped);
+    }
+    SECTION("closing by the cell's deformation alone") {
+        Scene s = two_spheres(r, r, 2.25 * r, ContactParams{}, ip);
+        s.cell.vel_grad(0, 0) = -std::log(2.25 / 2.0) / (150 * ip.fixed_dt);
+        const auto [seen, overlapped] = first_touch(s, 400);
+        REQUIRE(overlapped > 100);
+        CHECK(seen == overlapped);
+    }
+}
