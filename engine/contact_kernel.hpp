@@ -4,13 +4,18 @@
 // a scene without rolling, stress-dependent friction, adhesion or energy tracking compiles a
 // kernel without them. The kernel is chosen once per parameter change, never per contact.
 //
-// Each block of pairs is done in two passes. The first, scalar, tests every pair for contact,
-// opens the contacts that break (Eq. 11) and packs the touching ones into a short list with
-// their branch vector. The second runs the law on that list a few contacts at a time, one per
-// lane of a SIMD pack (GCC vector extensions). Each lane does exactly the IEEE operations of the
-// scalar law in the same order, and the block sums (stress, energies) add the lanes in contact
-// order, so the results are bit-identical to a scalar loop over the pairs, whatever the pack
-// width.
+// Each block of pairs is done in two passes. The first, scalar, tests the block's touching
+// contacts (from their slots, contact_list.hpp) and opens those that break (Eq. 11), then tests
+// its pairs apart for a contact that forms, skipping those whose deadlines say they cannot touch
+// yet; it packs the touching ones, in pair order, into a short list with their branch vector.
+// The second runs the law on that list a few contacts at a time, one per lane of a SIMD pack
+// (GCC vector extensions), loading and storing history and outputs a pack at a time. Each lane
+// does exactly the IEEE operations of the scalar law in the same order, and the block sums
+// (stress, energies) add the lanes in contact order, so the results are bit-identical to a
+// scalar loop over the pairs, whatever the pack width.
+//
+// The particle update of Scene::integrate (MotionKernel) is compiled the same way, a pack of
+// particles at a time.
 //
 // The build's instruction set gets ContactKernel<2> (SSE2; 4 lanes with -march=native on an AVX
 // machine); on x86-64 ContactKernel<4> (AVX2) and ContactKernel<8> (AVX-512 F and DQ) are
