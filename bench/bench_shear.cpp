@@ -224,8 +224,9 @@ void print_header() {
 
 // One run of the full model with the four stages of Scene::step() timed separately (same order
 // as Scene::step: neighbours -> forces -> controller -> integrate).
-void stage_breakdown(const vsl::Packing& p, const Options& o, double dt, double skin_factor) {
-    const Config c{"full", true, true, false, 1};
+void stage_breakdown(const vsl::Packing& p, const Options& o, double dt, double skin_factor,
+                     int threads) {
+    const Config c{"full", true, true, false, threads};
     vsl::Scene s = make_scene(p, c, o, dt, skin_factor);
     s.run(o.warmup);
     double t[4] = {0, 0, 0, 0};
@@ -235,7 +236,7 @@ void stage_breakdown(const vsl::Packing& p, const Options& o, double dt, double 
         double a = wall_now();
         s.update_neighbours();
         double b = wall_now();
-        s.compute_forces();
+        s.compute_step_forces();
         double c2 = wall_now();
         s.apply_controller();
         double d = wall_now();
@@ -254,8 +255,9 @@ void stage_breakdown(const vsl::Packing& p, const Options& o, double dt, double 
     for (int k = 0; k < reps; ++k) sink = sink + s.affine_stiffness()(0, 0);
     const double t_aff = (wall_now() - a0) / reps;
     const long rebuilds = static_cast<long>(s.rebuild_count - rb0);
-    std::printf("\n# stage breakdown, full model, 1 thread, %ld steps (%ld rebuilds), %.3f s:\n",
-                o.steps, rebuilds, total);
+    std::printf(
+        "\n# stage breakdown, full model, %d thread(s), %ld steps (%ld rebuilds), %.3f s:\n",
+        threads, o.steps, rebuilds, total);
     const char* names[4] = {
         "update_neighbours (check + rebuilds)", "compute_forces (contact kernel)",
         "apply_controller (incl. affine_stiffness)", "integrate (gather + damping + update)"};
@@ -395,7 +397,8 @@ int main(int argc, char** argv) {
             results.push_back(r);
         }
     }
-    if (o.stages) stage_breakdown(p, o, dt, skin_factor);
+    if (o.stages)
+        for (int t : o.threads) stage_breakdown(p, o, dt, skin_factor, t);
 
     std::printf("\n");
     for (const auto& r : results)

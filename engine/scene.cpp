@@ -153,13 +153,15 @@ void Scene::refresh_time_step() {
 
 void Scene::step() {
     update_neighbours();
-    // Within a step every motion went through integrate(), so the deadlines of the pairs apart
-    // hold; a caller of compute_forces() may have moved spheres by hand.
+    compute_step_forces();
+    apply_controller();
+    integrate();
+}
+
+void Scene::compute_step_forces() {
     trust_deadlines_ = true;
     kernel_(*this);
     trust_deadlines_ = false;
-    apply_controller();
-    integrate();
 }
 
 void Scene::compute_forces() {

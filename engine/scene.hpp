@@ -39,6 +39,7 @@ struct ContactBlockSums {
     double max_overlap = 0, sliding = 0, rolling = 0, broken = 0;
     std::size_t begin = 0;  ///< first pair of the block
     std::size_t formed = 0; ///< contacts that formed, listed in Scene::formed_ from begin
+    std::size_t tested = 0; ///< pairs apart whose distance was tested (deadline passed)
 };
 struct ParticleBlockSums {
     double max_drift2 = 0, max_move2 = 0, damping = 0, kinetic_work = 0;
@@ -76,7 +77,11 @@ class Scene {
     // Stages, public so that tests can drive kinematics by hand.
     void apply_controller();
     void update_neighbours(bool force = false);
+    /// Contact forces over all pairs (for a caller that may have moved spheres by hand).
     void compute_forces();
+    /// Contact forces as step() computes them: pairs apart whose deadlines have not passed are
+    /// skipped, which holds only if every motion since went through integrate().
+    void compute_step_forces();
     void integrate();
 
     // ---- settings that may change during a run ----
