@@ -263,14 +263,14 @@ struct ContactKernel<VSL_KERNEL_LANES> {
 
         auto& blocks = s.contact_blocks_;
         const std::size_t nb = block_count(C.size());
-        // The cost of a block, for the threads' shares, from the last step: a touching contact
-        // (the law) weighs about three pairs apart tested (a distance test).
+        // The cost of a block, for the threads' shares: its touching contacts (the law), and a
+        // little for its pairs apart (mostly skipped by their deadlines). Counts that change
+        // only when contacts form or open keep the shares, and so each thread's data, from
+        // moving between threads step after step, which costs more than a small imbalance
+        // when the threads' CPUs are far apart.
         auto& cost = s.contact_cost_;
         cost.resize(nb);
-        for (std::size_t b = 0; b < nb; ++b)
-            cost[b] =
-                3.0 * C.slot_count[b] +
-                static_cast<double>(blocks.size() == nb ? blocks[b].tested : C.apart_count[b]);
+        for (std::size_t b = 0; b < nb; ++b) cost[b] = C.slot_count[b] + 0.2 * C.apart_count[b];
         blocks.assign(nb, ContactBlockSums{});
         // Contacts that form are listed here, block b in its own range of pairs, so that the
         // gather's lists of touching pairs can take them in after the pass.
@@ -386,7 +386,6 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 for (std::size_t k = 0; k < apart_count; ++k) {
                     if (skip && deadline[2 * k] > moved_now && deadline[2 * k + 1] > affine_now)
                         continue;
-                    ++acc.tested;
                     const std::size_t c = static_cast<std::size_t>(apart[k]);
                     const Index i = pair_i[c], j = pair_j[c];
                     const double rsum = radius[i] + radius[j];

@@ -39,7 +39,6 @@ struct ContactBlockSums {
     double max_overlap = 0, sliding = 0, rolling = 0, broken = 0;
     std::size_t begin = 0;  ///< first pair of the block
     std::size_t formed = 0; ///< contacts that formed, listed in Scene::formed_ from begin
-    std::size_t tested = 0; ///< pairs apart whose distance was tested (deadline passed)
 };
 struct ParticleBlockSums {
     double max_drift2 = 0, max_move2 = 0, damping = 0, kinetic_work = 0;
