@@ -134,12 +134,13 @@ class Scene {
     double r_max_ = 0;
     Mat3 h_at_build_ = Mat3::Identity();
     double max_drift_ = 0; ///< largest fluctuating displacement since the last rebuild
-    // Bounds on how far any pair can have moved, as sums over the steps (never decreasing):
-    // the largest fluctuating displacement of the step, and exp of the sum of ||M - I||_F of
-    // the step's affine maps M. A pair apart with gap g = |d| - r_i - r_j and distance |d|
-    // cannot touch while the first grows by less than g / 6 and the second by less than
-    // g / (2 |d|): its distance changes by at most 3 (growth of the first; the factor 3 holds
-    // 2 exp(sum ||M - I||) <= 3) plus |d| (growth of the second).
+    // Two sums over the steps, never decreasing, that bound how far any pair can have moved:
+    // D, the sum of each step's largest fluctuating displacement, and E = exp(A), A the sum of
+    // ||M - I||_F over the steps' affine maps M. Between two times, a pair vector d changes by
+    // at most 2 exp(dA) dD (each particle's fluctuating moves, carried by the later affine
+    // maps) + (exp(dA) - 1) |d| (the affine maps), and exp(dA) - 1 <= dE. A pair apart with
+    // gap g = |d| - r_i - r_j therefore cannot touch while dD < g / 6 and dE < g / (2 |d|):
+    // then exp(dA) <= 1 + dE < 1.5, and the change is below 3 g / 6 + g / 2 = g.
     double moved_sum_ = 0;
     double affine_sum_ = 0;
     double affine_exp_sum_ = 1;
