@@ -31,7 +31,8 @@ dt="$(python3 "$here/peers/peerlib.py" dt "$packing")"
 rate() { sed -n 's/.*particle_steps_per_s=\([0-9.e+]*\).*/\1/p'; }
 ratios=()
 for r in $(seq 1 "$rounds"); do
-    "$build/core_latency"
+    lat="$("$build/core_latency" | sed -n 's/.*round_trip_ns=\([0-9]*\).*/\1/p')"
+    echo "round $r: core_latency round trip ${lat} ns"
     vsl="$("$bench" "$packing" --steps "$steps" --dt "$dt" --threads-list 1,2 --repeat 2 \
         --no-features --no-stages | grep '^RESULT')"
     v1="$(echo "$vsl" | grep 'threads=1' | rate)"
@@ -40,15 +41,18 @@ for r in $(seq 1 "$rounds"); do
     l2="$(bash "$here/peers/lammps_shear.sh" "$packing" "$steps" 2 "$dt" 2>&1 | grep '^RESULT' | rate)"
     line="$(python3 -c "print('round %d: vsl %.3g -> %.3g  speed-up %.2f   lammps %.3g -> %.3g  speed-up %.2f' % ($r, $v1, $v2, $v2/$v1, $l1, $l2, $l2/$l1))")"
     echo "$line"
-    ratios+=("$(python3 -c "print($v2/$v1, $l2/$l1)")")
+    ratios+=("$(python3 -c "print($v2/$v1, $l2/$l1, ${lat:-0})")")
 done
 printf '%s\n' "${ratios[@]}" | python3 -c "
 import sys, statistics as st
 rows = [tuple(map(float, l.split())) for l in sys.stdin if l.strip()]
-v = [a for a, b in rows]; l = [b for a, b in rows]
-print('vsl    speed-up: median %.2f, best %.2f, worst %.2f (target >= 1.8)' % (st.median(v), max(v), min(v)))
-print('lammps speed-up: median %.2f, best %.2f, worst %.2f' % (st.median(l), max(l), min(l)))
-good = [a for a, b in rows if b >= 1.8]
-if good: print('vsl in rounds where LAMMPS scaled >= 1.8: median %.2f over %d rounds' % (st.median(good), len(good)))
+for name, keep in (('vCPUs near (round trip < 200 ns)', lambda t: t < 200),
+                   ('vCPUs far (round trip >= 200 ns)', lambda t: t >= 200)):
+    sel = [(a, b) for a, b, t in rows if keep(t)]
+    if not sel: continue
+    v = [a for a, b in sel]; l = [b for a, b in sel]
+    print('%s, %d rounds: vsl speed-up median %.2f (%.2f to %.2f; target >= 1.8), '
+          'lammps median %.2f (%.2f to %.2f)' % (name, len(sel), st.median(v), min(v), max(v),
+                                                st.median(l), min(l), max(l)))
 "
 echo "# written to $out"
