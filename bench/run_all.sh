@@ -32,7 +32,7 @@ echo "=== build ($build, Release)"
 build_ok=0
 for attempt in 1 2 3; do
     if cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >"$work/cmake.log" 2>&1 &&
-       cmake --build "$build" -j2 --target bench_shear >>"$work/cmake.log" 2>&1; then
+       cmake --build "$build" -j2 --target bench_shear core_latency >>"$work/cmake.log" 2>&1; then
         build_ok=1
         break
     fi
@@ -47,6 +47,8 @@ grep -E 'Built target bench_shear' "$work/cmake.log" || true
 dt="$(python3 "$here/peers/peerlib.py" dt "$packing")"
 echo "# dt = $dt s (python3 bench/peers/peerlib.py dt), the same for vsl, YADE and LAMMPS"
 
+# Where the host put the two vCPUs decides the 2-thread numbers (README, Thread scaling).
+[ -x "$build/core_latency" ] && "$build/core_latency"
 echo "=== vsl: bench_shear"
 # shellcheck disable=SC2086
 "$build/bench_shear" "$packing" --steps "$steps" --dt "$dt" ${BENCH_ARGS:-} | tee "$work/vsl.txt"
@@ -62,6 +64,7 @@ else
     : >"$work/peers.txt"
 fi
 
+[ -x "$build/core_latency" ] && "$build/core_latency"
 echo "=== summary"
 cat "$work/vsl.txt" "$work/peers.txt" | grep '^RESULT' | sort -u | awk '
 function field(k,   i, kv) { for (i = 2; i <= NF; ++i) { split($i, kv, "="); if (kv[1] == k) return kv[2] } return "" }
