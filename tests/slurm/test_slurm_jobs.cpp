@@ -5,6 +5,7 @@
 #include "slurm_fixtures.hpp"
 
 #include <csignal>
+#include <thread>
 
 using namespace vsl::service;
 using namespace vsl::service::test;
@@ -93,6 +94,10 @@ TEST_CASE("scancel --signal=KILL and a requeue: the task resumes with its result
     const std::string task = c.job(id)["external_id"];
     REQUIRE(run_command({"scancel", "--signal=KILL", task}).status == 0);
     REQUIRE(wait_until([&] { return slurm_state(task, service.job_name()) == "CANCELLED"; }, 30s));
+    // slurmd refuses to launch a job whose credential is no newer than its kill, to the
+    // second ("Job credential revoked", the task then FAILED): a requeue started within the
+    // second of the scancel lost the race on CI. Let a second pass first.
+    std::this_thread::sleep_for(2s);
     REQUIRE(run_command({"scontrol", "requeue", task}).status == 0);
     // A requeued job may start again two minutes later, unless told otherwise (said again until
     // the controller has it pending).
