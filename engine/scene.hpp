@@ -73,7 +73,9 @@ class Scene {
     void run(std::int64_t steps) {
         for (std::int64_t k = 0; k < steps; ++k) step();
     }
-    // Stages, public so that tests can drive kinematics by hand.
+    // Stages, public so that tests can drive kinematics by hand. A caller that moves spheres
+    // or changes H by hand must call update_neighbours(true) before the next step(): the pair
+    // list and the deadlines of the pairs apart count only the motion integrate() made.
     void apply_controller();
     void update_neighbours(bool force = false);
     /// Contact forces over all pairs (for a caller that may have moved spheres by hand).
