@@ -251,7 +251,7 @@ inline PV gather(const Vec3* base, Pi index) {
 template <>
 struct ContactKernel<VSL_KERNEL_LANES> {
     template <bool Rolling, bool Eq4, bool Adhesion, bool Energy>
-    static void compute_forces(Scene& s) {
+    static void compute_forces(Scene& s, bool skip_by_deadline) {
         namespace detail = VSL_KERNEL_NS;
         using detail::Pd;
         using detail::Pm;
@@ -276,6 +276,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
         // gather's lists of touching pairs can take them in after the pass.
         auto& formed = s.formed_;
         formed.resize(C.size());
+        const double affine_sum_exp = std::exp(s.affine_sum_);
 
         for_blocks(
             C.size(), s.integrator_.threads,
@@ -378,14 +379,15 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 const Index* const apart = C.apart.data() + begin;
                 double* const deadline = C.apart_deadline.data() + 2 * begin;
                 const std::size_t apart_count = static_cast<std::size_t>(C.apart_count[b]);
-                const bool skip = s.trust_deadlines_;
-                const double moved_now = s.moved_sum_, affine_now = s.affine_exp_sum_;
                 // Deadlines are set for pairs that the last step's pace would take some ten
                 // steps to bring into contact; the others are tested again next step.
                 const double horizon = 60 * s.last_move_;
+                const bool skip = skip_by_deadline; // locals, see above
+                const double moved_now = s.moved_sum_, affine_now = affine_sum_exp;
                 for (std::size_t k = 0; k < apart_count; ++k) {
                     if (skip && deadline[2 * k] > moved_now && deadline[2 * k + 1] > affine_now)
                         continue;
+                    // The geometry of geometry(), inline: this loop runs over most pairs.
                     const std::size_t c = static_cast<std::size_t>(apart[k]);
                     const Index i = pair_i[c], j = pair_j[c];
                     const double rsum = radius[i] + radius[j];
@@ -418,12 +420,14 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     moved = true;
                 }
                 a.size = listed;
-                for (std::size_t k = 0; k < a.size; ++k)
-                    slot_of[a.c[k]] = static_cast<Index>(base + k);
                 C.slot_count[b] = static_cast<Index>(a.size);
+                // Unless a contact formed or opened, every contact keeps its slot.
                 if (moved) {
                     detail::move_history(hist, base, a);
-                    for (std::size_t k = 0; k < a.size; ++k) C.slot_pair[base + k] = a.c[k];
+                    for (std::size_t k = 0; k < a.size; ++k) {
+                        C.slot_pair[base + k] = a.c[k];
+                        slot_of[a.c[k]] = static_cast<Index>(base + k);
+                    }
                     C.list_apart(b);
                 }
                 for (std::size_t k = a.size; a.size > 0 && k % W != 0; ++k) {

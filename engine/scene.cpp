@@ -11,7 +11,7 @@ namespace vsl {
 
 namespace {
 
-using KernelFn = void (*)(Scene&);
+using KernelFn = void (*)(Scene&, bool);
 
 template <int Lanes, int Bits>
 constexpr KernelFn kernel_for() {
@@ -159,13 +159,11 @@ void Scene::step() {
 }
 
 void Scene::compute_step_forces() {
-    trust_deadlines_ = true;
-    kernel_(*this);
-    trust_deadlines_ = false;
+    kernel_(*this, true);
 }
 
 void Scene::compute_forces() {
-    kernel_(*this);
+    kernel_(*this, false);
 }
 
 void Scene::apply_controller() {
@@ -302,7 +300,6 @@ void Scene::integrate() {
     last_move_ = std::sqrt(max_move2);
     moved_sum_ += last_move_;
     affine_sum_ += (affine - Mat3::Identity()).norm();
-    affine_exp_sum_ = std::exp(affine_sum_);
     cell.h = affine * cell.h;
     time += dt;
     ++step_count;

@@ -144,10 +144,8 @@ class Scene {
     // gap g = |d| - r_i - r_j therefore cannot touch while dD < g / 6 and dE < g / (2 |d|):
     // then exp(dA) <= 1 + dE < 1.5, and the change is below 3 g / 6 + g / 2 = g.
     double moved_sum_ = 0;
-    double affine_sum_ = 0;
-    double affine_exp_sum_ = 1;
-    double last_move_ = 0;         ///< the largest fluctuating displacement of the last step
-    bool trust_deadlines_ = false; ///< set by step(): the kernel may skip pairs apart
+    double affine_sum_ = 0; ///< A (E is computed from it where the kernel needs it)
+    double last_move_ = 0;  ///< the largest fluctuating displacement of the last step
     StepSums sums_;
     Mat3 stiffness_cache_ = Mat3::Zero();
     std::int64_t stiffness_step_ = -1;
@@ -155,7 +153,9 @@ class Scene {
     std::vector<double> contact_cost_; ///< per block of pairs, for the threads' shares
     std::vector<Index> formed_;
     std::vector<ParticleBlockSums> particle_blocks_;
-    using Kernel = void (*)(Scene&);
+    /// The kernel for the scene's features; its flag says whether pairs apart whose deadlines
+    /// have not passed may be skipped (compute_step_forces) or not (compute_forces).
+    using Kernel = void (*)(Scene&, bool);
     Kernel kernel_ = nullptr;
     using Motion = ParticleBlockSums (*)(const MotionStep&, std::size_t, std::size_t);
     Motion motion_ = nullptr;
