@@ -277,7 +277,6 @@ void stage_breakdown(const vsl::Packing& p, const Options& o, double dt, double 
 } // namespace
 
 int main(int argc, char** argv) {
-
     const Options o = parse_args(argc, argv);
     std::ifstream in(o.packing);
     if (!in) {

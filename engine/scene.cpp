@@ -54,28 +54,23 @@ int simd_level() {
     return 0;
 }
 
-const std::array<KernelFn, 16>& kernels_for_cpu() {
-#ifdef VSL_HAVE_AVX2_KERNEL
-    switch (simd_level()) {
-    case 2:
-        return avx512_kernels;
-    case 1:
-        return avx2_kernels;
-    }
-#endif
-    return base_kernels;
-}
+/// The kernels of one instruction set: the contact law for each feature combination and the
+/// particle update without and with energy tracking.
+struct KernelSet {
+    const std::array<KernelFn, 16>& contact;
+    std::array<MotionFn, 2> motion;
+};
 
-std::array<MotionFn, 2> motion_for_cpu() {
+KernelSet kernels_for_cpu() {
 #ifdef VSL_HAVE_AVX2_KERNEL
     switch (simd_level()) {
     case 2:
-        return motion_table<8>();
+        return {avx512_kernels, motion_table<8>()};
     case 1:
-        return motion_table<4>();
+        return {avx2_kernels, motion_table<4>()};
     }
 #endif
-    return motion_table<VSL_KERNEL_BASE_LANES>();
+    return {base_kernels, motion_table<VSL_KERNEL_BASE_LANES>()};
 }
 
 std::string join(const std::vector<std::string>& v) {
@@ -124,8 +119,9 @@ void Scene::check_inputs() const {
 void Scene::select_kernel() {
     const int bits = (contact_.rolling() ? 1 : 0) | (contact_.stress_dependent_friction() ? 2 : 0) |
                      (contact_.adhesion() ? 4 : 0) | (track_energy_ ? 8 : 0);
-    kernel_ = kernels_for_cpu()[bits];
-    motion_ = motion_for_cpu()[track_energy_ ? 1 : 0];
+    const KernelSet set = kernels_for_cpu();
+    kernel_ = set.contact[bits];
+    motion_ = set.motion[track_energy_ ? 1 : 0];
 }
 
 void Scene::set_contact_params(const ContactParams& p) {
