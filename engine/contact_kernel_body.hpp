@@ -203,17 +203,23 @@ inline void store_outputs(double* rows, std::size_t s0, int row, const PV& v) {
 }
 
 /// After contacts of a block formed or opened: moves its history to the new slots (the
-/// touching contacts in pair order from the block's first slot); a formed contact starts at
-/// zero. Rare, so it may allocate.
-inline void move_history(double* rows, std::size_t base, const ActiveList& a) {
-    std::vector<double> moved(history_rows * a.size);
-    for (std::size_t k = 0; k < a.size; ++k)
+/// touching contacts in pair order from the block's first slot), from the first slot that
+/// changes; a formed contact starts at zero. Rare, so it may allocate. Returns that slot's
+/// place in the block.
+inline std::size_t move_history(double* rows, std::size_t base, const ActiveList& a) {
+    std::size_t first = 0;
+    while (first < a.size && a.from[first] == static_cast<Index>(base + first)) ++first;
+    const std::size_t n = a.size - first;
+    std::vector<double> moved(history_rows * n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const Index from = a.from[first + k];
         for (int r = 0; r < history_rows; ++r)
-            moved[r * a.size + k] =
-                a.from[k] < 0 ? 0.0 : rows[history_at(static_cast<std::size_t>(a.from[k]), r)];
-    for (std::size_t k = 0; k < a.size; ++k)
+            moved[r * n + k] = from < 0 ? 0.0 : rows[history_at(static_cast<std::size_t>(from), r)];
+    }
+    for (std::size_t k = 0; k < n; ++k)
         for (int r = 0; r < history_rows; ++r)
-            rows[history_at(base + k, r)] = moved[r * a.size + k];
+            rows[history_at(base + first + k, r)] = moved[r * n + k];
+    return first;
 }
 inline Vec3 history_vec(const double* rows, Index slot, int row) {
     if (slot < 0) return Vec3::Zero();
@@ -280,7 +286,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
 
         for_blocks(
             C.size(), s.integrator_.threads,
-            [&](std::size_t b, std::size_t begin, std::size_t end) {
+            [&](std::size_t b, std::size_t begin, std::size_t) {
                 // The law's constants and the arrays as locals of the block: a byte or a double
                 // stored in the loop may alias anything captured as far as the compiler knows,
                 // and it would reload them for each pair.
@@ -384,36 +390,47 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 const double horizon = 60 * s.last_move_;
                 const bool skip = skip_by_deadline; // locals, see above
                 const double moved_now = s.moved_sum_, affine_now = affine_sum_exp;
-                for (std::size_t k = 0; k < apart_count; ++k) {
-                    if (skip && deadline[2 * k] > moved_now && deadline[2 * k + 1] > affine_now)
-                        continue;
-                    // The geometry of geometry(), inline: this loop runs over most pairs.
-                    const std::size_t c = static_cast<std::size_t>(apart[k]);
-                    const Index i = pair_i[c], j = pair_j[c];
-                    const double rsum = radius[i] + radius[j];
-                    const Vec3& sh = shift_vec[pair_shift[c]];
-                    const Vec3& pi_ = pos[i];
-                    const Vec3& pj = pos[j];
-                    const double dx = pj[0] - pi_[0] + sh[0], dy = pj[1] - pi_[1] + sh[1],
-                                 dz = pj[2] - pi_[2] + sh[2];
-                    const double dist2 = dx * dx + dy * dy + dz * dz;
-                    if (dist2 >= rsum * rsum) { // NaN goes on
-                        if (dist2 > (rsum + horizon) * (rsum + horizon)) {
-                            const double dist = std::sqrt(dist2), gap = dist - rsum;
-                            deadline[2 * k] = moved_now + gap / 6;
-                            deadline[2 * k + 1] = affine_now + gap / (2 * dist);
-                        }
-                        continue;
+                // The pairs whose deadlines have passed are picked 64 at a time into a mask,
+                // without a branch per pair, then visited in order.
+                for (std::size_t k0 = 0; k0 < apart_count; k0 += 64) {
+                    const std::size_t kn = std::min<std::size_t>(64, apart_count - k0);
+                    std::uint64_t due = 0;
+                    for (std::size_t l = 0; l < kn; ++l) {
+                        const double* const at = deadline + 2 * (k0 + l);
+                        due |= static_cast<std::uint64_t>(!skip | !(at[0] > moved_now) |
+                                                          !(at[1] > affine_now))
+                               << l;
                     }
-                    detail::Entry e = geometry(c);
-                    e.from = -1;
-                    // Rounding may still put it at delta < 0, where it does not form unless
-                    // adhesion holds it.
-                    const double delta = rsum - std::sqrt(e.dist2);
-                    if (delta < 0 && opens(e, delta)) continue;
-                    touching[c] = 1;
-                    formed_at[begin + acc.formed++] = static_cast<Index>(c);
-                    formed_here.push_back(e);
+                    for (; due != 0; due &= due - 1) {
+                        const std::size_t k = k0 + static_cast<std::size_t>(__builtin_ctzll(due));
+                        // The geometry of geometry(), inline: this loop runs over most pairs.
+                        const std::size_t c = static_cast<std::size_t>(apart[k]);
+                        const Index i = pair_i[c], j = pair_j[c];
+                        const double rsum = radius[i] + radius[j];
+                        const Vec3& sh = shift_vec[pair_shift[c]];
+                        const Vec3& pi_ = pos[i];
+                        const Vec3& pj = pos[j];
+                        const double dx = pj[0] - pi_[0] + sh[0], dy = pj[1] - pi_[1] + sh[1],
+                                     dz = pj[2] - pi_[2] + sh[2];
+                        const double dist2 = dx * dx + dy * dy + dz * dz;
+                        if (dist2 >= rsum * rsum) { // NaN goes on
+                            if (dist2 > (rsum + horizon) * (rsum + horizon)) {
+                                const double dist = std::sqrt(dist2), gap = dist - rsum;
+                                deadline[2 * k] = moved_now + gap / 6;
+                                deadline[2 * k + 1] = affine_now + gap / (2 * dist);
+                            }
+                            continue;
+                        }
+                        detail::Entry e = geometry(c);
+                        e.from = -1;
+                        // Rounding may still put it at delta < 0, where it does not form unless
+                        // adhesion holds it.
+                        const double delta = rsum - std::sqrt(e.dist2);
+                        if (delta < 0 && opens(e, delta)) continue;
+                        touching[c] = 1;
+                        formed_at[begin + acc.formed++] = static_cast<Index>(c);
+                        formed_here.push_back(e);
+                    }
                 }
                 if (!formed_here.empty()) {
                     listed = a.merge(listed, formed_here);
@@ -423,12 +440,11 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 C.slot_count[b] = static_cast<Index>(a.size);
                 // Unless a contact formed or opened, every contact keeps its slot.
                 if (moved) {
-                    detail::move_history(hist, base, a);
-                    for (std::size_t k = 0; k < a.size; ++k) {
+                    for (std::size_t k = detail::move_history(hist, base, a); k < a.size; ++k) {
                         C.slot_pair[base + k] = a.c[k];
                         slot_of[a.c[k]] = static_cast<Index>(base + k);
                     }
-                    C.list_apart(b);
+                    C.list_apart(b, true);
                 }
                 for (std::size_t k = a.size; a.size > 0 && k % W != 0; ++k) {
                     a.dx[k] = a.dx[a.size - 1];

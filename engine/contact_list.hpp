@@ -106,17 +106,25 @@ struct ContactList {
         }
     }
 
-    /// Lists block b's pairs that do not touch, each to be tested at the next step.
-    void list_apart(std::size_t b) {
+    /// Lists block b's pairs that do not touch, each to be tested at the next step; with
+    /// `keep`, a pair that was listed keeps its deadlines (they hold whatever the slots do).
+    void list_apart(std::size_t b, bool keep = false) {
         const std::size_t begin = b * block_size, end = std::min(size(), begin + block_size);
-        std::size_t n = 0;
-        for (std::size_t c = begin; c < end; ++c)
-            if (!touching[c]) {
-                apart[begin + n] = static_cast<Index>(c);
-                apart_deadline[2 * (begin + n)] = -1.0; // the sums are never negative
-                apart_deadline[2 * (begin + n) + 1] = -1.0;
-                ++n;
-            }
+        const auto was = static_cast<std::size_t>(keep ? apart_count[b] : 0);
+        const std::vector<Index> old(apart.begin() + begin, apart.begin() + begin + was);
+        const std::vector<double> old_deadline(apart_deadline.begin() + 2 * begin,
+                                               apart_deadline.begin() + 2 * (begin + was));
+        std::size_t n = 0, q = 0;
+        for (std::size_t c = begin; c < end; ++c) {
+            if (touching[c]) continue;
+            while (q < was && old[q] < static_cast<Index>(c)) ++q;
+            const bool listed = q < was && old[q] == static_cast<Index>(c);
+            apart[begin + n] = static_cast<Index>(c);
+            // The sums are never negative: -1 is due at once.
+            apart_deadline[2 * (begin + n)] = listed ? old_deadline[2 * q] : -1.0;
+            apart_deadline[2 * (begin + n) + 1] = listed ? old_deadline[2 * q + 1] : -1.0;
+            ++n;
+        }
         apart_count[b] = static_cast<Index>(n);
     }
 
