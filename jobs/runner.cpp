@@ -644,7 +644,11 @@ class Runner {
     }
 
     void run_test_chunk() {
-        scene().run(chunk_steps);
+        // A test may shorten its next chunk to land on a target (q_constant); one chunk only.
+        const double steps = st_.get("next_chunk_steps", chunk_steps);
+        st_.v.erase("next_chunk_steps");
+        st_.v["last_chunk_steps"] = steps;
+        scene().run(static_cast<std::int64_t>(steps));
         const StatePoint sp = state_point();
         switch (test().kind) {
         case TestKind::drained:
@@ -679,24 +683,34 @@ class Runner {
         if (st_.phase == test_main) {
             // Drained compression up to q = q_target.
             st_.v["progress"] = 0.3 * std::min(1.0, sp.q / t.q_target);
-            if (record_due(sp.q, t.q_target * 3)) record_test_row();
-            if (sp.q >= t.q_target) {
-                record_test_row();
-                // Eq. 18: all three stresses decrease at the same rate c < 0, q constant.
-                const double c = t.stress_rate < 0 ? t.stress_rate : -st_.v["p0"] * rate;
-                st_.v["c"] = c;
-                auto& ctl = scene().controller;
-                ctl.max_strain_rate = 2 * t.collapse_strain_rate_factor * rate;
-                for (int a = 0; a < 3; ++a)
-                    ctl.axes[a] = AxisControl::stress_on_axis(
-                        a, a == 0 ? st_.v["p0"] + t.q_target : st_.v["p0"], c, scene().time);
-                st_.v["eps1_b"] = sp.eps[0];
-                st_.v["time_b"] = scene().time;
-                st_.v["epsv_min"] = sp.eps_v;
-                store_peak(sp);
-                st_.v["next_record"] = 0;
-                st_.phase = test_second;
+            if (sp.q < t.q_target) {
+                if (record_due(sp.q, t.q_target * 3)) record_test_row();
+                // A chunk raises q by several percent on a fast small sample: the chunk that
+                // would pass the target is cut to the steps that the last chunk's pace needs
+                // to reach it, so that the constant-q path starts at q_target, not above it.
+                const double dq_per_step =
+                    (sp.q - st_.get("q_prev", sp.q)) / st_.get("last_chunk_steps", chunk_steps);
+                st_.v["q_prev"] = sp.q;
+                if (dq_per_step > 0 && sp.q + dq_per_step * chunk_steps > t.q_target)
+                    st_.v["next_chunk_steps"] =
+                        std::max(1.0, std::ceil((t.q_target - sp.q) / dq_per_step));
+                return;
             }
+            record_test_row();
+            // Eq. 18: all three stresses decrease at the same rate c < 0, q constant.
+            const double c = t.stress_rate < 0 ? t.stress_rate : -st_.v["p0"] * rate;
+            st_.v["c"] = c;
+            auto& ctl = scene().controller;
+            ctl.max_strain_rate = 2 * t.collapse_strain_rate_factor * rate;
+            for (int a = 0; a < 3; ++a)
+                ctl.axes[a] = AxisControl::stress_on_axis(
+                    a, a == 0 ? st_.v["p0"] + t.q_target : st_.v["p0"], c, scene().time);
+            st_.v["eps1_b"] = sp.eps[0];
+            st_.v["time_b"] = scene().time;
+            st_.v["epsv_min"] = sp.eps_v;
+            store_peak(sp);
+            st_.v["next_record"] = 0;
+            st_.phase = test_second;
             return;
         }
         // Collapse: the axial strain rate runs away (the servo can no longer hold q).
