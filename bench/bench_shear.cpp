@@ -44,7 +44,8 @@ struct Options {
     int repeat = 1;         // best of K timed runs per configuration
     bool features = true;
     bool stages = true;
-    bool sort = true; // Morton order, as the engine gives generated and imported packings
+    bool sort =
+        true; // slab-major Morton order, as the engine gives generated and imported packings
 };
 
 [[noreturn]] void usage(const char* msg) {
@@ -336,7 +337,7 @@ int main(int argc, char** argv) {
                 "libgomp reads them before main)\n",
                 wait ? wait : "(unset)", spin ? spin : "(unset)");
     std::printf("# sphere order: %s\n",
-                o.sort ? "Morton-sorted (the engine's order for imported packings)"
+                o.sort ? "slab-major Morton order (the engine's order for imported packings)"
                        : "as in the file (--no-sort)");
     std::printf("# configs: full = rolling + Eq.4 (Table 1); plain = no rolling, constant mu=%g; "
                 "+rolling = rolling, constant mu (the peers' physics); +adhesion = full + "

@@ -5,7 +5,7 @@
 //
 //   state_hashes [PACKING] [--steps N=300] [--cloud N=1500]
 //
-// Scenes: the packing (e.g. bench/peers/data/dense10k.txt, Morton-sorted, as bench_shear) at the
+// Scenes: the packing (e.g. bench/peers/data/dense10k.txt, in the engine's space order, as bench_shear) at the
 // bench's strain rate, N steps; and a loose cloud compressed fast (density-scaled) until it
 // carries load and then further with energy tracking on, which exercises rebuilds, contacts
 // opening and closing, sliding and adhesive bonds. Each at 1 and 2 threads.
