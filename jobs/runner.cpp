@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 namespace vsl::jobs {
 
@@ -35,6 +36,13 @@ constexpr double kPa = 1e3;
 constexpr double overlap_limit = 0.25;    // fraction of R_mean (Eq. 6), the length kn scales with
 constexpr double energy_tolerance = 0.05; // |energy balance error| / work, once under way
 constexpr int energy_window = 20;         // chunks between energy-growth checks
+
+/// An energy for a message, to three digits whatever its scale (a small sample's are uJ).
+std::string joules(double e) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g J", e);
+    return text;
+}
 
 double mean_diameter(const Scene& s) {
     double d = 0;
@@ -151,6 +159,7 @@ class Runner {
         st_.v["energy_chunks"] = 0;
         st_.v["ke_ref"] = kinetic_energy(scene());
         st_.v["work_ref"] = 0;
+        st_.v["elastic_ref"] = energy_budget(scene()).elastic;
     }
 
     const Numerics& num() const {
@@ -159,8 +168,9 @@ class Runner {
                                                             : spec_.test->numerics);
     }
 
-    /// Divergence by energy: kinetic energy growing faster than the boundary feeds it, or a
-    /// budget that no longer balances, means the integration is creating energy.
+    /// Divergence by energy: kinetic energy growing faster than the boundary and the contacts'
+    /// springs feed it, or a budget that no longer balances, means the integration is creating
+    /// energy.
     void energy_watch() {
         Scene& s = scene();
         if (!s.track_energy()) return;
@@ -172,11 +182,15 @@ class Runner {
                            "critical one: reduce numerics.dt_safety (or alpha_r)");
         const double grown = b.kinetic - st_.v["ke_ref"];
         const double fed = b.boundary_work - st_.v["work_ref"];
-        if (grown > 10 * std::max(fed, 0.0) && b.kinetic > 10 * st_.v["ke_ref"] &&
+        // A sample that liquefies or collapses turns the elastic energy of its contacts into
+        // motion while the boundary takes work out: that release feeds the motion too.
+        const double released = st_.get("elastic_ref", b.elastic) - b.elastic;
+        if (grown > 10 * std::max(fed + released, 0.0) && b.kinetic > 10 * st_.v["ke_ref"] &&
             b.kinetic > b.elastic && b.kinetic > 0)
-            throw JobError("diverged: kinetic energy grew by " + std::to_string(grown) +
-                           " J while the boundary supplied " + std::to_string(fed) +
-                           " J; the integration is unstable: reduce numerics.dt_safety");
+            throw JobError("diverged: kinetic energy grew by " + joules(grown) +
+                           " while the boundary supplied " + joules(fed) +
+                           " and the contacts released " + joules(released) +
+                           "; the integration is unstable: reduce numerics.dt_safety");
         // The balance is checked in quasi-static stages; a compressed cloud (step 1) is a
         // granular gas whose collisions carry O(dt) energy errors of either sign.
         if (st_.phase != gen_step1 && chunks >= 10 * energy_window &&
@@ -190,6 +204,7 @@ class Runner {
                            "numerics.dt_safety");
         st_.v["ke_ref"] = b.kinetic;
         st_.v["work_ref"] = b.boundary_work;
+        st_.v["elastic_ref"] = b.elastic;
     }
 
     void store_energy_summary(const char* key) {
