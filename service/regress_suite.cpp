@@ -269,6 +269,10 @@ Rules default_rules() {
     tol("*zm0", 0, 0.1, "generate");
     tol("step*_kPa", 0, 0.2, "generate");
     tol("*", 1e-9, 0.012, "generate");
+    // The undrained peak of a loose sample is flat: where along it the largest q falls jumps
+    // with every rounding (a 1e-12 change of alpha_r or mu_min moved eps1 at the peak by 16
+    // tolerances, and p there with it), while the peak value and the curve stay.
+    r.summary.push_back({"*at_q_peak*", true, {}, "undrained"});
     // dt and the loading rate are functions of the parameters and the radii, not of the chaos.
     tol("dt", 0, 1e-6);
     tol("reference_strain_rate", 0, 1e-6);
