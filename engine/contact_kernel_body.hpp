@@ -70,6 +70,17 @@ inline Pd pmax0(Pd a) { // std::max(0.0, a)
 #endif
 }
 
+/// std::max(a, b) = (a < b ? b : a) lane by lane.
+inline Pd pmax_of(Pd a, Pd b) {
+    return select(a < b, b, a);
+}
+/// 0, 1, ..., lanes - 1.
+inline Pm lane_index() {
+    Pm m{};
+    for (int l = 0; l < lanes; ++l) m[l] = l;
+    return m;
+}
+
 /// Three coordinates, each a double or a pack.
 template <class T>
 struct V3 {
@@ -129,11 +140,11 @@ inline Pd abs_of(Pd x) {
     return pabs(x);
 }
 
-/// Eq. 4 with the contact normal stress of Eqs. 5-6, for a double or a pack of them.
+/// Eq. 4 from the ratio sigma_c / sigma_c^R of the contact normal stress (Eqs. 5-6) to its
+/// reference, for a double or a pack of them.
 template <class T>
-inline T friction_eq4(T fn, T r_mean, double mu_min, double mu_max, double inv_sigma_ref) {
-    const T sigma_c = abs_of(fn) / (pi * r_mean * r_mean);
-    return mu_min + (mu_max - mu_min) / (sigma_c * inv_sigma_ref + 1.0);
+inline T friction_eq4(T stress_ratio, double mu_min, double mu_max) {
+    return mu_min + (mu_max - mu_min) / (stress_ratio + 1.0);
 }
 
 /// Touching contacts of one block, packed by the first pass (structure of arrays, padded to a
@@ -296,7 +307,9 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 const double young = cp.young_c, alpha_t = cp.alpha_t, alpha_r = cp.alpha_r;
                 const double mu_const = cp.constant_friction(), mu_min = cp.mu_min,
                              mu_max = cp.mu_max;
-                const double inv_sigma_ref = 1.0 / cp.sigma_c_ref, eta_r = cp.eta_r;
+                // sigma_c / sigma_c^R = |fn| / (pi R_mean^2 sigma_c^R) (Eqs. 5-6) with fn =
+                // Ec R_mean delta (Eqs. 1, 9): the overlap ratio delta / R_mean times this.
+                const double stress_per_overlap = young / (pi * cp.sigma_c_ref), eta_r = cp.eta_r;
                 const double sigma_a = cp.sigma_adhesion;
                 const Index* const pair_i = C.i.data();
                 const Index* const pair_j = C.j.data();
@@ -458,8 +471,13 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     a.j[k] = a.j[a.size - 1];
                 }
 
-                // Pass 2: the law on W touching contacts at a time.
-                double st[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}; // acc.stress, row by column
+                // Pass 2: the law on W touching contacts at a time. The stress is summed in eight
+                // partial sums (contact k of the block into k mod 8), added in order at the end:
+                // the same sums, bit for bit, whatever the pack width, and no lane-by-lane
+                // additions in the loop. The largest overlap is exact in any order.
+                constexpr int stress_packs = 8 / W;
+                Pd stress[stress_packs][3][3] = {};
+                Pd max_overlap{};
                 for (std::size_t k0 = 0; k0 < a.size; k0 += W) {
                     const int count = static_cast<int>(std::min<std::size_t>(W, a.size - k0));
                     const PV d{detail::load(a.dx + k0), detail::load(a.dy + k0),
@@ -490,8 +508,10 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                         detail::put(wj, l, angvel[j]);
                     }
 #endif
-                    const PV n{d.x / dist, d.y / dist, d.z / dist};
+                    const Pd inv_dist = 1.0 / dist;
+                    const PV n{d.x * inv_dist, d.y * inv_dist, d.z * inv_dist};
                     const Pd delta = (ri + rj) - dist;
+                    const Pd overlap = delta * (1.0 / r_mean);
                     const Pd r_min = detail::pmin_of(ri, rj);
                     const Pd kn = young * r_mean; // Eq. 9
                     const Pd kt = alpha_t * kn;   // Eq. 9
@@ -516,7 +536,8 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     // strength.
                     Pd mu;
                     if constexpr (Eq4)
-                        mu = detail::friction_eq4(fn, r_mean, mu_min, mu_max, inv_sigma_ref);
+                        mu = detail::friction_eq4(stress_per_overlap * detail::pabs(overlap),
+                                                  mu_min, mu_max);
                     else
                         mu = detail::splat(mu_const);
                     const Pd trial = mu * fn + f_adh;
@@ -570,28 +591,32 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                         tj = tj - mr;
                     }
 
-                    // Force on j (x) branch: Love-Weber, added lane by lane in contact order.
+                    // Force on j (x) branch: Love-Weber, contact k of the block into the
+                    // partial sum k mod 8. The padding lanes add zero.
                     const Pd fa[3] = {f.x, f.y, f.z}, da[3] = {d.x, d.y, d.z};
-                    Pd prod[3][3];
+                    const Pm real = detail::lane_index() < (Pm{} + count);
+                    auto& st = stress[(k0 / W) % stress_packs];
                     for (int r = 0; r < 3; ++r)
-                        for (int q = 0; q < 3; ++q) prod[r][q] = fa[r] * da[q];
-                    const Pd overlap = delta / r_mean;
+                        for (int q = 0; q < 3; ++q)
+                            st[r][q] -= detail::select(real, fa[r] * da[q], Pd{});
+                    max_overlap = detail::pmax_of(max_overlap, overlap);
                     detail::store_rows(hist, s0, 0, ft);
                     if constexpr (Rolling) detail::store_rows(hist, s0, 3, mr);
                     detail::store_outputs(out, s0, 0, f);
                     detail::store_outputs(out, s0, 3, ti);
                     detail::store_outputs(out, s0, 6, tj);
-                    for (int l = 0; l < count; ++l) {
-                        for (int r = 0; r < 3; ++r)
-                            for (int q = 0; q < 3; ++q) st[r][q] -= prod[r][q][l];
-                        acc.max_overlap = std::max(acc.max_overlap, overlap[l]);
-                    }
                 }
+                for (int l = 0; l < W; ++l)
+                    acc.max_overlap = std::max(acc.max_overlap, max_overlap[l]);
                 for (int r = 0; r < 3; ++r)
-                    for (int q = 0; q < 3; ++q) acc.stress(r, q) = st[r][q];
+                    for (int q = 0; q < 3; ++q) {
+                        double sum = 0;
+                        for (int l = 0; l < 8; ++l) sum += stress[l / W][r][q][l % W];
+                        acc.stress(r, q) = sum;
+                    }
                 blocks[b] = acc;
             },
-            &cost);
+            &cost, &s.contact_balance_);
 
         StepSums sums;
         for (const auto& b : blocks) {

@@ -209,7 +209,7 @@ void Scene::integrate() {
     const Mat3 ldt = dt * L;
     const Mat3 affine = Mat3::Identity() + ldt + 0.5 * ldt * ldt + (1.0 / 6.0) * ldt * ldt * ldt;
     auto& blocks = particle_blocks_;
-    blocks.assign(block_count(P.size()), ParticleBlockSums{});
+    blocks.assign(block_count(P.size(), particle_block_size), ParticleBlockSums{});
     static constexpr double side_sign[2] = {1.0, -1.0};
 
     MotionStep u;
@@ -230,58 +230,60 @@ void Scene::integrate() {
     u.inv_inertia = P.inv_inertia.data();
     const Motion motion = motion_;
 
-    for_blocks(P.size(), integrator_.threads,
-               [&](std::size_t b, std::size_t begin, std::size_t end) {
-                   const bool full_list = !compact;
-                   const double* const out = C.outputs.data();
-                   const Index* const slot_of = C.slot_of.data();
-                   const Index* const adj_start = C.adj_start.data();
-                   const Index* const adj = C.adj.data();
-                   const std::uint8_t* const touching = C.touching.data();
-                   Index* const touching_adj = C.touching_adj.data();
-                   Index* const touching_count = C.touching_count.data();
-                   double* const force_p = P.force.data()->data();
-                   double* const torque_p = P.torque.data()->data();
-                   for (std::size_t p = begin; p < end; ++p) {
-                       // Gather in a fixed order: bit-identical sums whatever the thread count.
-                       double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
-                       // Adjacency entry e: pair e >> 1, this particle its j side when e & 1. The
-                       // sides come in no predictable order, so the side picks by index, not by a
-                       // branch: f - x is f + (-1 x) exactly in IEEE arithmetic, signed zeros
-                       // included.
-                       auto add = [&](Index e) {
-                           const Index side = e & 1;
-                           const double sign = side_sign[side];
-                           const double* fc =
-                               out + output_at(static_cast<std::size_t>(slot_of[e >> 1]), 0);
-                           const double* tc = fc + 8 * (3 + 3 * side);
-                           for (int a = 0; a < 3; ++a) {
-                               f[a] += sign * fc[8 * a];
-                               t[a] += tc[8 * a];
-                           }
-                       };
-                       const Index first = adj_start[p];
-                       if (!full_list) {
-                           const Index last = first + touching_count[p];
-                           for (Index k = first; k < last; ++k) add(touching_adj[k]);
-                       } else {
-                           // All pairs, and the list of the touching ones for the next steps.
-                           Index kept = first;
-                           for (Index k = first; k < adj_start[p + 1]; ++k) {
-                               const Index e = adj[k];
-                               add(e);
-                               touching_adj[kept] = e;
-                               kept += touching[e >> 1];
-                           }
-                           touching_count[p] = kept - first;
-                       }
-                       for (int a = 0; a < 3; ++a) {
-                           force_p[3 * p + a] = f[a];
-                           torque_p[3 * p + a] = t[a];
-                       }
-                   }
-                   blocks[b] = motion(u, begin, end);
-               });
+    for_blocks(
+        P.size(), integrator_.threads,
+        [&](std::size_t b, std::size_t begin, std::size_t end) {
+            const bool full_list = !compact;
+            const double* const out = C.outputs.data();
+            const Index* const slot_of = C.slot_of.data();
+            const Index* const adj_start = C.adj_start.data();
+            const Index* const adj = C.adj.data();
+            const std::uint8_t* const touching = C.touching.data();
+            Index* const touching_adj = C.touching_adj.data();
+            Index* const touching_count = C.touching_count.data();
+            double* const force_p = P.force.data()->data();
+            double* const torque_p = P.torque.data()->data();
+            for (std::size_t p = begin; p < end; ++p) {
+                // Gather in a fixed order: bit-identical sums whatever the thread count.
+                double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
+                // Adjacency entry e: pair e >> 1, this particle its j side when e & 1. The
+                // sides come in no predictable order, so the side picks by index, not by a
+                // branch: f - x is f + (-1 x) exactly in IEEE arithmetic, signed zeros
+                // included.
+                auto add = [&](Index e) {
+                    const Index side = e & 1;
+                    const double sign = side_sign[side];
+                    const double* fc =
+                        out + output_at(static_cast<std::size_t>(slot_of[e >> 1]), 0);
+                    const double* tc = fc + 8 * (3 + 3 * side);
+                    for (int a = 0; a < 3; ++a) {
+                        f[a] += sign * fc[8 * a];
+                        t[a] += tc[8 * a];
+                    }
+                };
+                const Index first = adj_start[p];
+                if (!full_list) {
+                    const Index last = first + touching_count[p];
+                    for (Index k = first; k < last; ++k) add(touching_adj[k]);
+                } else {
+                    // All pairs, and the list of the touching ones for the next steps.
+                    Index kept = first;
+                    for (Index k = first; k < adj_start[p + 1]; ++k) {
+                        const Index e = adj[k];
+                        add(e);
+                        touching_adj[kept] = e;
+                        kept += touching[e >> 1];
+                    }
+                    touching_count[p] = kept - first;
+                }
+                for (int a = 0; a < 3; ++a) {
+                    force_p[3 * p + a] = f[a];
+                    torque_p[3 * p + a] = t[a];
+                }
+            }
+            blocks[b] = motion(u, begin, end);
+        },
+        nullptr, &particle_balance_, particle_block_size);
 
     double max_drift2 = 0, max_move2 = 0;
     for (const auto& b : blocks) {

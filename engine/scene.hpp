@@ -153,6 +153,7 @@ class Scene {
     std::vector<double> contact_cost_; ///< per block of pairs, for the threads' shares
     std::vector<Index> formed_;
     std::vector<ParticleBlockSums> particle_blocks_;
+    RunBalance contact_balance_, particle_balance_; ///< the threads' shares (scheduling only)
     /// The kernel for the scene's features; its flag says whether pairs apart whose deadlines
     /// have not passed may be skipped (compute_step_forces) or not (compute_forces).
     using Kernel = void (*)(Scene&, bool);

@@ -50,13 +50,10 @@ TEST_CASE("normal force follows Eq. 1 with kn from Eq. 9", "[engine][contact]") 
 }
 
 TEST_CASE("friction coefficient of Eq. 4", "[engine][contact]") {
-    const double rm = 2 * r1 * r2 / (r1 + r2);
-    const double sref = 167e3;
-    CHECK(kernel_base::friction_eq4(0.0, rm, 0.35, 1.22, 1 / sref) == Approx(1.22));
-    const double fn_ref = sref * pi * rm * rm; // sigma_c = sigma_c^R  (Eqs. 5-6)
-    CHECK(kernel_base::friction_eq4(fn_ref, rm, 0.35, 1.22, 1 / sref) == Approx((0.35 + 1.22) / 2));
-    CHECK(kernel_base::friction_eq4(1e6 * fn_ref, rm, 0.35, 1.22, 1 / sref) ==
-          Approx(0.35).epsilon(1e-5));
+    // Of sigma_c / sigma_c^R: mu_max at zero contact stress, the mean at the reference.
+    CHECK(kernel_base::friction_eq4(0.0, 0.35, 1.22) == Approx(1.22));
+    CHECK(kernel_base::friction_eq4(1.0, 0.35, 1.22) == Approx((0.35 + 1.22) / 2));
+    CHECK(kernel_base::friction_eq4(1e6, 0.35, 1.22) == Approx(0.35).epsilon(1e-5));
 }
 
 TEST_CASE("sliding stops at the Coulomb limit of Eq. 3 with mu from Eq. 4", "[engine][contact]") {
