@@ -319,7 +319,8 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 double* const hist = C.history.data();
                 double* const out = C.outputs.data();
                 Index* const slot_of = C.slot_of.data();
-                const Index zero_slot = C.zero_slot();
+                Index* const output_of = C.output_of.data();
+                const Index zero_slot = C.zero_slot(), zero_output = C.zero_output();
                 const std::size_t base = b * slot_stride;
                 bool moved = false; // a contact formed or opened: the slots move
                 const Vec3* const shift_vec = shifts.data();
@@ -371,6 +372,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     }
                     touching[e.c] = 0; // stays in the gather's list, with zero outputs
                     slot_of[e.c] = zero_slot;
+                    output_of[e.c] = zero_output;
                     return true;
                 };
                 // The touching contacts, from their slots (pair order). One that stays below
@@ -456,6 +458,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     for (std::size_t k = detail::move_history(hist, base, a); k < a.size; ++k) {
                         C.slot_pair[base + k] = a.c[k];
                         slot_of[a.c[k]] = static_cast<Index>(base + k);
+                        output_of[a.c[k]] = static_cast<Index>(output_at(base + k, 0));
                     }
                     C.list_apart(b, true);
                 }

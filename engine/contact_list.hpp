@@ -42,6 +42,7 @@ struct ContactList {
     // the opposite) and the torques on i and j, read back by the per-particle gather.
     std::vector<double> history, outputs;
     std::vector<Index> slot_of;    ///< per pair: its slot while touching, else zero_slot()
+    std::vector<Index> output_of;  ///< per pair: output_at(slot_of, 0), for the gather
     std::vector<Index> slot_count; ///< per block: touching pairs (its slots in use)
     std::vector<Index> slot_pair;  ///< per slot in use: its pair
     // Per block, its pairs that do not touch, in pair order, at [b * block_size, +
@@ -71,6 +72,9 @@ struct ContactList {
     std::size_t size() const { return i.size(); }
 
     Index zero_slot() const { return static_cast<Index>(block_count(size()) * slot_stride); }
+    Index zero_output() const {
+        return static_cast<Index>(output_at(static_cast<std::size_t>(zero_slot()), 0));
+    }
 
     /// Fills the slots from per-pair history (pairs in order; an empty mr means zero) and, if
     /// given, per-pair outputs; a pair that does not touch gets zero_slot and is not stored.
@@ -82,6 +86,7 @@ struct ContactList {
         history.assign(groups * 8 * history_rows, 0.0);
         outputs.assign(groups * 8 * output_rows, 0.0);
         slot_of.assign(size(), zero_slot());
+        output_of.assign(size(), zero_output());
         slot_count.assign(block_count(size()), 0);
         slot_pair.assign(static_cast<std::size_t>(zero_slot()), 0);
         apart.resize(size());
@@ -93,6 +98,7 @@ struct ContactList {
             const std::size_t b = c / block_size;
             const std::size_t s = b * slot_stride + static_cast<std::size_t>(slot_count[b]++);
             slot_of[c] = static_cast<Index>(s);
+            output_of[c] = static_cast<Index>(output_at(s, 0));
             slot_pair[s] = static_cast<Index>(c);
             for (int a = 0; a < 3; ++a) {
                 history[history_at(s, a)] = ft[c][a];

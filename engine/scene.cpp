@@ -235,7 +235,7 @@ void Scene::integrate() {
         [&](std::size_t b, std::size_t begin, std::size_t end) {
             const bool full_list = !compact;
             const double* const out = C.outputs.data();
-            const Index* const slot_of = C.slot_of.data();
+            const Index* const output_of = C.output_of.data();
             const Index* const adj_start = C.adj_start.data();
             const Index* const adj = C.adj.data();
             const std::uint8_t* const touching = C.touching.data();
@@ -253,8 +253,7 @@ void Scene::integrate() {
                 auto add = [&](Index e) {
                     const Index side = e & 1;
                     const double sign = side_sign[side];
-                    const double* fc =
-                        out + output_at(static_cast<std::size_t>(slot_of[e >> 1]), 0);
+                    const double* fc = out + output_of[e >> 1];
                     const double* tc = fc + 8 * (3 + 3 * side);
                     for (int a = 0; a < 3; ++a) {
                         f[a] += sign * fc[8 * a];
