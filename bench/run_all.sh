@@ -4,7 +4,9 @@
 # bench/results/<date>-<cpu>.txt.
 #   bash bench/run_all.sh PACKING [STEPS=2000]
 # Environment: BUILD_DIR (default build-bench), BENCH_ARGS (extra bench_shear options, e.g.
-#              "--repeat 3"), THREADS (peer thread counts, default "1 2"), SKIP_PEERS=1.
+#              "--repeat 3"), THREADS (peer thread counts, default "1 2"), SKIP_PEERS=1,
+#              PIN_CPU (default 0) and PIN_ROUNDS (default 2): the 1-thread runs of the three
+#              codes again, all on that one vCPU, round by round (PIN_ROUNDS=0 skips them).
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(dirname "$here")"
@@ -64,14 +66,32 @@ else
     : >"$work/peers.txt"
 fi
 
+# The two vCPUs of a shared host can differ by 40 % in speed for minutes (README, "Comparing
+# two builds"): the ratios between codes are fair only with every code on the same vCPU.
+pin="${PIN_CPU:-0}"
+if [ "${SKIP_PEERS:-0}" != 1 ] && [ "${PIN_ROUNDS:-2}" -gt 0 ]; then
+    echo "=== 1 thread, every code on vCPU $pin, ${PIN_ROUNDS:-2} rounds (each keeps its best)"
+    for r in $(seq "${PIN_ROUNDS:-2}"); do
+        taskset -c "$pin" "$build/bench_shear" "$packing" --steps "$steps" --dt "$dt" \
+            --threads-list 1 --no-features --no-stages | grep '^RESULT' |
+            sed 's/code=vsl/code=vsl_pinned/' | tee -a "$work/pinned.txt"
+        taskset -c "$pin" bash "$here/peers/yade_shear.sh" "$packing" "$steps" 1 "$dt" 2>&1 |
+            grep '^RESULT' | sed 's/code=yade/code=yade_pinned/' | tee -a "$work/pinned.txt"
+        taskset -c "$pin" bash "$here/peers/lammps_shear.sh" "$packing" "$steps" 1 "$dt" 2>&1 |
+            grep '^RESULT' | sed 's/code=lammps/code=lammps_pinned/' | tee -a "$work/pinned.txt"
+    done
+fi
+touch "$work/pinned.txt"
+
 [ -x "$build/core_latency" ] && "$build/core_latency"
 echo "=== summary"
-cat "$work/vsl.txt" "$work/peers.txt" | grep '^RESULT' | sort -u | awk '
+cat "$work/vsl.txt" "$work/peers.txt" "$work/pinned.txt" | grep '^RESULT' | sort -u | awk '
 function field(k,   i, kv) { for (i = 2; i <= NF; ++i) { split($i, kv, "="); if (kv[1] == k) return kv[2] } return "" }
 {
     code = field("code"); cfg = field("config"); if (cfg == "") cfg = "-"
     pps = field("particles") * field("steps") / field("seconds")
-    rate[code "/" cfg "/" field("threads")] = pps
+    key = code "/" cfg "/" field("threads")
+    if (!(key in rate) || pps > rate[key]) rate[key] = pps
 }
 function show(label, a, b, target) {
     if ((a in rate) && (b in rate))
@@ -81,8 +101,12 @@ function show(label, a, b, target) {
         printf "%-46s     n/a   (missing %s or %s)\n", label, a, b
 }
 END {
-    show("vsl full / LAMMPS, 1 thread", "vsl/full/1", "lammps/-/1", "  target >= 4")
-    show("vsl full / YADE, 1 thread", "vsl/full/1", "yade/-/1", "  target >= 40")
+    show("vsl full / LAMMPS, 1 thread, same vCPU", "vsl_pinned/full/1", "lammps_pinned/-/1",
+         "  target >= 4")
+    show("vsl full / YADE, 1 thread, same vCPU", "vsl_pinned/full/1", "yade_pinned/-/1",
+         "  target >= 40")
+    show("vsl full / LAMMPS, 1 thread, any vCPU", "vsl/full/1", "lammps/-/1", "")
+    show("vsl full / YADE, 1 thread, any vCPU", "vsl/full/1", "yade/-/1", "")
     show("vsl rolling (peers physics) / LAMMPS, 1 thr", "vsl/rolling/1", "lammps/-/1", "")
     show("vsl rolling (peers physics) / YADE, 1 thr", "vsl/rolling/1", "yade/-/1", "")
     show("vsl full speed-up 1 -> 2 threads", "vsl/full/2", "vsl/full/1", "  target >= 1.8")
