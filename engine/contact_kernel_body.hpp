@@ -177,15 +177,18 @@ struct ActiveList {
     Entry at(std::size_t k) const {
         return {dx[k], dy[k], dz[k], dist2[k], ri[k], rj[k], r_mean[k], c[k], i[k], j[k], from[k]};
     }
-    /// Takes contacts that formed (in pair order) into the first n entries, in pair order.
+    /// Takes contacts that formed (in pair order) into the first n entries, in pair order:
+    /// merged from the back, in place, so that only the entries after the first one formed
+    /// move.
     std::size_t merge(std::size_t n, const std::vector<Entry>& formed) {
-        std::vector<Entry> kept(n);
-        for (std::size_t k = 0; k < n; ++k) kept[k] = at(k);
-        std::size_t out = 0, p = 0, q = 0;
-        while (p < n || q < formed.size())
-            put(out++,
-                q == formed.size() || (p < n && kept[p].c < formed[q].c) ? kept[p++] : formed[q++]);
-        return out;
+        std::size_t out = n + formed.size(), p = n, q = formed.size();
+        while (q > 0) {
+            if (p > 0 && c[p - 1] > formed[q - 1].c)
+                put(--out, at(--p));
+            else
+                put(--out, formed[--q]);
+        }
+        return n + formed.size();
     }
 };
 
@@ -215,21 +218,27 @@ inline void store_outputs(double* rows, std::size_t s0, int row, const PV& v) {
 
 /// After contacts of a block formed or opened: moves its history to the new slots (the
 /// touching contacts in pair order from the block's first slot), from the first slot that
-/// changes; a formed contact starts at zero. Rare, so it may allocate. Returns that slot's
-/// place in the block.
+/// changes; a formed contact starts at zero. Returns that slot's place in the block.
+///
+/// In place: old and new slots are both in pair order, so a contact moves down when more
+/// contacts opened than formed before it and up otherwise. Those that move down go first, in
+/// order (each reads a slot above every slot written so far), those that move up then go in
+/// reverse order (each reads a slot below those written), and the formed ones are zeroed last.
 inline std::size_t move_history(double* rows, std::size_t base, const ActiveList& a) {
     std::size_t first = 0;
     while (first < a.size && a.from[first] == static_cast<Index>(base + first)) ++first;
-    const std::size_t n = a.size - first;
-    std::vector<double> moved(history_rows * n);
-    for (std::size_t k = 0; k < n; ++k) {
-        const Index from = a.from[first + k];
+    const auto copy = [&](std::size_t k) {
+        const auto from = static_cast<std::size_t>(a.from[k]);
         for (int r = 0; r < history_rows; ++r)
-            moved[r * n + k] = from < 0 ? 0.0 : rows[history_at(static_cast<std::size_t>(from), r)];
-    }
-    for (std::size_t k = 0; k < n; ++k)
-        for (int r = 0; r < history_rows; ++r)
-            rows[history_at(base + first + k, r)] = moved[r * n + k];
+            rows[history_at(base + k, r)] = rows[history_at(from, r)];
+    };
+    for (std::size_t k = first; k < a.size; ++k)
+        if (a.from[k] > static_cast<Index>(base + k)) copy(k);
+    for (std::size_t k = a.size; k-- > first;)
+        if (a.from[k] >= 0 && a.from[k] < static_cast<Index>(base + k)) copy(k);
+    for (std::size_t k = first; k < a.size; ++k)
+        if (a.from[k] < 0)
+            for (int r = 0; r < history_rows; ++r) rows[history_at(base + k, r)] = 0.0;
     return first;
 }
 inline Vec3 history_vec(const double* rows, Index slot, int row) {
@@ -396,7 +405,10 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 }
                 // The pairs apart: a contact forms on overlap (rare; taken in below). One whose
                 // deadlines have not passed cannot touch yet (Scene::moved_sum_) and is skipped.
+                // Contacts that form, and their places in the list of pairs apart (rare: an
+                // empty vector does not allocate).
                 std::vector<detail::Entry> formed_here;
+                std::vector<Index> formed_places;
                 const Index* const apart = C.apart.data() + begin;
                 double* const deadline = C.apart_deadline.data() + 2 * begin;
                 const std::size_t apart_count = static_cast<std::size_t>(C.apart_count[b]);
@@ -445,7 +457,17 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                         touching[c] = 1;
                         formed_at[begin + acc.formed++] = static_cast<Index>(c);
                         formed_here.push_back(e);
+                        formed_places.push_back(static_cast<Index>(k));
                     }
+                }
+                // The contacts that opened: the slots that the list skipped (found here, not in
+                // the loop, where a vector's growth would make the compiler reload its state).
+                std::vector<Index> opened_pairs;
+                for (std::size_t k = 0, q = 0; listed < was_touching && k < was_touching; ++k) {
+                    if (q < listed && a.from[q] == static_cast<Index>(base + k))
+                        ++q;
+                    else
+                        opened_pairs.push_back(C.slot_pair[base + k]);
                 }
                 if (!formed_here.empty()) {
                     listed = a.merge(listed, formed_here);
@@ -460,7 +482,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                         slot_of[a.c[k]] = static_cast<Index>(base + k);
                         output_of[a.c[k]] = static_cast<Index>(output_at(base + k, 0));
                     }
-                    C.list_apart(b, true);
+                    C.edit_apart(b, formed_places, opened_pairs);
                 }
                 for (std::size_t k = a.size; a.size > 0 && k % W != 0; ++k) {
                     a.dx[k] = a.dx[a.size - 1];

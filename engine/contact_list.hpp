@@ -112,26 +112,55 @@ struct ContactList {
         }
     }
 
-    /// Lists block b's pairs that do not touch, each to be tested at the next step; with
-    /// `keep`, a pair that was listed keeps its deadlines (they hold whatever the slots do).
-    void list_apart(std::size_t b, bool keep = false) {
+    /// Lists block b's pairs that do not touch, each to be tested at the next step.
+    void list_apart(std::size_t b) {
         const std::size_t begin = b * block_size, end = std::min(size(), begin + block_size);
-        const auto was = static_cast<std::size_t>(keep ? apart_count[b] : 0);
-        const std::vector<Index> old(apart.begin() + begin, apart.begin() + begin + was);
-        const std::vector<double> old_deadline(apart_deadline.begin() + 2 * begin,
-                                               apart_deadline.begin() + 2 * (begin + was));
-        std::size_t n = 0, q = 0;
+        std::size_t n = 0;
         for (std::size_t c = begin; c < end; ++c) {
             if (touching[c]) continue;
-            while (q < was && old[q] < static_cast<Index>(c)) ++q;
-            const bool listed = q < was && old[q] == static_cast<Index>(c);
             apart[begin + n] = static_cast<Index>(c);
             // The sums are never negative: -1 is due at once.
-            apart_deadline[2 * (begin + n)] = listed ? old_deadline[2 * q] : -1.0;
-            apart_deadline[2 * (begin + n) + 1] = listed ? old_deadline[2 * q + 1] : -1.0;
+            apart_deadline[2 * (begin + n)] = apart_deadline[2 * (begin + n) + 1] = -1.0;
             ++n;
         }
         apart_count[b] = static_cast<Index>(n);
+    }
+
+    /// After contacts of block b formed (these places of its list of pairs apart, in order) and
+    /// opened (these pairs, in pair order): the list edited in place. The pairs that stay keep
+    /// their deadlines (they bound sums that never decrease, so they hold whatever the slots
+    /// do); an opened one is due at once.
+    void edit_apart(std::size_t b, const std::vector<Index>& formed_places,
+                    const std::vector<Index>& opened) {
+        Index* const list = apart.data() + b * block_size;
+        double* const deadline = apart_deadline.data() + 2 * b * block_size;
+        const auto move = [&](std::size_t to, std::size_t from) {
+            list[to] = list[from];
+            deadline[2 * to] = deadline[2 * from];
+            deadline[2 * to + 1] = deadline[2 * from + 1];
+        };
+        auto n = static_cast<std::size_t>(apart_count[b]);
+        if (!formed_places.empty()) {
+            std::size_t out = static_cast<std::size_t>(formed_places[0]), q = 0;
+            for (std::size_t k = out; k < n; ++k) {
+                if (q < formed_places.size() && static_cast<std::size_t>(formed_places[q]) == k)
+                    ++q;
+                else
+                    move(out++, k);
+            }
+            n = out;
+        }
+        // The opened pairs merged in from the back.
+        std::size_t out = n + opened.size(), p = n, q = opened.size();
+        while (q > 0) {
+            if (p > 0 && list[p - 1] > opened[q - 1]) {
+                move(--out, --p);
+            } else {
+                list[--out] = opened[--q];
+                deadline[2 * out] = deadline[2 * out + 1] = -1.0;
+            }
+        }
+        apart_count[b] = static_cast<Index>(n + opened.size());
     }
 
     /// Sets every rolling moment to zero (when rolling resistance is switched on).
