@@ -10,9 +10,10 @@
 // yet; it packs the touching ones, in pair order, into a short list with their branch vector.
 // The second runs the law on that list a few contacts at a time, one per lane of a SIMD pack
 // (GCC vector extensions), loading and storing history and outputs a pack at a time. Each lane
-// does exactly the IEEE operations of the scalar law in the same order, and the block sums
-// (stress, energies) add the lanes in contact order, so the results are bit-identical to a
-// scalar loop over the pairs, whatever the pack width.
+// does exactly the IEEE operations of the scalar law in the same order; the block's stress is
+// summed in eight partial sums (contact k of the block into sum k mod 8, whatever the pack
+// width) and its energies lane by lane in contact order, so the results are bit-identical for
+// every pack width.
 //
 // The particle update of Scene::integrate (MotionKernel) is compiled the same way, a pack of
 // particles at a time.
@@ -30,7 +31,12 @@
 #include <cstring>
 #include <emmintrin.h>
 #if defined(__x86_64__)
+// GCC 12 warns that the intrinsics' _mm512_undefined_pd() "may be used uninitialized" wherever
+// they are inlined (hundreds of times): the warning is the header's, not the kernel's.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
+#pragma GCC diagnostic pop
 #endif
 
 #ifdef __AVX__

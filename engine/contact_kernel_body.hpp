@@ -109,12 +109,17 @@ inline V3<T> cross(const V3<T>& a, const V3<T>& b) {
 }
 
 using PV = V3<Pd>;
-/// Lane l of the pack from a Vec3 (a gather of one contact's vector).
+/// Lane l of the pack from a Vec3 (a gather of one contact's vector). The packs it fills are
+/// value-initialised; GCC 12 still warns that writing one lane may read the others
+/// uninitialised, for every inlined call, hence the pragma.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 inline void put(PV& v, int l, const Vec3& a) {
     v.x[l] = a[0];
     v.y[l] = a[1];
     v.z[l] = a[2];
 }
+#pragma GCC diagnostic pop
 
 /// Carries a history vector (tangential force or rolling moment) to the new contact frame:
 /// projected onto the new tangent plane, turned by the mean spin about the normal, and given
