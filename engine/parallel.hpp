@@ -77,7 +77,8 @@ void for_blocks(std::size_t n, int threads, Body&& body, const std::vector<doubl
             for (std::size_t k = 1; k < nt; ++k)
                 if (start[k] + 1 >= balance->start[k] && start[k] <= balance->start[k] + 1)
                     start[k] = balance->start[k];
-        for (std::size_t k = 1; k < nt; ++k) start[k] = std::max(start[k], start[k - 1]);
+        // (The block count may have changed since: a rebuild.)
+        for (std::size_t k = 1; k < nt; ++k) start[k] = std::clamp(start[k], start[k - 1], nb);
         balance->start = start;
     }
     std::vector<double> seconds(nt, 0.0);
