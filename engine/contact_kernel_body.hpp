@@ -152,18 +152,20 @@ inline T friction_eq4(T stress_ratio, double mu_min, double mu_max) {
     return mu_min + (mu_max - mu_min) / (stress_ratio + 1.0);
 }
 
-/// Touching contacts of one block, packed by the first pass (structure of arrays, padded to a
-/// whole number of packs by repeating the last entry). `from` is the slot that held the
+/// A pair's geometry and constants, as pass 1 finds them. `from` is the slot that held the
 /// contact's history before this step, -1 for a contact that forms.
 struct Entry {
     double dx, dy, dz, dist2, ri, rj, r_mean;
     Index c, i, j, from;
 };
+/// Touching contacts of one block, packed by the first pass (structure of arrays, padded to a
+/// whole number of packs by repeating the last entry). Their particles and radii are read by
+/// slot (ContactList::slot_i ...), which matches the list once the slots have moved; `c` is
+/// filled only when they move.
 struct ActiveList {
     static constexpr std::size_t capacity = block_size + lanes;
     alignas(64) double dx[capacity], dy[capacity], dz[capacity], dist2[capacity];
-    alignas(64) double ri[capacity], rj[capacity], r_mean[capacity];
-    alignas(64) Index c[capacity], i[capacity], j[capacity], from[capacity];
+    alignas(64) Index c[capacity], from[capacity];
     std::size_t size = 0;
 
     void put(std::size_t k, const Entry& e) {
@@ -171,16 +173,11 @@ struct ActiveList {
         dy[k] = e.dy;
         dz[k] = e.dz;
         dist2[k] = e.dist2;
-        ri[k] = e.ri;
-        rj[k] = e.rj;
-        r_mean[k] = e.r_mean;
         c[k] = e.c;
-        i[k] = e.i;
-        j[k] = e.j;
         from[k] = e.from;
     }
     Entry at(std::size_t k) const {
-        return {dx[k], dy[k], dz[k], dist2[k], ri[k], rj[k], r_mean[k], c[k], i[k], j[k], from[k]};
+        return {dx[k], dy[k], dz[k], dist2[k], 0, 0, 0, c[k], 0, 0, from[k]};
     }
     /// Takes contacts that formed (in pair order) into the first n entries, in pair order:
     /// merged from the back, in place, so that only the entries after the first one formed
@@ -395,18 +392,47 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 // pass 2, a pack at a time; one above it may open.
                 std::size_t listed = 0; // a local: as a member of `a` it went through memory
                 const std::size_t was_touching = static_cast<std::size_t>(C.slot_count[b]);
+                const Index* const slot_i = C.slot_i.data();
+                const Index* const slot_j = C.slot_j.data();
+                const std::uint8_t* const slot_shift = C.slot_shift.data();
+                const double* const slot_ri = C.slot_ri.data();
+                const double* const slot_rj = C.slot_rj.data();
+                const double* const slot_r_mean = C.slot_r_mean.data();
                 for (std::size_t k = 0; k < was_touching; ++k) {
-                    detail::Entry e = geometry(static_cast<std::size_t>(C.slot_pair[base + k]));
-                    e.from = static_cast<Index>(base + k);
-                    const double rsum = e.ri + e.rj;
-                    if (!(e.dist2 < rsum * rsum * (1 - 1e-9))) {
-                        const double delta = rsum - std::sqrt(e.dist2);
-                        if (delta < 0 && opens(e, delta)) {
-                            moved = true;
-                            continue;
+                    const std::size_t s = base + k;
+                    const Vec3& sh = shift_vec[slot_shift[s]];
+                    const Vec3& pi_ = pos[slot_i[s]];
+                    const Vec3& pj = pos[slot_j[s]];
+                    const double dx = pj[0] - pi_[0] + sh[0], dy = pj[1] - pi_[1] + sh[1],
+                                 dz = pj[2] - pi_[2] + sh[2];
+                    const double dist2 = dx * dx + dy * dy + dz * dz;
+                    const double rsum = slot_ri[s] + slot_rj[s];
+                    if (!(dist2 < rsum * rsum * (1 - 1e-9))) {
+                        const double delta = rsum - std::sqrt(dist2);
+                        if (delta < 0) {
+                            const detail::Entry e{dx,
+                                                  dy,
+                                                  dz,
+                                                  dist2,
+                                                  slot_ri[s],
+                                                  slot_rj[s],
+                                                  slot_r_mean[s],
+                                                  C.slot_pair[s],
+                                                  slot_i[s],
+                                                  slot_j[s],
+                                                  static_cast<Index>(s)};
+                            if (opens(e, delta)) {
+                                moved = true;
+                                continue;
+                            }
                         }
                     }
-                    a.put(listed++, e);
+                    a.dx[listed] = dx;
+                    a.dy[listed] = dy;
+                    a.dz[listed] = dz;
+                    a.dist2[listed] = dist2;
+                    a.from[listed] = static_cast<Index>(s);
+                    ++listed;
                 }
                 // The pairs apart: a contact forms on overlap (rare; taken in below). One whose
                 // deadlines have not passed cannot touch yet (Scene::moved_sum_) and is skipped.
@@ -474,10 +500,13 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     else
                         opened_pairs.push_back(C.slot_pair[base + k]);
                 }
-                if (!formed_here.empty()) {
-                    listed = a.merge(listed, formed_here);
-                    moved = true;
-                }
+                if (!formed_here.empty()) moved = true;
+                // The pairs of the contacts kept, from their old slots, for the merge and the
+                // move.
+                if (moved)
+                    for (std::size_t k = 0; k < listed; ++k)
+                        a.c[k] = C.slot_pair[static_cast<std::size_t>(a.from[k])];
+                if (!formed_here.empty()) listed = a.merge(listed, formed_here);
                 a.size = listed;
                 C.slot_count[b] = static_cast<Index>(a.size);
                 // Unless a contact formed or opened, every contact keeps its slot.
@@ -486,7 +515,9 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                         C.slot_pair[base + k] = a.c[k];
                         slot_of[a.c[k]] = static_cast<Index>(base + k);
                         output_of[a.c[k]] = static_cast<Index>(output_at(base + k, 0));
+                        C.set_slot(base + k, static_cast<std::size_t>(a.c[k]), radius);
                     }
+                    C.pad_slots(b);
                     C.edit_apart(b, formed_places, opened_pairs);
                 }
                 for (std::size_t k = a.size; a.size > 0 && k % W != 0; ++k) {
@@ -494,11 +525,6 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     a.dy[k] = a.dy[a.size - 1];
                     a.dz[k] = a.dz[a.size - 1];
                     a.dist2[k] = a.dist2[a.size - 1];
-                    a.ri[k] = a.ri[a.size - 1];
-                    a.rj[k] = a.rj[a.size - 1];
-                    a.r_mean[k] = a.r_mean[a.size - 1];
-                    a.i[k] = a.i[a.size - 1];
-                    a.j[k] = a.j[a.size - 1];
                 }
 
                 // Pass 2: the law on W touching contacts at a time. The stress is summed in eight
@@ -513,17 +539,17 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     const PV d{detail::load(a.dx + k0), detail::load(a.dy + k0),
                                detail::load(a.dz + k0)};
                     const Pd dist = detail::psqrt(detail::load(a.dist2 + k0));
-                    const Pd ri = detail::load(a.ri + k0), rj = detail::load(a.rj + k0);
                     const std::size_t s0 = base + k0; // the pack's first slot
+                    const Pd ri = detail::load(slot_ri + s0), rj = detail::load(slot_rj + s0);
                     const PV ft_old = detail::load_rows(hist, s0, 0);
                     PV mr_old{};
                     if constexpr (Rolling) mr_old = detail::load_rows(hist, s0, 3);
-                    const Pd r_mean = detail::load(a.r_mean + k0); // Eq. 6, at the rebuild
+                    const Pd r_mean = detail::load(slot_r_mean + s0); // Eq. 6, at the rebuild
                     PV vi{}, vj{}, wi{}, wj{};
 #if VSL_KERNEL_LANES == 8
                     {
-                        const detail::Pi i = detail::load_index(a.i + k0);
-                        const detail::Pi j = detail::load_index(a.j + k0);
+                        const detail::Pi i = detail::load_index(slot_i + s0);
+                        const detail::Pi j = detail::load_index(slot_j + s0);
                         vi = detail::gather(vel, i);
                         vj = detail::gather(vel, j);
                         wi = detail::gather(angvel, i);
@@ -531,7 +557,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     }
 #else
                     for (int l = 0; l < W; ++l) {
-                        const Index i = a.i[k0 + l], j = a.j[k0 + l];
+                        const Index i = slot_i[s0 + l], j = slot_j[s0 + l];
                         detail::put(vi, l, vel[i]);
                         detail::put(vj, l, vel[j]);
                         detail::put(wi, l, angvel[i]);

@@ -45,6 +45,12 @@ struct ContactList {
     std::vector<Index> output_of;  ///< per pair: output_at(slot_of, 0), for the gather
     std::vector<Index> slot_count; ///< per block: touching pairs (its slots in use)
     std::vector<Index> slot_pair;  ///< per slot in use: its pair
+    // Per slot, its pair's particles, image and radii, so that the kernel reads them in slot
+    // order rather than through the pair. The slots after a block's last one repeat it up to
+    // the widest pack, so that a partial pack reads valid particles.
+    std::vector<Index> slot_i, slot_j;
+    std::vector<std::uint8_t> slot_shift;
+    std::vector<double> slot_ri, slot_rj, slot_r_mean;
     // Per block, its pairs that do not touch, in pair order, at [b * block_size, +
     // apart_count[b]): the kernel tests them apart from the touching ones, so that neither
     // loop branches on whether a pair touches. With each, two deadlines (Scene::step): the
@@ -183,12 +189,49 @@ struct ContactList {
         return v;
     }
 
-    /// Computes the per-pair constants; radii are those of the particles (constant in a scene).
+    /// Computes the per-pair constants, and the slots' (after set_slots); radii are those of
+    /// the particles (constant in a scene).
     void set_pair_constants(const std::vector<double>& radius) {
         r_mean.resize(size());
         for (std::size_t c = 0; c < size(); ++c) {
             const double ri = radius[i[c]], rj = radius[j[c]];
             r_mean[c] = 2.0 * ri * rj / (ri + rj); // Eq. 6, as the kernel wrote it before
+        }
+        const auto slots = static_cast<std::size_t>(zero_slot());
+        slot_i.assign(slots, 0);
+        slot_j.assign(slots, 0);
+        slot_shift.assign(slots, 0);
+        slot_ri.assign(slots, 0.0);
+        slot_rj.assign(slots, 0.0);
+        slot_r_mean.assign(slots, 0.0);
+        for (std::size_t b = 0; b < block_count(size()); ++b) {
+            const std::size_t base = b * slot_stride;
+            for (std::size_t k = 0; k < static_cast<std::size_t>(slot_count[b]); ++k)
+                set_slot(base + k, static_cast<std::size_t>(slot_pair[base + k]), radius.data());
+            pad_slots(b);
+        }
+    }
+    /// Slot s now holds pair c.
+    void set_slot(std::size_t s, std::size_t c, const double* radius) {
+        slot_i[s] = i[c];
+        slot_j[s] = j[c];
+        slot_shift[s] = shift[c];
+        slot_ri[s] = radius[i[c]];
+        slot_rj[s] = radius[j[c]];
+        slot_r_mean[s] = r_mean[c];
+    }
+    /// Repeats block b's last slot in the next ones, up to a whole pack of 8.
+    void pad_slots(std::size_t b) {
+        const auto count = static_cast<std::size_t>(slot_count[b]);
+        if (count == 0) return;
+        const std::size_t last = b * slot_stride + count - 1;
+        for (std::size_t s = last + 1; (s - b * slot_stride) % 8 != 0; ++s) {
+            slot_i[s] = slot_i[last];
+            slot_j[s] = slot_j[last];
+            slot_shift[s] = slot_shift[last];
+            slot_ri[s] = slot_ri[last];
+            slot_rj[s] = slot_rj[last];
+            slot_r_mean[s] = slot_r_mean[last];
         }
     }
 
