@@ -384,6 +384,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     touching[e.c] = 0; // stays in the gather's list, with zero outputs
                     slot_of[e.c] = zero_slot;
                     output_of[e.c] = zero_output;
+                    C.refresh_touching_out(static_cast<std::size_t>(e.c));
                     return true;
                 };
                 // The touching contacts, from their slots (pair order). One that stays below
@@ -515,6 +516,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                         C.slot_pair[base + k] = a.c[k];
                         slot_of[a.c[k]] = static_cast<Index>(base + k);
                         output_of[a.c[k]] = static_cast<Index>(output_at(base + k, 0));
+                        C.refresh_touching_out(static_cast<std::size_t>(a.c[k]));
                         C.set_slot(base + k, static_cast<std::size_t>(a.c[k]), radius);
                     }
                     C.pad_slots(b);

@@ -66,6 +66,9 @@ struct ContactList {
     // or a load); a contact that forms is inserted (add_touching), one that opens stays, with
     // zero outputs, until the next rebuild.
     std::vector<Index> touching_adj, touching_count;
+    /// Per entry of touching_adj: 2 output_of[pair] + side, so that the gather reads the
+    /// outputs without going through the pair; kept up to date when slots move.
+    std::vector<Index> touching_out;
     bool touching_list_valid = false;
 
     /// Takes a contact that formed into both particles' lists (at its place in pair order).
@@ -249,12 +252,37 @@ struct ContactList {
 
     void insert_touching(Index p, Index e) {
         Index* list = touching_adj.data() + adj_start[p];
+        Index* outs = touching_out.data() + adj_start[p];
         Index k = touching_count[p];
         for (Index q = 0; q < k; ++q)
-            if (list[q] == e) return; // opened earlier and still listed
-        for (; k > 0 && list[k - 1] > e; --k) list[k] = list[k - 1];
+            if (list[q] == e) { // opened earlier and still listed
+                outs[q] = out_entry(e);
+                return;
+            }
+        for (; k > 0 && list[k - 1] > e; --k) {
+            list[k] = list[k - 1];
+            outs[k] = outs[k - 1];
+        }
         list[k] = e;
+        outs[k] = out_entry(e);
         ++touching_count[p];
+    }
+    Index out_entry(Index e) const {
+        return 2 * output_of[static_cast<std::size_t>(e >> 1)] + (e & 1);
+    }
+
+    /// After output_of[c] changed: its entries in the touching lists of its particles, if listed.
+    void refresh_touching_out(std::size_t c) {
+        if (!touching_list_valid) return;
+        for (Index side = 0; side < 2; ++side) {
+            const Index p = side ? j[c] : i[c], e = static_cast<Index>(2 * c) + side;
+            const Index* list = touching_adj.data() + adj_start[p];
+            for (Index q = 0; q < touching_count[p]; ++q)
+                if (list[q] == e) {
+                    touching_out[static_cast<std::size_t>(adj_start[p] + q)] = out_entry(e);
+                    break;
+                }
+        }
     }
 
     void build_adjacency(std::size_t particles) {
@@ -266,6 +294,7 @@ struct ContactList {
         for (std::size_t p = 0; p < particles; ++p) adj_start[p + 1] += adj_start[p];
         adj.resize(2 * size());
         touching_adj.resize(2 * size());
+        touching_out.resize(2 * size());
         touching_count.assign(particles, 0);
         touching_list_valid = false;
         std::vector<Index> fill(adj_start.begin(), adj_start.end() - 1);

@@ -240,20 +240,21 @@ void Scene::integrate() {
             const Index* const adj = C.adj.data();
             const std::uint8_t* const touching = C.touching.data();
             Index* const touching_adj = C.touching_adj.data();
+            Index* const touching_out = C.touching_out.data();
             Index* const touching_count = C.touching_count.data();
             double* const force_p = P.force.data()->data();
             double* const torque_p = P.torque.data()->data();
             for (std::size_t p = begin; p < end; ++p) {
                 // Gather in a fixed order: bit-identical sums whatever the thread count.
                 double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
-                // Adjacency entry e: pair e >> 1, this particle its j side when e & 1. The
-                // sides come in no predictable order, so the side picks by index, not by a
+                // Entry o: the pair's outputs at o >> 1, this particle its j side when o & 1.
+                // The sides come in no predictable order, so the side picks by index, not by a
                 // branch: f - x is f + (-1 x) exactly in IEEE arithmetic, signed zeros
                 // included.
-                auto add = [&](Index e) {
-                    const Index side = e & 1;
+                auto add = [&](Index o) {
+                    const Index side = o & 1;
                     const double sign = side_sign[side];
-                    const double* fc = out + output_of[e >> 1];
+                    const double* fc = out + (o >> 1);
                     const double* tc = fc + 8 * (3 + 3 * side);
                     for (int a = 0; a < 3; ++a) {
                         f[a] += sign * fc[8 * a];
@@ -263,14 +264,16 @@ void Scene::integrate() {
                 const Index first = adj_start[p];
                 if (!full_list) {
                     const Index last = first + touching_count[p];
-                    for (Index k = first; k < last; ++k) add(touching_adj[k]);
+                    for (Index k = first; k < last; ++k) add(touching_out[k]);
                 } else {
                     // All pairs, and the list of the touching ones for the next steps.
                     Index kept = first;
                     for (Index k = first; k < adj_start[p + 1]; ++k) {
                         const Index e = adj[k];
-                        add(e);
+                        const Index o = 2 * output_of[e >> 1] + (e & 1);
+                        add(o);
                         touching_adj[kept] = e;
+                        touching_out[kept] = o;
                         kept += touching[e >> 1];
                     }
                     touching_count[p] = kept - first;
