@@ -329,9 +329,6 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 const double* const r_mean_c = C.r_mean.data();
                 double* const hist = C.history.data();
                 double* const out = C.outputs.data();
-                Index* const slot_of = C.slot_of.data();
-                Index* const output_of = C.output_of.data();
-                const Index zero_slot = C.zero_slot(), zero_output = C.zero_output();
                 const std::size_t base = b * slot_stride;
                 bool moved = false; // a contact formed or opened: the slots move
                 const Vec3* const shift_vec = shifts.data();
@@ -381,10 +378,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                                   (alpha_r * e.ri * e.rj * kt);
                         acc.broken += en;
                     }
-                    touching[e.c] = 0; // stays in the gather's list, with zero outputs
-                    slot_of[e.c] = zero_slot;
-                    output_of[e.c] = zero_output;
-                    C.refresh_touching_out(static_cast<std::size_t>(e.c));
+                    C.leave(static_cast<std::size_t>(e.c));
                     return true;
                 };
                 // The touching contacts, from their slots (pair order). One that stays below
@@ -495,12 +489,13 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 // The contacts that opened: the slots that the list skipped (found here, not in
                 // the loop, where a vector's growth would make the compiler reload its state).
                 std::vector<Index> opened_pairs;
-                for (std::size_t k = 0, q = 0; listed < was_touching && k < was_touching; ++k) {
-                    if (q < listed && a.from[q] == static_cast<Index>(base + k))
-                        ++q;
-                    else
-                        opened_pairs.push_back(C.slot_pair[base + k]);
-                }
+                if (listed < was_touching)
+                    for (std::size_t k = 0, q = 0; k < was_touching; ++k) {
+                        if (q < listed && a.from[q] == static_cast<Index>(base + k))
+                            ++q;
+                        else
+                            opened_pairs.push_back(C.slot_pair[base + k]);
+                    }
                 if (!formed_here.empty()) moved = true;
                 // The pairs of the contacts kept, from their old slots, for the merge and the
                 // move.
@@ -512,13 +507,8 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 C.slot_count[b] = static_cast<Index>(a.size);
                 // Unless a contact formed or opened, every contact keeps its slot.
                 if (moved) {
-                    for (std::size_t k = detail::move_history(hist, base, a); k < a.size; ++k) {
-                        C.slot_pair[base + k] = a.c[k];
-                        slot_of[a.c[k]] = static_cast<Index>(base + k);
-                        output_of[a.c[k]] = static_cast<Index>(output_at(base + k, 0));
-                        C.refresh_touching_out(static_cast<std::size_t>(a.c[k]));
-                        C.set_slot(base + k, static_cast<std::size_t>(a.c[k]), radius);
-                    }
+                    for (std::size_t k = detail::move_history(hist, base, a); k < a.size; ++k)
+                        C.place(base + k, static_cast<std::size_t>(a.c[k]), radius);
                     C.pad_slots(b);
                     C.edit_apart(b, formed_places, opened_pairs);
                 }

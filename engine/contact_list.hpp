@@ -42,7 +42,6 @@ struct ContactList {
     // the opposite) and the torques on i and j, read back by the per-particle gather.
     std::vector<double> history, outputs;
     std::vector<Index> slot_of;    ///< per pair: its slot while touching, else zero_slot()
-    std::vector<Index> output_of;  ///< per pair: output_at(slot_of, 0), for the gather
     std::vector<Index> slot_count; ///< per block: touching pairs (its slots in use)
     std::vector<Index> slot_pair;  ///< per slot in use: its pair
     // Per slot, its pair's particles, image and radii, so that the kernel reads them in slot
@@ -66,8 +65,8 @@ struct ContactList {
     // or a load); a contact that forms is inserted (add_touching), one that opens stays, with
     // zero outputs, until the next rebuild.
     std::vector<Index> touching_adj, touching_count;
-    /// Per entry of touching_adj: 2 output_of[pair] + side, so that the gather reads the
-    /// outputs without going through the pair; kept up to date when slots move.
+    /// Per entry of touching_adj: out_entry(entry), so that the gather reads the outputs
+    /// without going through the pair; kept up to date when slots move (place, leave).
     std::vector<Index> touching_out;
     bool touching_list_valid = false;
 
@@ -81,9 +80,6 @@ struct ContactList {
     std::size_t size() const { return i.size(); }
 
     Index zero_slot() const { return static_cast<Index>(block_count(size()) * slot_stride); }
-    Index zero_output() const {
-        return static_cast<Index>(output_at(static_cast<std::size_t>(zero_slot()), 0));
-    }
 
     /// Fills the slots from per-pair history (pairs in order; an empty mr means zero) and, if
     /// given, per-pair outputs; a pair that does not touch gets zero_slot and is not stored.
@@ -95,7 +91,6 @@ struct ContactList {
         history.assign(groups * 8 * history_rows, 0.0);
         outputs.assign(groups * 8 * output_rows, 0.0);
         slot_of.assign(size(), zero_slot());
-        output_of.assign(size(), zero_output());
         slot_count.assign(block_count(size()), 0);
         slot_pair.assign(static_cast<std::size_t>(zero_slot()), 0);
         apart.resize(size());
@@ -107,7 +102,6 @@ struct ContactList {
             const std::size_t b = c / block_size;
             const std::size_t s = b * slot_stride + static_cast<std::size_t>(slot_count[b]++);
             slot_of[c] = static_cast<Index>(s);
-            output_of[c] = static_cast<Index>(output_at(s, 0));
             slot_pair[s] = static_cast<Index>(c);
             for (int a = 0; a < 3; ++a) {
                 history[history_at(s, a)] = ft[c][a];
@@ -214,7 +208,22 @@ struct ContactList {
             pad_slots(b);
         }
     }
-    /// Slot s now holds pair c.
+    /// Slot s now holds pair c (the kernel, after a block's slots moved): the pair's slot, its
+    /// entries in the touching lists and the slot's constants follow.
+    void place(std::size_t s, std::size_t c, const double* radius) {
+        slot_pair[s] = static_cast<Index>(c);
+        slot_of[c] = static_cast<Index>(s);
+        refresh_touching_out(c);
+        set_slot(s, c, radius);
+    }
+    /// Pair c no longer touches: it keeps its entries in the touching lists until the next
+    /// rebuild, with the zero outputs of zero_slot.
+    void leave(std::size_t c) {
+        touching[c] = 0;
+        slot_of[c] = zero_slot();
+        refresh_touching_out(c);
+    }
+    /// The constants of slot s for pair c.
     void set_slot(std::size_t s, std::size_t c, const double* radius) {
         slot_i[s] = i[c];
         slot_j[s] = j[c];
@@ -267,11 +276,13 @@ struct ContactList {
         outs[k] = out_entry(e);
         ++touching_count[p];
     }
+    /// For adjacency entry e (pair e >> 1, side e & 1): 2 (offset of the pair's outputs) + side.
     Index out_entry(Index e) const {
-        return 2 * output_of[static_cast<std::size_t>(e >> 1)] + (e & 1);
+        const auto s = static_cast<std::size_t>(slot_of[static_cast<std::size_t>(e >> 1)]);
+        return static_cast<Index>(2 * output_at(s, 0)) + (e & 1);
     }
 
-    /// After output_of[c] changed: its entries in the touching lists of its particles, if listed.
+    /// After slot_of[c] changed: its entries in the touching lists of its particles, if listed.
     void refresh_touching_out(std::size_t c) {
         if (!touching_list_valid) return;
         for (Index side = 0; side < 2; ++side) {

@@ -235,7 +235,6 @@ void Scene::integrate() {
         [&](std::size_t b, std::size_t begin, std::size_t end) {
             const bool full_list = !compact;
             const double* const out = C.outputs.data();
-            const Index* const output_of = C.output_of.data();
             const Index* const adj_start = C.adj_start.data();
             const Index* const adj = C.adj.data();
             const std::uint8_t* const touching = C.touching.data();
@@ -270,7 +269,7 @@ void Scene::integrate() {
                     Index kept = first;
                     for (Index k = first; k < adj_start[p + 1]; ++k) {
                         const Index e = adj[k];
-                        const Index o = 2 * output_of[e >> 1] + (e & 1);
+                        const Index o = C.out_entry(e);
                         add(o);
                         touching_adj[kept] = e;
                         touching_out[kept] = o;
