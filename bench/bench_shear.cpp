@@ -44,8 +44,8 @@ struct Options {
     int repeat = 1;         // best of K timed runs per configuration
     bool features = true;
     bool stages = true;
-    bool sort =
-        true; // slab-major Morton order, as the engine gives generated and imported packings
+    // The engine's slab-major Morton order, as it gives generated and imported packings.
+    bool sort = true;
 };
 
 [[noreturn]] void usage(const char* msg) {

@@ -246,7 +246,9 @@ Rules default_rules() {
     // compared value of the test scenes beyond a third of these, while a 5 % change of Ec, mu or
     // alpha_r moves some beyond them.
     Rules r;
-    auto ignore = [&](const char* m) { r.summary.push_back({m, true, {}, ""}); };
+    auto ignore = [&](const char* m, const char* kind = "") {
+        r.summary.push_back({m, true, {}, kind});
+    };
     auto tol = [&](const char* m, double abs, double rel, const char* kind = "") {
         r.summary.push_back({m, false, {abs, rel, 0}, kind});
     };
@@ -272,7 +274,7 @@ Rules default_rules() {
     // The undrained peak of a loose sample is flat: where along it the largest q falls jumps
     // with every rounding (a 1e-12 change of alpha_r or mu_min moved eps1 at the peak by 16
     // tolerances, and p there with it), while the peak value and the curve stay.
-    r.summary.push_back({"*at_q_peak*", true, {}, "undrained"});
+    ignore("*at_q_peak*", "undrained");
     // dt and the loading rate are functions of the parameters and the radii, not of the chaos.
     tol("dt", 0, 1e-6);
     tol("reference_strain_rate", 0, 1e-6);
