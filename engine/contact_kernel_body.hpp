@@ -109,18 +109,6 @@ inline V3<T> cross(const V3<T>& a, const V3<T>& b) {
 }
 
 using PV = V3<Pd>;
-/// Lane l of the pack from a Vec3 (a gather of one contact's vector). The packs it fills are
-/// value-initialised; GCC 12 still warns that writing one lane may read the others
-/// uninitialised, for every inlined call, hence the pragma.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-inline void put(PV& v, int l, const Vec3& a) {
-    v.x[l] = a[0];
-    v.y[l] = a[1];
-    v.z[l] = a[2];
-}
-#pragma GCC diagnostic pop
-
 /// Carries a history vector (tangential force or rolling moment) to the new contact frame:
 /// projected onto the new tangent plane, turned by the mean spin about the normal, and given
 /// back its magnitude, so that a rigid-body rotation of the pair leaves it unchanged in size.
@@ -166,6 +154,9 @@ struct ActiveList {
     static constexpr std::size_t capacity = block_size + lanes;
     alignas(64) double dx[capacity], dy[capacity], dz[capacity], dist2[capacity];
     alignas(64) Index c[capacity], from[capacity];
+    /// The velocities and spins of each contact's particles, component by component (rows
+    /// vi x y z, vj, wi, wj), for pass 2 to load a pack at a time; see copy_motion.
+    alignas(64) double motion[12][capacity];
     std::size_t size = 0;
 
     void put(std::size_t k, const Entry& e) {
@@ -193,6 +184,19 @@ struct ActiveList {
         return n + formed.size();
     }
 };
+
+/// Fills a.motion for the first n slots from base (the slots in their final places): one
+/// double at a time, long before pass 2 reads them back a pack at a time, so that no wide load
+/// waits on the narrow stores. Measured against AVX-512 gathers in pass 2, which cost more.
+inline void copy_motion(ActiveList& a, std::size_t n, std::size_t base, const Index* slot_i,
+                        const Index* slot_j, const Vec3* vel, const Vec3* angvel) {
+    for (std::size_t k = 0; k < n; ++k) {
+        const Vec3* const from[4] = {vel + slot_i[base + k], vel + slot_j[base + k],
+                                     angvel + slot_i[base + k], angvel + slot_j[base + k]};
+        for (int v = 0; v < 4; ++v)
+            for (int q = 0; q < 3; ++q) a.motion[3 * v + q][k] = (*from[v])[q];
+    }
+}
 
 inline Pd load(const double* p) {
     Pd v;
@@ -248,31 +252,6 @@ inline Vec3 history_vec(const double* rows, Index slot, int row) {
     const auto s = static_cast<std::size_t>(slot);
     return {rows[history_at(s, row)], rows[history_at(s, row + 1)], rows[history_at(s, row + 2)]};
 }
-
-#if VSL_KERNEL_LANES == 8
-/// Indices of the contacts or particles of a pack, one per lane.
-using Pi = Index __attribute__((vector_size(sizeof(Index) * lanes)));
-inline Pi load_index(const Index* p) {
-    Pi v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-}
-/// Lane l gets base[index[l]], by the CPU's gather: filling the lanes one by one through memory
-/// stalls the wide load that reads them back.
-inline Pd gather(const double* base, Pi index) {
-#if VSL_KERNEL_LANES == 8
-    return _mm512_i32gather_pd((__m256i)index, base, 8);
-#else
-    return _mm256_i32gather_pd(base, (__m128i)index, 8);
-#endif
-}
-/// Lane l gets base[index[l]] of an array of Vec3 (three contiguous doubles each).
-inline PV gather(const Vec3* base, Pi index) {
-    const Pi at = index * 3;
-    const double* b = base->data();
-    return {gather(b, at), gather(b + 1, at), gather(b + 2, at)};
-}
-#endif
 
 } // namespace VSL_KERNEL_NS
 
@@ -519,6 +498,9 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     a.dist2[k] = a.dist2[a.size - 1];
                 }
 
+                // The slots after the last one repeat it up to a whole pack (pad_slots).
+                detail::copy_motion(a, (a.size + W - 1) / W * W, base, slot_i, slot_j, vel, angvel);
+
                 // Pass 2: the law on W touching contacts at a time. The stress is summed in eight
                 // partial sums (contact k of the block into k mod 8), added in order at the end:
                 // the same sums, bit for bit, whatever the pack width, and no lane-by-lane
@@ -537,25 +519,12 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     PV mr_old{};
                     if constexpr (Rolling) mr_old = detail::load_rows(hist, s0, 3);
                     const Pd r_mean = detail::load(slot_r_mean + s0); // Eq. 6, at the rebuild
-                    PV vi{}, vj{}, wi{}, wj{};
-#if VSL_KERNEL_LANES == 8
-                    {
-                        const detail::Pi i = detail::load_index(slot_i + s0);
-                        const detail::Pi j = detail::load_index(slot_j + s0);
-                        vi = detail::gather(vel, i);
-                        vj = detail::gather(vel, j);
-                        wi = detail::gather(angvel, i);
-                        wj = detail::gather(angvel, j);
-                    }
-#else
-                    for (int l = 0; l < W; ++l) {
-                        const Index i = slot_i[s0 + l], j = slot_j[s0 + l];
-                        detail::put(vi, l, vel[i]);
-                        detail::put(vj, l, vel[j]);
-                        detail::put(wi, l, angvel[i]);
-                        detail::put(wj, l, angvel[j]);
-                    }
-#endif
+                    const auto motion = [&](int v) {
+                        return PV{detail::load(a.motion[3 * v] + k0),
+                                  detail::load(a.motion[3 * v + 1] + k0),
+                                  detail::load(a.motion[3 * v + 2] + k0)};
+                    };
+                    const PV vi = motion(0), vj = motion(1), wi = motion(2), wj = motion(3);
                     const Pd inv_dist = 1.0 / dist;
                     const PV n{d.x * inv_dist, d.y * inv_dist, d.z * inv_dist};
                     const Pd delta = (ri + rj) - dist;
