@@ -2,7 +2,10 @@
 # The 1 -> 2 thread speed-up of vsl's full model, round by round, with LAMMPS' in the same
 # rounds as a gauge of the machine: on a shared 2-vCPU host the second vCPU comes and goes,
 # and a round where LAMMPS does not scale either says the host, not the engine, was busy.
-# Each round starts with core_latency, the round trip of a cache line between the two vCPUs.
+# Each round starts with core_latency, the round trip of a cache line between the two vCPUs,
+# and ends with vsl at 1 thread pinned to each vCPU alone: two threads reach at most the sum
+# of the two rates, so a slow second vCPU bounds the speed-up below 2 whatever the engine does.
+# The efficiency printed (2-thread rate over that sum) is the part the engine answers for.
 # Saves to bench/results/<date>-<HHMM>-threads-<cpu>.txt.
 #   bash bench/thread_scaling.sh PACKING [ROUNDS=5] [STEPS=1000]
 # Environment: BUILD_DIR (default build-bench, built by run_all.sh or by hand).
@@ -39,20 +42,28 @@ for r in $(seq 1 "$rounds"); do
     v2="$(echo "$vsl" | grep 'threads=2' | rate)"
     l1="$(bash "$here/peers/lammps_shear.sh" "$packing" "$steps" 1 "$dt" 2>&1 | grep '^RESULT' | rate)"
     l2="$(bash "$here/peers/lammps_shear.sh" "$packing" "$steps" 2 "$dt" 2>&1 | grep '^RESULT' | rate)"
+    # Each vCPU alone, pinned: what two threads could reach at most is the sum of the two.
+    c0="$(taskset -c 0 "$bench" "$packing" --steps "$steps" --dt "$dt" --threads-list 1 \
+        --no-features --no-stages | grep '^RESULT' | rate)"
+    c1="$(taskset -c 1 "$bench" "$packing" --steps "$steps" --dt "$dt" --threads-list 1 \
+        --no-features --no-stages | grep '^RESULT' | rate)"
     line="$(python3 -c "print('round %d: vsl %.3g -> %.3g  speed-up %.2f   lammps %.3g -> %.3g  speed-up %.2f' % ($r, $v1, $v2, $v2/$v1, $l1, $l2, $l2/$l1))")"
     echo "$line"
-    ratios+=("$(python3 -c "print($v2/$v1, $l2/$l1, ${lat:-0})")")
+    python3 -c "print('         vsl pinned 1 thread: vCPU 0 %.3g, vCPU 1 %.3g; host bound on the speed-up %.2f; vsl 2 threads / (vCPU 0 + vCPU 1) = %.2f' % ($c0, $c1, ($c0 + $c1) / max($c0, $c1), $v2 / ($c0 + $c1)))"
+    ratios+=("$(python3 -c "print($v2/$v1, $l2/$l1, ${lat:-0}, $v2/($c0 + $c1))")")
 done
 printf '%s\n' "${ratios[@]}" | python3 -c "
 import sys, statistics as st
 rows = [tuple(map(float, l.split())) for l in sys.stdin if l.strip()]
 for name, keep in (('vCPUs near (round trip < 200 ns)', lambda t: t < 200),
                    ('vCPUs far (round trip >= 200 ns)', lambda t: t >= 200)):
-    sel = [(a, b) for a, b, t in rows if keep(t)]
+    sel = [(a, b, e) for a, b, t, e in rows if keep(t)]
     if not sel: continue
-    v = [a for a, b in sel]; l = [b for a, b in sel]
+    v = [a for a, b, e in sel]; l = [b for a, b, e in sel]; e = [e for a, b, e in sel]
     print('%s, %d rounds: vsl speed-up median %.2f (%.2f to %.2f; target >= 1.8), '
-          'lammps median %.2f (%.2f to %.2f)' % (name, len(sel), st.median(v), min(v), max(v),
-                                                st.median(l), min(l), max(l)))
+          'lammps median %.2f (%.2f to %.2f); vsl efficiency (2 threads against the two vCPUs '
+          'alone) median %.2f (%.2f to %.2f)' % (name, len(sel), st.median(v), min(v), max(v),
+                                                st.median(l), min(l), max(l), st.median(e),
+                                                min(e), max(e)))
 "
 echo "# written to $out"
