@@ -21,8 +21,11 @@ std::string duration_text(double s) {
 
 std::string progress_line(double fraction, double eta_s, const std::string& stage, int width) {
     fraction = std::clamp(fraction, 0.0, 1.0);
-    const int filled = static_cast<int>(std::lround(fraction * width));
-    std::string line = "[" + std::string(filled, '#') + std::string(width - filled, '-') + "]";
+    const auto bar = static_cast<std::size_t>(std::max(width, 0));
+    const auto filled = static_cast<std::size_t>(std::lround(fraction * static_cast<double>(bar)));
+    // Appended rather than concatenated: GCC 12 warns (-Wrestrict) on the string temporaries.
+    std::string line = "[";
+    line.append(filled, '#').append(bar - filled, '-') += "]";
     char buf[32];
     std::snprintf(buf, sizeof buf, " %3d%%", static_cast<int>(std::floor(fraction * 100)));
     line += buf;

@@ -110,7 +110,7 @@ TEST_CASE("a running job's series grow in the store; its result replaces them",
     INFO("rows seen while running: " << rows_seen.size() << ", final " << final_rows);
     REQUIRE(rows_seen.size() >= 2); // it grew, in more than one write
     CHECK(*rows_seen.begin() > 0);
-    CHECK(*rows_seen.begin() < final_rows);
+    CHECK(*rows_seen.begin() < static_cast<std::int64_t>(final_rows));
     CHECK(same_series_bits(store, plain, watched)); // the partial writes change nothing
     // what was stored while it ran, appended write after write, is the start of the result
     const auto result = store.read_series(watched, "main");

@@ -39,10 +39,6 @@ bool same_series_bits(vsl::db::Store& store, std::int64_t a, std::int64_t b) {
     return true;
 }
 
-bool alive(pid_t pid) {
-    return pid > 0 && ::kill(pid, 0) == 0;
-}
-
 /// `vsl serve` as a child process of the test, on any free port.
 class ServerProcess {
   public:
@@ -50,8 +46,8 @@ class ServerProcess {
         port_file_ = dir + "/port." + std::to_string(++starts_);
         const std::string log = dir + "/serve.log";
         std::vector<std::string> args = {
-            vsl_binary(),  "serve",   "--db",      db,
-            "--port",      "0",       "--workers", std::to_string(workers),
+            vsl_binary(),  "serve",    "--db",          db,
+            "--port",      "0",        "--workers",     std::to_string(workers),
             "--port-file", port_file_, "--progress-ms", "50"};
         std::vector<char*> argv;
         for (auto& a : args) argv.push_back(a.data());
