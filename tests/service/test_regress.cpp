@@ -19,6 +19,15 @@ namespace jobs = vsl::jobs;
 
 namespace {
 
+/// A path in single quotes, for a shell command line (appended: GCC 12 warns, -Wrestrict, on
+/// "'" + std::string).
+std::string quoted(const std::string& path) {
+    std::string q = "'";
+    q += path;
+    q += "'";
+    return q;
+}
+
 /// `vsl regress ARGS` with both streams captured.
 Run regress(const TempDir& dir, const std::string& args) {
     return vsl::service::test::run_vsl(dir, "regress " + args);
@@ -123,7 +132,7 @@ TEST_CASE("vsl regress: passes unchanged, drifts on a 5 % contact change, --upda
           "[service][regress]") {
     TempDir dir;
     const fs::path suite = copy_suite(dir, {"drained", "undrained"});
-    const std::string arg = "'" + suite.string() + "'";
+    const std::string arg = quoted(suite.string());
 
     Run r = regress(dir, arg);
     INFO(r.out << r.err);
@@ -177,7 +186,7 @@ TEST_CASE("vsl regress: bad suites are errors naming the file and the field",
           "[service][regress]") {
     TempDir dir;
     const fs::path suite = copy_suite(dir, {"drained"});
-    const std::string arg = "'" + suite.string() + "'";
+    const std::string arg = quoted(suite.string());
 
     json b = json::parse(slurp(suite / "baselines" / "drained.json"));
     b["summary"]["q_peak_kPa"]["rel"] = -1;
@@ -201,6 +210,6 @@ TEST_CASE("vsl regress: bad suites are errors naming the file and the field",
     CHECK(has(r.err, "sample.id"));
 
     CHECK(regress(dir, "").code == 2);
-    CHECK(regress(dir, "'" + dir.file("nowhere") + "'").code == 2);
+    CHECK(regress(dir, quoted(dir.file("nowhere"))).code == 2);
     CHECK(regress(dir, arg + " --only nosuch").code == 2);
 }
