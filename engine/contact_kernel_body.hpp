@@ -146,6 +146,16 @@ struct Entry {
     double dx, dy, dz, dist2, ri, rj, r_mean;
     Index c, i, j, from;
 };
+/// The branch vector from particle i to the image of j (j's position plus the cell shift), and
+/// its squared length.
+struct Branch {
+    double dx, dy, dz, dist2;
+};
+inline Branch branch(const Vec3& pi, const Vec3& pj, const Vec3& shift) {
+    const double dx = pj[0] - pi[0] + shift[0], dy = pj[1] - pi[1] + shift[1],
+                 dz = pj[2] - pi[2] + shift[2];
+    return {dx, dy, dz, dx * dx + dy * dy + dz * dz};
+}
 /// Touching contacts of one block, packed by the first pass (structure of arrays, padded to a
 /// whole number of packs by repeating the last entry). Their particles and radii are read by
 /// slot (ContactList::slot_i ...), which matches the list once the slots have moved; `c` is
@@ -322,23 +332,6 @@ struct ContactKernel<VSL_KERNEL_LANES> {
 
                 // Pass 1: contact test; contacts that open or form; the list of touching ones.
                 // A contact forms on overlap only; an adhesive one may then stretch (Eq. 11).
-                const auto geometry = [&](std::size_t c) {
-                    detail::Entry e;
-                    e.c = static_cast<Index>(c);
-                    e.i = pair_i[c];
-                    e.j = pair_j[c];
-                    e.ri = radius[e.i];
-                    e.rj = radius[e.j];
-                    e.r_mean = r_mean_c[c];
-                    const Vec3& sh = shift_vec[pair_shift[c]];
-                    const Vec3& pi_ = pos[e.i];
-                    const Vec3& pj = pos[e.j];
-                    e.dx = pj[0] - pi_[0] + sh[0];
-                    e.dy = pj[1] - pi_[1] + sh[1];
-                    e.dz = pj[2] - pi_[2] + sh[2];
-                    e.dist2 = e.dx * e.dx + e.dy * e.dy + e.dz * e.dz;
-                    return e;
-                };
                 // Whether a pair at or beyond contact (delta < 0) opens (Eq. 11): then it is
                 // taken out, with the elastic energy it stored counted as lost.
                 const auto opens = [&](const detail::Entry& e, double delta) {
@@ -374,12 +367,8 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 const double* const slot_r_mean = C.slot_r_mean.data();
                 for (std::size_t k = 0; k < was_touching; ++k) {
                     const std::size_t s = base + k;
-                    const Vec3& sh = shift_vec[slot_shift[s]];
-                    const Vec3& pi_ = pos[slot_i[s]];
-                    const Vec3& pj = pos[slot_j[s]];
-                    const double dx = pj[0] - pi_[0] + sh[0], dy = pj[1] - pi_[1] + sh[1],
-                                 dz = pj[2] - pi_[2] + sh[2];
-                    const double dist2 = dx * dx + dy * dy + dz * dz;
+                    const auto [dx, dy, dz, dist2] =
+                        detail::branch(pos[slot_i[s]], pos[slot_j[s]], shift_vec[slot_shift[s]]);
                     const double rsum = slot_ri[s] + slot_rj[s];
                     if (!(dist2 < rsum * rsum * (1 - 1e-9))) {
                         const double delta = rsum - std::sqrt(dist2);
@@ -435,16 +424,11 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     }
                     for (; due != 0; due &= due - 1) {
                         const std::size_t k = k0 + static_cast<std::size_t>(__builtin_ctzll(due));
-                        // The geometry of geometry(), inline: this loop runs over most pairs.
                         const std::size_t c = static_cast<std::size_t>(apart[k]);
                         const Index i = pair_i[c], j = pair_j[c];
                         const double rsum = radius[i] + radius[j];
-                        const Vec3& sh = shift_vec[pair_shift[c]];
-                        const Vec3& pi_ = pos[i];
-                        const Vec3& pj = pos[j];
-                        const double dx = pj[0] - pi_[0] + sh[0], dy = pj[1] - pi_[1] + sh[1],
-                                     dz = pj[2] - pi_[2] + sh[2];
-                        const double dist2 = dx * dx + dy * dy + dz * dz;
+                        const auto [dx, dy, dz, dist2] =
+                            detail::branch(pos[i], pos[j], shift_vec[pair_shift[c]]);
                         if (dist2 >= rsum * rsum) { // NaN goes on
                             if (dist2 > (rsum + horizon) * (rsum + horizon)) {
                                 const double dist = std::sqrt(dist2), gap = dist - rsum;
@@ -453,11 +437,13 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                             }
                             continue;
                         }
-                        detail::Entry e = geometry(c);
-                        e.from = -1;
+                        const detail::Entry e{
+                            dx,        dy,        dz,          dist2,
+                            radius[i], radius[j], r_mean_c[c], static_cast<Index>(c),
+                            i,         j,         -1};
                         // Rounding may still put it at delta < 0, where it does not form unless
                         // adhesion holds it.
-                        const double delta = rsum - std::sqrt(e.dist2);
+                        const double delta = rsum - std::sqrt(dist2);
                         if (delta < 0 && opens(e, delta)) continue;
                         touching[c] = 1;
                         formed_at[begin + acc.formed++] = static_cast<Index>(c);
@@ -488,7 +474,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 if (moved) {
                     for (std::size_t k = detail::move_history(hist, base, a); k < a.size; ++k)
                         C.place(base + k, static_cast<std::size_t>(a.c[k]), radius);
-                    C.pad_slots(b);
+                    C.pad_slots(b, radius);
                     C.edit_apart(b, formed_places, opened_pairs);
                 }
                 for (std::size_t k = a.size; a.size > 0 && k % W != 0; ++k) {
@@ -619,9 +605,9 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     max_overlap = detail::pmax_of(max_overlap, overlap);
                     detail::store_rows(hist, s0, 0, ft);
                     if constexpr (Rolling) detail::store_rows(hist, s0, 3, mr);
-                    detail::store_outputs(out, s0, 0, f);
-                    detail::store_outputs(out, s0, 3, ti);
-                    detail::store_outputs(out, s0, 6, tj);
+                    detail::store_outputs(out, s0, out_force, f);
+                    detail::store_outputs(out, s0, out_torque_i, ti);
+                    detail::store_outputs(out, s0, out_torque_j, tj);
                 }
                 for (int l = 0; l < W; ++l)
                     acc.max_overlap = std::max(acc.max_overlap, max_overlap[l]);

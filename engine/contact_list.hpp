@@ -29,6 +29,10 @@ constexpr std::size_t history_at(std::size_t s, int row) {
 constexpr std::size_t output_at(std::size_t s, int row) {
     return (s >> 3) * (8 * output_rows) + 8 * static_cast<std::size_t>(row) + (s & 7);
 }
+/// The output rows: the force on i (x y z), then the torques on i and on j.
+constexpr int out_force = 0, out_torque_i = 3, out_torque_j = 6;
+/// The distance between two rows of one slot's outputs.
+constexpr std::size_t output_row_stride = output_at(0, 1) - output_at(0, 0);
 
 struct ContactList {
     std::vector<Index> i, j;
@@ -107,9 +111,9 @@ struct ContactList {
                 history[history_at(s, a)] = ft[c][a];
                 if (!mr.empty()) history[history_at(s, 3 + a)] = mr[c][a];
                 if (force) {
-                    outputs[output_at(s, a)] = (*force)[c][a];
-                    outputs[output_at(s, 3 + a)] = (*torque_i)[c][a];
-                    outputs[output_at(s, 6 + a)] = (*torque_j)[c][a];
+                    outputs[output_at(s, out_force + a)] = (*force)[c][a];
+                    outputs[output_at(s, out_torque_i + a)] = (*torque_i)[c][a];
+                    outputs[output_at(s, out_torque_j + a)] = (*torque_j)[c][a];
                 }
             }
         }
@@ -175,9 +179,9 @@ struct ContactList {
     // Per pair, zero for a pair that does not touch.
     Vec3 ft_of(std::size_t c) const { return history_row(c, 0); }
     Vec3 mr_of(std::size_t c) const { return history_row(c, 3); }
-    Vec3 force_of(std::size_t c) const { return output_row(c, 0); }
-    Vec3 torque_i_of(std::size_t c) const { return output_row(c, 3); }
-    Vec3 torque_j_of(std::size_t c) const { return output_row(c, 6); }
+    Vec3 force_of(std::size_t c) const { return output_row(c, out_force); }
+    Vec3 torque_i_of(std::size_t c) const { return output_row(c, out_torque_i); }
+    Vec3 torque_j_of(std::size_t c) const { return output_row(c, out_torque_j); }
     /// A per-pair copy of one of the above, for checkpoints and hashes.
     template <class Of>
     std::vector<Vec3> per_pair(Of of) const {
@@ -205,7 +209,7 @@ struct ContactList {
             const std::size_t base = b * slot_stride;
             for (std::size_t k = 0; k < static_cast<std::size_t>(slot_count[b]); ++k)
                 set_slot(base + k, static_cast<std::size_t>(slot_pair[base + k]), radius.data());
-            pad_slots(b);
+            pad_slots(b, radius.data());
         }
     }
     /// Slot s now holds pair c (the kernel, after a block's slots moved): the pair's slot, its
@@ -232,19 +236,13 @@ struct ContactList {
         slot_rj[s] = radius[j[c]];
         slot_r_mean[s] = r_mean[c];
     }
-    /// Repeats block b's last slot in the next ones, up to a whole pack of 8.
-    void pad_slots(std::size_t b) {
+    /// Repeats block b's last slot's constants in the next slots, up to a whole pack of 8.
+    void pad_slots(std::size_t b, const double* radius) {
         const auto count = static_cast<std::size_t>(slot_count[b]);
         if (count == 0) return;
         const std::size_t last = b * slot_stride + count - 1;
-        for (std::size_t s = last + 1; (s - b * slot_stride) % 8 != 0; ++s) {
-            slot_i[s] = slot_i[last];
-            slot_j[s] = slot_j[last];
-            slot_shift[s] = slot_shift[last];
-            slot_ri[s] = slot_ri[last];
-            slot_rj[s] = slot_rj[last];
-            slot_r_mean[s] = slot_r_mean[last];
-        }
+        for (std::size_t s = last + 1; (s - b * slot_stride) % 8 != 0; ++s)
+            set_slot(s, static_cast<std::size_t>(slot_pair[last]), radius);
     }
 
     Vec3 history_row(std::size_t c, int row) const {
@@ -276,7 +274,8 @@ struct ContactList {
         outs[k] = out_entry(e);
         ++touching_count[p];
     }
-    /// For adjacency entry e (pair e >> 1, side e & 1): 2 (offset of the pair's outputs) + side.
+    /// For adjacency entry e (pair e >> 1, side e & 1): 2 (offset of the pair's first output
+    /// row) + side.
     Index out_entry(Index e) const {
         const auto s = static_cast<std::size_t>(slot_of[static_cast<std::size_t>(e >> 1)]);
         return static_cast<Index>(2 * output_at(s, 0)) + (e & 1);

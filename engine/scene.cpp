@@ -253,11 +253,13 @@ void Scene::integrate() {
                 auto add = [&](Index o) {
                     const Index side = o & 1;
                     const double sign = side_sign[side];
-                    const double* fc = out + (o >> 1);
-                    const double* tc = fc + 8 * (3 + 3 * side);
+                    constexpr std::size_t row = output_row_stride;
+                    const double* fc = out + (o >> 1) + row * out_force;
+                    const double* tc = out + (o >> 1) +
+                                       row * (out_torque_i + (out_torque_j - out_torque_i) * side);
                     for (int a = 0; a < 3; ++a) {
-                        f[a] += sign * fc[8 * a];
-                        t[a] += tc[8 * a];
+                        f[a] += sign * fc[row * a];
+                        t[a] += tc[row * a];
                     }
                 };
                 const Index first = adj_start[p];
