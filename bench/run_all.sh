@@ -26,6 +26,7 @@ exec > >(tee "$out") 2>&1
 
 date -u
 lscpu | grep 'Model name'
+bash "$here/host_info.sh"
 echo "# $(nproc) cores; uptime: $(uptime)"
 echo "# git: $(git -C "$root" rev-parse --short HEAD 2>/dev/null) ($(git -C "$root" status --porcelain engine 2>/dev/null | wc -l) changed files under engine/)"
 echo "# packing: $packing  steps: $steps"

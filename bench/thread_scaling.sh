@@ -28,6 +28,7 @@ exec > >(tee "$out") 2>&1
 
 date -u
 echo "# $cpu, $(nproc) vCPUs; uptime: $(uptime)"
+bash "$here/host_info.sh"
 echo "# git: $(git -C "$root" rev-parse --short HEAD 2>/dev/null); $rounds rounds of $steps steps"
 echo "# OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-(unset)} GOMP_SPINCOUNT=${GOMP_SPINCOUNT:-(unset)}"
 dt="$(python3 "$here/peers/peerlib.py" dt "$packing")"
