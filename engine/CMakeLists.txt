@@ -3,3 +3,9 @@ add_library(vsl_engine STATIC ${VSL_ENGINE_SOURCES})
 target_include_directories(vsl_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vsl_engine PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 target_compile_options(vsl_engine PRIVATE -O3)
+# Instruction scheduling before register allocation (off by default on x86), aware of register
+# pressure: the contact law's pack (some 500 instructions) is longer than the out-of-order
+# window, so the order in which its independent chains are issued shows. Paired, pinned A/B on
+# an AVX2 host (Zen 3, bench/ab_pinned.sh, 12 rounds): kernel/integrate 0.974, lower in 9 of
+# 12 rounds. Scheduling reorders, it does not change one rounding: the bits are the same.
+target_compile_options(vsl_engine PRIVATE -fschedule-insns -fsched-pressure)
