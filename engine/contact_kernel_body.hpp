@@ -195,12 +195,48 @@ struct ActiveList {
     }
 };
 
-/// Fills a.motion for the first n slots from base (the slots in their final places): one
-/// double at a time, long before pass 2 reads them back a pack at a time, so that no wide load
-/// waits on the narrow stores. Measured against AVX-512 gathers in pass 2, which cost more.
+#if VSL_KERNEL_LANES >= 4
+/// The records rec[idx[0..3]] as an x, a y and a z pack: each record's three doubles in one
+/// masked load (the fourth lane is not read, so an array's last record is safe), turned by two
+/// unpacks and two lane swaps.
+template <class I>
+inline void load_xyz4(const Vec3* rec, const I* idx, __m256d& x, __m256d& y, __m256d& z) {
+    const __m256i first3 = _mm256_setr_epi64x(-1, -1, -1, 0);
+    const __m256d r0 = _mm256_maskload_pd(rec[idx[0]].data(), first3);
+    const __m256d r1 = _mm256_maskload_pd(rec[idx[1]].data(), first3);
+    const __m256d r2 = _mm256_maskload_pd(rec[idx[2]].data(), first3);
+    const __m256d r3 = _mm256_maskload_pd(rec[idx[3]].data(), first3);
+    const __m256d xz01 = _mm256_unpacklo_pd(r0, r1), y01 = _mm256_unpackhi_pd(r0, r1);
+    const __m256d xz23 = _mm256_unpacklo_pd(r2, r3), y23 = _mm256_unpackhi_pd(r2, r3);
+    x = _mm256_permute2f128_pd(xz01, xz23, 0x20);
+    y = _mm256_permute2f128_pd(y01, y23, 0x20);
+    z = _mm256_permute2f128_pd(xz01, xz23, 0x31);
+}
+#endif
+
+/// Fills a.motion for the first n slots from base (the slots in their final places), long
+/// before pass 2 reads them back a pack at a time. Measured against AVX-512 gathers in pass 2,
+/// which cost more.
+///
+/// With AVX2 (and AVX-512, which implies it) four contacts at a time (load_xyz4) and three
+/// stores instead of twelve. Against one double at a time, on Zen 3: kernel/integrate 0.956,
+/// lower in 15 of 16 paired rounds (bench/ab_pinned.sh).
 inline void copy_motion(ActiveList& a, std::size_t n, std::size_t base, const Index* slot_i,
                         const Index* slot_j, const Vec3* vel, const Vec3* angvel) {
-    for (std::size_t k = 0; k < n; ++k) {
+    std::size_t k = 0;
+#if VSL_KERNEL_LANES >= 4
+    const Index* const who[4] = {slot_i + base, slot_j + base, slot_i + base, slot_j + base};
+    const Vec3* const from[4] = {vel, vel, angvel, angvel};
+    for (; k + 4 <= n; k += 4)
+        for (int v = 0; v < 4; ++v) {
+            __m256d x, y, z;
+            load_xyz4(from[v], who[v] + k, x, y, z);
+            _mm256_store_pd(a.motion[3 * v] + k, x);
+            _mm256_store_pd(a.motion[3 * v + 1] + k, y);
+            _mm256_store_pd(a.motion[3 * v + 2] + k, z);
+        }
+#endif
+    for (; k < n; ++k) {
         const Vec3* const from[4] = {vel + slot_i[base + k], vel + slot_j[base + k],
                                      angvel + slot_i[base + k], angvel + slot_j[base + k]};
         for (int v = 0; v < 4; ++v)
@@ -365,7 +401,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 const double* const slot_ri = C.slot_ri.data();
                 const double* const slot_rj = C.slot_rj.data();
                 const double* const slot_r_mean = C.slot_r_mean.data();
-                for (std::size_t k = 0; k < was_touching; ++k) {
+                const auto visit = [&](std::size_t k) {
                     const std::size_t s = base + k;
                     const auto [dx, dy, dz, dist2] =
                         detail::branch(pos[slot_i[s]], pos[slot_j[s]], shift_vec[slot_shift[s]]);
@@ -386,7 +422,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                                                   static_cast<Index>(s)};
                             if (opens(e, delta)) {
                                 moved = true;
-                                continue;
+                                return;
                             }
                         }
                     }
@@ -396,7 +432,42 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     a.dist2[listed] = dist2;
                     a.from[listed] = static_cast<Index>(s);
                     ++listed;
+                };
+                std::size_t k = 0;
+#if VSL_KERNEL_LANES >= 4
+                // Four at a time, by the same operations as branch() lane by lane; four that all
+                // stay below the bound (nearly always) go to the list at once, the others one by
+                // one.
+                for (; k + 4 <= was_touching; k += 4) {
+                    const std::size_t s = base + k;
+                    __m256d xi, yi, zi, xj, yj, zj, sx, sy, sz;
+                    detail::load_xyz4(pos, slot_i + s, xi, yi, zi);
+                    detail::load_xyz4(pos, slot_j + s, xj, yj, zj);
+                    detail::load_xyz4(shift_vec, slot_shift + s, sx, sy, sz);
+                    const __m256d dx = _mm256_add_pd(_mm256_sub_pd(xj, xi), sx),
+                                  dy = _mm256_add_pd(_mm256_sub_pd(yj, yi), sy),
+                                  dz = _mm256_add_pd(_mm256_sub_pd(zj, zi), sz);
+                    const __m256d dist2 =
+                        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                      _mm256_mul_pd(dz, dz));
+                    const __m256d rsum =
+                        _mm256_add_pd(_mm256_loadu_pd(slot_ri + s), _mm256_loadu_pd(slot_rj + s));
+                    const __m256d bound =
+                        _mm256_mul_pd(_mm256_mul_pd(rsum, rsum), _mm256_set1_pd(1 - 1e-9));
+                    if (_mm256_movemask_pd(_mm256_cmp_pd(dist2, bound, _CMP_LT_OQ)) != 15) {
+                        for (std::size_t l = 0; l < 4; ++l) visit(k + l);
+                        continue;
+                    }
+                    _mm256_storeu_pd(a.dx + listed, dx);
+                    _mm256_storeu_pd(a.dy + listed, dy);
+                    _mm256_storeu_pd(a.dz + listed, dz);
+                    _mm256_storeu_pd(a.dist2 + listed, dist2);
+                    for (std::size_t l = 0; l < 4; ++l)
+                        a.from[listed + l] = static_cast<Index>(s + l);
+                    listed += 4;
                 }
+#endif
+                for (; k < was_touching; ++k) visit(k);
                 // The pairs apart: a contact forms on overlap (rare; taken in below). One whose
                 // deadlines have not passed cannot touch yet (Scene::moved_sum_) and is skipped.
                 // Contacts that form, and their places in the list of pairs apart (rare: an
