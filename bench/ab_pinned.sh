@@ -4,7 +4,7 @@
 # Prints the contact kernel and integrate times (us/step) and their total for each run, then
 # each build's medians and the median over rounds of NEW/OLD (each round's two runs are
 # neighbours in time, so the ratio cancels most of the host's drift), with the number of rounds
-# NEW was faster; the order alternates round by round. The two vCPUs of these machines can differ by 40 % in speed for minutes at a
+# NEW was faster. The two vCPUs of these machines can differ by 40 % in speed for minutes at a
 # time, so a comparison across them, or one run after another on whichever vCPU the scheduler
 # picks, measures the host more than the change. STEPS (default 1000) sets the run length.
 set -euo pipefail
@@ -19,8 +19,8 @@ log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 echo "# $(date -u +%F' '%H:%M) vCPU $cpu, dt $dt, $steps steps, full model, 1 thread"
 for r in $(seq "$rounds"); do
-    # Odd rounds run old first, even rounds new first: the second run of a round was up to
-    # 5 % slower than the first for the same code, which a fixed order would put on new.
+    # Odd rounds run old first, even rounds new first: in A/A runs one place in the round ran
+    # up to 5 % faster or slower than the other for a while, which a fixed order puts on new.
     order="old new"
     [ $((r % 2)) -eq 0 ] && order="new old"
     for role in $order; do

@@ -6,6 +6,7 @@ target_compile_options(vsl_engine PRIVATE -O3)
 # Instruction scheduling before register allocation (off by default on x86), aware of register
 # pressure: the contact law's pack (some 500 instructions) is longer than the out-of-order
 # window, so the order in which its independent chains are issued shows. Paired, pinned A/B on
-# an AVX2 host (Zen 3, bench/ab_pinned.sh, 12 rounds): kernel/integrate 0.974, lower in 9 of
-# 12 rounds. Scheduling reorders, it does not change one rounding: the bits are the same.
+# an AVX2 host (Zen 3, bench/ab_pinned.sh, 12 rounds, with load_xyz4 in both builds): kernel
+# 0.917, lower in 11 of 12 rounds; integrate 0.984. Scheduling reorders, it does not change one
+# rounding: the bits are the same.
 target_compile_options(vsl_engine PRIVATE -fschedule-insns -fsched-pressure)

@@ -4,10 +4,11 @@
 // a scene without rolling, stress-dependent friction, adhesion or energy tracking compiles a
 // kernel without them. The kernel is chosen once per parameter change, never per contact.
 //
-// Each block of pairs is done in two passes. The first, scalar, tests the block's touching
-// contacts (from their slots, contact_list.hpp) and opens those that break (Eq. 11), then tests
-// its pairs apart for a contact that forms, skipping those whose deadlines say they cannot touch
-// yet; it packs the touching ones, in pair order, into a short list with their branch vector.
+// Each block of pairs is done in two passes. The first tests the block's touching contacts
+// (from their slots, contact_list.hpp; four at a time with AVX2, each lane as the scalar test)
+// and opens those that break (Eq. 11), then tests its pairs apart for a contact that forms,
+// skipping those whose deadlines say they cannot touch yet; it packs the touching ones, in pair
+// order, into a short list with their branch vector.
 // The second runs the law on that list a few contacts at a time, one per lane of a SIMD pack
 // (GCC vector extensions), loading and storing history and outputs a pack at a time. Each lane
 // does exactly the IEEE operations of the scalar law in the same order; the block's stress is

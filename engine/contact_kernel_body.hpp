@@ -393,6 +393,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 // the bound keeps delta > 0: sqrt(dist2), rounded, is below rsum (the margin is
                 // millions of times the rounding of either side), so its distance waits for
                 // pass 2, a pack at a time; one above it may open.
+                constexpr double stays_below = 1 - 1e-9; // of rsum^2: the bound on dist2
                 std::size_t listed = 0; // a local: as a member of `a` it went through memory
                 const std::size_t was_touching = static_cast<std::size_t>(C.slot_count[b]);
                 const Index* const slot_i = C.slot_i.data();
@@ -406,7 +407,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     const auto [dx, dy, dz, dist2] =
                         detail::branch(pos[slot_i[s]], pos[slot_j[s]], shift_vec[slot_shift[s]]);
                     const double rsum = slot_ri[s] + slot_rj[s];
-                    if (!(dist2 < rsum * rsum * (1 - 1e-9))) {
+                    if (!(dist2 < rsum * rsum * stays_below)) {
                         const double delta = rsum - std::sqrt(dist2);
                         if (delta < 0) {
                             const detail::Entry e{dx,
@@ -453,7 +454,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     const __m256d rsum =
                         _mm256_add_pd(_mm256_loadu_pd(slot_ri + s), _mm256_loadu_pd(slot_rj + s));
                     const __m256d bound =
-                        _mm256_mul_pd(_mm256_mul_pd(rsum, rsum), _mm256_set1_pd(1 - 1e-9));
+                        _mm256_mul_pd(_mm256_mul_pd(rsum, rsum), _mm256_set1_pd(stays_below));
                     if (_mm256_movemask_pd(_mm256_cmp_pd(dist2, bound, _CMP_LT_OQ)) != 15) {
                         for (std::size_t l = 0; l < 4; ++l) visit(k + l);
                         continue;
