@@ -199,8 +199,10 @@ struct ActiveList {
 /// The records rec[idx[0..3]] as an x, a y and a z pack: each record's three doubles in one
 /// masked load (the fourth lane is not read, so an array's last record is safe), turned by two
 /// unpacks and two lane swaps.
+/// Four doubles, as __m256d without its may_alias attribute, which a template argument drops.
+using P4 = double __attribute__((vector_size(32)));
 template <class I>
-inline void load_xyz4(const Vec3* rec, const I* idx, __m256d& x, __m256d& y, __m256d& z) {
+inline V3<P4> load_xyz4(const Vec3* rec, const I* idx) {
     const __m256i first3 = _mm256_setr_epi64x(-1, -1, -1, 0);
     const __m256d r0 = _mm256_maskload_pd(rec[idx[0]].data(), first3);
     const __m256d r1 = _mm256_maskload_pd(rec[idx[1]].data(), first3);
@@ -208,9 +210,8 @@ inline void load_xyz4(const Vec3* rec, const I* idx, __m256d& x, __m256d& y, __m
     const __m256d r3 = _mm256_maskload_pd(rec[idx[3]].data(), first3);
     const __m256d xz01 = _mm256_unpacklo_pd(r0, r1), y01 = _mm256_unpackhi_pd(r0, r1);
     const __m256d xz23 = _mm256_unpacklo_pd(r2, r3), y23 = _mm256_unpackhi_pd(r2, r3);
-    x = _mm256_permute2f128_pd(xz01, xz23, 0x20);
-    y = _mm256_permute2f128_pd(y01, y23, 0x20);
-    z = _mm256_permute2f128_pd(xz01, xz23, 0x31);
+    return {_mm256_permute2f128_pd(xz01, xz23, 0x20), _mm256_permute2f128_pd(y01, y23, 0x20),
+            _mm256_permute2f128_pd(xz01, xz23, 0x31)};
 }
 #endif
 
@@ -229,11 +230,10 @@ inline void copy_motion(ActiveList& a, std::size_t n, std::size_t base, const In
     const Vec3* const from[4] = {vel, vel, angvel, angvel};
     for (; k + 4 <= n; k += 4)
         for (int v = 0; v < 4; ++v) {
-            __m256d x, y, z;
-            load_xyz4(from[v], who[v] + k, x, y, z);
-            _mm256_store_pd(a.motion[3 * v] + k, x);
-            _mm256_store_pd(a.motion[3 * v + 1] + k, y);
-            _mm256_store_pd(a.motion[3 * v + 2] + k, z);
+            const V3<P4> m = load_xyz4(from[v], who[v] + k);
+            _mm256_store_pd(a.motion[3 * v] + k, m.x);
+            _mm256_store_pd(a.motion[3 * v + 1] + k, m.y);
+            _mm256_store_pd(a.motion[3 * v + 2] + k, m.z);
         }
 #endif
     for (; k < n; ++k) {
@@ -441,27 +441,21 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 // one.
                 for (; k + 4 <= was_touching; k += 4) {
                     const std::size_t s = base + k;
-                    __m256d xi, yi, zi, xj, yj, zj, sx, sy, sz;
-                    detail::load_xyz4(pos, slot_i + s, xi, yi, zi);
-                    detail::load_xyz4(pos, slot_j + s, xj, yj, zj);
-                    detail::load_xyz4(shift_vec, slot_shift + s, sx, sy, sz);
-                    const __m256d dx = _mm256_add_pd(_mm256_sub_pd(xj, xi), sx),
-                                  dy = _mm256_add_pd(_mm256_sub_pd(yj, yi), sy),
-                                  dz = _mm256_add_pd(_mm256_sub_pd(zj, zi), sz);
-                    const __m256d dist2 =
-                        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                      _mm256_mul_pd(dz, dz));
-                    const __m256d rsum =
-                        _mm256_add_pd(_mm256_loadu_pd(slot_ri + s), _mm256_loadu_pd(slot_rj + s));
-                    const __m256d bound =
-                        _mm256_mul_pd(_mm256_mul_pd(rsum, rsum), _mm256_set1_pd(stays_below));
+                    // As branch(): (pj - pi) + shift, and x, y, z summed left to right.
+                    const detail::V3<detail::P4> d =
+                        (detail::load_xyz4(pos, slot_j + s) - detail::load_xyz4(pos, slot_i + s)) +
+                        detail::load_xyz4(shift_vec, slot_shift + s);
+                    const detail::P4 dist2 = detail::dot(d, d);
+                    const detail::P4 rsum =
+                        _mm256_loadu_pd(slot_ri + s) + _mm256_loadu_pd(slot_rj + s);
+                    const detail::P4 bound = rsum * rsum * stays_below;
                     if (_mm256_movemask_pd(_mm256_cmp_pd(dist2, bound, _CMP_LT_OQ)) != 15) {
                         for (std::size_t l = 0; l < 4; ++l) visit(k + l);
                         continue;
                     }
-                    _mm256_storeu_pd(a.dx + listed, dx);
-                    _mm256_storeu_pd(a.dy + listed, dy);
-                    _mm256_storeu_pd(a.dz + listed, dz);
+                    _mm256_storeu_pd(a.dx + listed, d.x);
+                    _mm256_storeu_pd(a.dy + listed, d.y);
+                    _mm256_storeu_pd(a.dz + listed, d.z);
                     _mm256_storeu_pd(a.dist2 + listed, dist2);
                     for (std::size_t l = 0; l < 4; ++l)
                         a.from[listed + l] = static_cast<Index>(s + l);
