@@ -40,6 +40,13 @@
 #pragma GCC diagnostic pop
 #endif
 
+// Marks pass 2's loop body for llvm-mca (bench/mca_law.sh), in the build of that script only.
+#ifdef VSL_MCA
+#define VSL_MCA_MARK(what) asm volatile("# LLVM-MCA-" what " law")
+#else
+#define VSL_MCA_MARK(what)
+#endif
+
 #ifdef __AVX__
 #define VSL_KERNEL_BASE_LANES 4
 #else

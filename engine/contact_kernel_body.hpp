@@ -561,6 +561,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                 Pd stress[stress_packs][3][3] = {};
                 Pd max_overlap{};
                 for (std::size_t k0 = 0; k0 < a.size; k0 += W) {
+                    VSL_MCA_MARK("BEGIN");
                     const int count = static_cast<int>(std::min<std::size_t>(W, a.size - k0));
                     const PV d{detail::load(a.dx + k0), detail::load(a.dy + k0),
                                detail::load(a.dz + k0)};
@@ -674,6 +675,7 @@ struct ContactKernel<VSL_KERNEL_LANES> {
                     detail::store_outputs(out, s0, out_force, f);
                     detail::store_outputs(out, s0, out_torque_i, ti);
                     detail::store_outputs(out, s0, out_torque_j, tj);
+                    VSL_MCA_MARK("END");
                 }
                 for (int l = 0; l < W; ++l)
                     acc.max_overlap = std::max(acc.max_overlap, max_overlap[l]);

@@ -1,0 +1,54 @@
+#!/bin/bash
+# The law's loop (pass 2 of the contact kernel: AVX2, full model, no energy tracking) through
+# llvm-mca, a static model of one CPU's pipelines: a cost estimate that the host's noise does
+# not move, for changes too small for bench/ab_pinned.sh to tell apart.
+#   bash bench/mca_law.sh [SOURCE_ROOT]       (default: this checkout; MCPU=znver3 by default)
+# Needs llvm-mca (Debian: apt-get install llvm). It compiles the one kernel with the engine's
+# flags and VSL_MCA, which brackets the loop body with llvm-mca's region markers, and prints the
+# loop's instructions, the model's cycles per pack, and the pressure on the FP pipes with the
+# multiplies, divisions and square roots that load them. The model runs every instruction
+# between the markers, branches' rare sides included, and knows nothing of cache misses: use it
+# to compare two versions of the loop, not to predict a time.
+set -euo pipefail
+root=$(cd "${1:-$(dirname "$0")/..}" && pwd)
+mcpu=${MCPU:-znver3}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cat >"$work/law.cpp" <<'CPP'
+#include "engine/contact_kernel.hpp"
+namespace vsl {
+template void ContactKernel<4>::compute_forces<true, true, false, false>(Scene&, bool);
+}
+CPP
+g++ -S -o "$work/law.s" -O3 -DNDEBUG -DVSL_MCA -ffp-contract=off -fschedule-insns \
+    -fsched-pressure -fopenmp -std=c++20 -I"$root" -isystem /usr/include/eigen3 "$work/law.cpp"
+# The region alone, without assembler directives and labels.
+awk '/LLVM-MCA-BEGIN/ {f = 1} f {print} /LLVM-MCA-END/ {f = 0}' "$work/law.s" |
+    grep -v -e '^[[:space:]]*\.' -e '^#APP' -e '^#NO_APP' -e '^[^[:space:]#].*:$' >"$work/region.s"
+n=$(grep -c -v -e 'LLVM-MCA' -e '^[[:space:]]*$' "$work/region.s")
+[ "$n" -gt 0 ] || { echo "no region between the markers in $root" >&2; exit 1; }
+iters=200
+llvm-mca -mcpu="$mcpu" -iterations=$iters -resource-pressure "$work/region.s" >"$work/mca.txt"
+python3 - "$work/mca.txt" "$n" "$iters" "$mcpu" "$root" <<'PY'
+import re, sys
+text = open(sys.argv[1]).read()
+n, iters, mcpu, root = int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], sys.argv[5]
+cycles = int(re.search(r"Total Cycles:\s+(\d+)", text).group(1))
+names = dict(re.findall(r"^\[([\d.]+)\]\s+-\s+(\S+)", text, re.M))
+head = re.search(r"Resource pressure per iteration:\n(.*)\n(.*)\n", text)
+cols = re.findall(r"\[([\d.]+)\]", head.group(1))
+pressure = dict(zip(cols, head.group(2).split()))
+print(f"# {root}, llvm-mca -mcpu={mcpu}, pass 2 of ContactKernel<4> (full model)")
+print(f"instructions a pack      {n}")
+print(f"model cycles a pack      {cycles / iters:.1f}")
+for c in cols:
+    if names.get(c, "").startswith("Zn3FPP") or names.get(c, "").startswith("Zn4FPP"):
+        print(f"pressure {names[c]:<15} {pressure[c]}")
+by = re.search(r"Resource pressure by instruction:\n(.*)", text, re.S).group(1)
+count = {}
+for line in by.splitlines():
+    m = re.search(r"\s(v(?:mul|div|sqrt)p[ds])\s", line)
+    if m:
+        count[m.group(1)] = count.get(m.group(1), 0) + 1
+print("multiplies, divisions, square roots: " + ", ".join(f"{k} {v}" for k, v in sorted(count.items())))
+PY
