@@ -4,7 +4,7 @@
 # not move, for changes too small for bench/ab_pinned.sh to tell apart.
 #   bash bench/mca_law.sh [SOURCE_ROOT]       (default: this checkout; MCPU=znver3 by default)
 # Needs llvm-mca (Debian: apt-get install llvm). It compiles the one kernel with the engine's
-# flags and VSL_MCA, which brackets the loop body with llvm-mca's region markers, and prints the
+# flags (its compile command from CMake) and VSL_MCA, which brackets the loop body with llvm-mca's region markers, and prints the
 # loop's instructions, the model's cycles per pack, and the pressure on the FP pipes with the
 # multiplies, divisions and square roots that load them. The model runs every instruction
 # between the markers, branches' rare sides included, and knows nothing of cache misses: use it
@@ -20,8 +20,26 @@ namespace vsl {
 template void ContactKernel<4>::compute_forces<true, true, false, false>(Scene&, bool);
 }
 CPP
-g++ -S -o "$work/law.s" -O3 -DNDEBUG -DVSL_MCA -ffp-contract=off -fschedule-insns \
-    -fsched-pressure -fopenmp -std=c++20 -I"$root" -isystem /usr/include/eigen3 "$work/law.cpp"
+# The engine's compile command for scene.cpp (which includes the kernel), from a Release
+# configure of the tree, with law.cpp compiled to assembly in its place.
+cmake -S "$root" -B "$work/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
+    >/dev/null
+python3 - "$work" <<'PY'
+import json, shlex, subprocess, sys
+work = sys.argv[1]
+entry = next(e for e in json.load(open(f"{work}/build/compile_commands.json"))
+             if e["file"].endswith("engine/scene.cpp"))
+argv, keep, skip = shlex.split(entry["command"]), [], False
+for a in argv:
+    if skip:
+        skip = False
+    elif a in ("-o", "-c"):
+        skip = True
+    else:
+        keep.append(a)
+subprocess.run(keep + ["-DVSL_MCA", "-S", "-o", f"{work}/law.s", f"{work}/law.cpp"],
+               cwd=entry["directory"], check=True)
+PY
 # The region alone, without assembler directives and labels.
 awk '/LLVM-MCA-BEGIN/ {f = 1} f {print} /LLVM-MCA-END/ {f = 0}' "$work/law.s" |
     grep -v -e '^[[:space:]]*\.' -e '^#APP' -e '^#NO_APP' -e '^[^[:space:]#].*:$' >"$work/region.s"
@@ -42,7 +60,7 @@ print(f"# {root}, llvm-mca -mcpu={mcpu}, pass 2 of ContactKernel<4> (full model)
 print(f"instructions a pack      {n}")
 print(f"model cycles a pack      {cycles / iters:.1f}")
 for c in cols:
-    if names.get(c, "").startswith("Zn3FPP") or names.get(c, "").startswith("Zn4FPP"):
+    if "FPP" in names.get(c, ""):
         print(f"pressure {names[c]:<15} {pressure[c]}")
 by = re.search(r"Resource pressure by instruction:\n(.*)", text, re.S).group(1)
 count = {}
