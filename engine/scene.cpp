@@ -11,12 +11,12 @@ namespace vsl {
 
 namespace {
 
-using KernelFn = void (*)(Scene&, bool);
+using KernelFn = ContactBlockSums (*)(const ContactStep&, std::size_t, std::size_t);
 
 template <int Lanes, int Bits>
 constexpr KernelFn kernel_for() {
-    return &ContactKernel<Lanes>::template compute_forces<(Bits & 1) != 0, (Bits & 2) != 0,
-                                                          (Bits & 4) != 0, (Bits & 8) != 0>;
+    return &ContactKernel<Lanes>::template block<(Bits & 1) != 0, (Bits & 2) != 0, (Bits & 4) != 0,
+                                                 (Bits & 8) != 0>;
 }
 
 template <int Lanes, int... Bits>
@@ -59,18 +59,19 @@ int simd_level() {
 struct KernelSet {
     const std::array<KernelFn, 16>& contact;
     std::array<MotionFn, 2> motion;
+    int level;
 };
 
 KernelSet kernels_for_cpu() {
 #ifdef VSL_HAVE_AVX2_KERNEL
     switch (simd_level()) {
     case 2:
-        return {avx512_kernels, motion_table<8>()};
+        return {avx512_kernels, motion_table<8>(), 2};
     case 1:
-        return {avx2_kernels, motion_table<4>()};
+        return {avx2_kernels, motion_table<4>(), 1};
     }
 #endif
-    return {base_kernels, motion_table<VSL_KERNEL_BASE_LANES>()};
+    return {base_kernels, motion_table<VSL_KERNEL_BASE_LANES>(), 0};
 }
 
 std::string join(const std::vector<std::string>& v) {
@@ -122,6 +123,12 @@ void Scene::select_kernel() {
     const KernelSet set = kernels_for_cpu();
     kernel_ = set.contact[bits];
     motion_ = set.motion[track_energy_ ? 1 : 0];
+    kernel_level_ = set.level;
+}
+
+const char* Scene::kernel_isa() const {
+    static constexpr const char* names[3] = {"base", "avx2", "avx512"};
+    return names[kernel_level_];
 }
 
 void Scene::set_contact_params(const ContactParams& p) {
@@ -155,11 +162,62 @@ void Scene::step() {
 }
 
 void Scene::compute_step_forces() {
-    kernel_(*this, true);
+    run_contact_kernel(true);
 }
 
 void Scene::compute_forces() {
-    kernel_(*this, false);
+    run_contact_kernel(false);
+}
+
+void Scene::run_contact_kernel(bool skip_by_deadline) {
+    ContactList& C = contacts;
+    const auto shifts = cell.shift_vectors();
+    auto& blocks = contact_blocks_;
+    const std::size_t nb = block_count(C.size());
+    // The cost of a block, for the threads' shares: its touching contacts (the law), and a
+    // little for its pairs apart (mostly skipped by their deadlines). Counts that change only
+    // when contacts form or open keep the shares, and so each thread's data, from moving
+    // between threads step after step, which costs more than a small imbalance when the
+    // threads' CPUs are far apart.
+    auto& cost = contact_cost_;
+    cost.resize(nb);
+    for (std::size_t b = 0; b < nb; ++b) cost[b] = C.slot_count[b] + 0.2 * C.apart_count[b];
+    blocks.assign(nb, ContactBlockSums{});
+    // Contacts that form are listed here, block b in its own range of pairs, so that the
+    // gather's lists of touching pairs can take them in after the pass.
+    formed_.resize(C.size());
+
+    ContactStep u;
+    u.vel_grad = cell.vel_grad;
+    u.dt = dt_;
+    u.params = &contact_;
+    u.pos = particles.pos.data();
+    u.vel = particles.vel.data();
+    u.angvel = particles.angvel.data();
+    u.radius = particles.radius.data();
+    u.shifts = shifts.data();
+    u.contacts = &C;
+    u.formed = formed_.data();
+    u.skip_by_deadline = skip_by_deadline;
+    u.last_move = last_move_;
+    u.moved_sum = moved_sum_;
+    u.affine_sum_exp = std::exp(affine_sum_);
+    const Kernel kernel = kernel_;
+    for_blocks(
+        C.size(), integrator_.threads,
+        [&](std::size_t b, std::size_t begin, std::size_t) { blocks[b] = kernel(u, b, begin); },
+        &cost, &contact_balance_);
+
+    StepSums sums;
+    for (const auto& b : blocks) {
+        for (std::size_t k = 0; k < b.formed; ++k) C.add_touching(formed_[b.begin + k]);
+        sums.stress_sum += b.stress;
+        sums.max_overlap_ratio = std::max(sums.max_overlap_ratio, b.max_overlap);
+        energy.sliding += b.sliding;
+        energy.rolling += b.rolling;
+        energy.broken += b.broken;
+    }
+    sums_ = sums;
 }
 
 void Scene::apply_controller() {

@@ -1,7 +1,8 @@
 #pragma once
 // A scene: spheres in a periodic deformable cell with the contact law of Sibille et al. (2021).
-// One step runs a fixed sequence (after LAMMPS' Verlet::run): controller -> neighbour check ->
-// contact forces -> integration -> cell update.
+// One step runs a fixed sequence (after LAMMPS' Verlet::run, Scene::step): neighbour check ->
+// contact forces -> controller (which sets the velocity gradient from the stress just computed)
+// -> integration -> cell update.
 #include "engine/cell.hpp"
 #include "engine/contact_list.hpp"
 #include "engine/contact_params.hpp"
@@ -44,9 +45,24 @@ struct ParticleBlockSums {
     double max_drift2 = 0, max_move2 = 0, damping = 0, kinetic_work = 0;
 };
 
-/// The contact law over the pair list, `Lanes` contacts at a time (contact_kernel.hpp).
-template <int Lanes>
-struct ContactKernel;
+/// What the contact kernel needs of the scene for one force computation, built by
+/// Scene::compute_forces: the kernel sees these and nothing else of the scene. It writes the
+/// contact list (touching flags, slots, history, outputs, the deadlines of the pairs apart) and
+/// the formed pairs; the block sums it returns are combined by the scene.
+struct ContactStep {
+    Mat3 vel_grad;
+    double dt;
+    const ContactParams* params;
+    const Vec3 *pos, *vel, *angvel;
+    const double* radius;
+    const Vec3* shifts; ///< Cell::shift_vectors, by shift index
+    ContactList* contacts;
+    Index* formed;         ///< contacts that formed, block b from its first pair (ContactBlockSums)
+    bool skip_by_deadline; ///< whether pairs apart whose deadlines have not passed are skipped
+    double last_move;      ///< the largest fluctuating displacement of the last step
+    double moved_sum;      ///< D and exp(A), the sums that the deadlines bound (Scene)
+    double affine_sum_exp;
+};
 
 /// What the particle update of one step needs (Scene::integrate): the velocity gradient, the
 /// affine map of the step, and the particle arrays as plain doubles (x, y, z per particle).
@@ -56,9 +72,6 @@ struct MotionStep {
     double *pos, *vel, *angvel, *drift;
     const double *force, *torque, *inv_mass, *inv_inertia;
 };
-/// The particle update for one instruction set (contact_kernel.hpp).
-template <int Lanes>
-struct MotionKernel;
 
 class Scene {
   public:
@@ -121,12 +134,18 @@ class Scene {
     double skin() const { return skin_; }
     double max_radius() const { return r_max_; }
 
+    /// The instruction set of the kernels the scene runs: "base" (the build's own), "avx2" or
+    /// "avx512" (VSL_SIMD and the CPU decide, see scene.cpp).
+    const char* kernel_isa() const;
+
     /// Serialisation hooks (checkpoint.cpp) need the private derived state.
     friend struct SceneAccess;
 
   private:
     void select_kernel();
     void check_inputs() const;
+    /// The contact kernel over all blocks of pairs, and the sums of its blocks in block order.
+    void run_contact_kernel(bool skip_by_deadline);
 
     ContactParams contact_;
     IntegratorParams integrator_;
@@ -154,14 +173,13 @@ class Scene {
     std::vector<Index> formed_;
     std::vector<ParticleBlockSums> particle_blocks_;
     RunBalance contact_balance_, particle_balance_; ///< the threads' shares (scheduling only)
-    /// The kernel for the scene's features; its flag says whether pairs apart whose deadlines
-    /// have not passed may be skipped (compute_step_forces) or not (compute_forces).
-    using Kernel = void (*)(Scene&, bool);
+    /// The contact kernel for the scene's features, one block of pairs (b, its first pair) a
+    /// call, and the particle update, one block of particles [begin, end) a call.
+    using Kernel = ContactBlockSums (*)(const ContactStep&, std::size_t, std::size_t);
     Kernel kernel_ = nullptr;
     using Motion = ParticleBlockSums (*)(const MotionStep&, std::size_t, std::size_t);
     Motion motion_ = nullptr;
-    template <int>
-    friend struct ContactKernel;
+    int kernel_level_ = 0; ///< 0, 1, 2: base, AVX2, AVX-512
 };
 
 } // namespace vsl
