@@ -4,9 +4,12 @@
 #include "engine/checkpoint.hpp"
 #include "engine/packing_io.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <map>
+#include <string>
+#include <vector>
 
 using namespace vsl;
 using namespace vsl::test;
@@ -68,13 +71,38 @@ TEST_CASE("1 and 2 threads give bit-identical states after 1000 steps", "[engine
 TEST_CASE("the kernel of each instruction set gives bit-identical states",
           "[engine][determinism]") {
     // VSL_SIMD caps the kernel's width: the build's own (base), AVX2, or the widest the CPU has
-    // (AVX-512 where present). On a CPU without them the scenes run the same kernel.
+    // (AVX-512 where present). A build with VSL_NATIVE=ON (whose own kernel is the widest) or a
+    // CPU without AVX2 runs the base kernel for every setting: then there is nothing to compare.
+    const auto set_simd = [](const char* simd) {
+        if (simd)
+            setenv("VSL_SIMD", simd, 1);
+        else
+            unsetenv("VSL_SIMD");
+    };
+    const auto isa_of = [&](const char* simd) {
+        set_simd(simd);
+        const std::string isa = loaded_scene(300, 1, true).kernel_isa();
+        unsetenv("VSL_SIMD");
+        return isa;
+    };
+    const std::string base_isa = isa_of("base");
+    std::vector<const char*> wider; // the settings that pick another kernel, one per kernel
+    std::vector<std::string> seen{base_isa};
+    for (const char* simd : {"avx2", static_cast<const char*>(nullptr)}) {
+        const std::string isa = isa_of(simd);
+        if (std::find(seen.begin(), seen.end(), isa) != seen.end()) continue;
+        seen.push_back(isa);
+        wider.push_back(simd);
+    }
+    if (wider.empty()) {
+        WARN("skipped: every VSL_SIMD setting runs the " << base_isa
+                                                         << " kernel on this build and CPU "
+                                                            "(VSL_NATIVE=ON, or no AVX2)");
+        return;
+    }
     for (double adhesion : {0.0, 1e4}) {
         auto make = [&](const char* simd) {
-            if (simd)
-                setenv("VSL_SIMD", simd, 1);
-            else
-                unsetenv("VSL_SIMD");
+            set_simd(simd);
             Scene s = loaded_scene(300, 1, true);
             ContactParams cp = s.contact_params();
             cp.sigma_adhesion = adhesion;
@@ -84,9 +112,10 @@ TEST_CASE("the kernel of each instruction set gives bit-identical states",
             return s;
         };
         const Scene base = make("base");
-        for (const char* simd : {"avx2", static_cast<const char*>(nullptr)}) {
+        for (const char* simd : wider) {
             const Scene s = make(simd);
-            INFO("adhesion " << adhesion << ", VSL_SIMD " << (simd ? simd : "unset"));
+            INFO("adhesion " << adhesion << ", VSL_SIMD " << (simd ? simd : "unset") << ", "
+                             << s.kernel_isa() << " against " << base.kernel_isa());
             CHECK(state_hash(s) == state_hash(base));
             CHECK(s.stress() == base.stress());
             CHECK(s.energy.sliding == base.energy.sliding);
