@@ -17,7 +17,9 @@ trap 'rm -rf "$work"' EXIT
 cat >"$work/law.cpp" <<'CPP'
 #include "engine/contact_kernel.hpp"
 namespace vsl {
-template void ContactKernel<4>::compute_forces<true, true, false, false>(Scene&, bool);
+template ContactBlockSums ContactKernel<4>::block<true, true, false, false>(const ContactStep&,
+                                                                             std::size_t,
+                                                                             std::size_t);
 }
 CPP
 # The engine's compile command for scene.cpp (which includes the kernel), from a Release

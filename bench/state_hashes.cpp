@@ -5,10 +5,10 @@
 //
 //   state_hashes [PACKING] [--steps N=300] [--cloud N=1500]
 //
-// Scenes: the packing (e.g. bench/peers/data/dense10k.txt, in the engine's space order, as bench_shear) at the
-// bench's strain rate, N steps; and a loose cloud compressed fast (density-scaled) until it
-// carries load and then further with energy tracking on, which exercises rebuilds, contacts
-// opening and closing, sliding and adhesive bonds. Each at 1 and 2 threads.
+// Scenes: the packing (e.g. bench/peers/data/dense10k.txt, in the engine's space order, as
+// bench_shear) at the bench's strain rate, N steps; and a loose cloud compressed fast
+// (density-scaled) until it carries load and then further with energy tracking on, which exercises
+// rebuilds, contacts opening and closing, sliding and adhesive bonds. Each at 1 and 2 threads.
 #include "engine/checkpoint.hpp"
 #include "engine/cloud.hpp"
 #include "engine/measure.hpp"
@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
     }
 
     if (cloud > 0) {
-        // Loaded state as in tests/engine/packing_test.cpp, then a further compression.
+        // Loaded state as in tests/engine/test_packing.cpp, then a further compression.
         vsl::Rng rng(7);
         const vsl::Packing p =
             vsl::random_cloud(cloud, vsl::SizeDistribution::hostun_rf(), 0.62, rng);

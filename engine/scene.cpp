@@ -42,17 +42,17 @@ constexpr std::array<MotionFn, 2> motion_table() {
 /// The widest instruction set the CPU runs, or no wider than VSL_SIMD asks: "base" (the
 /// build's own), "avx2" or "avx512": 0, 1 or 2. All give the same bits; the switch is there
 /// to show it.
-int simd_level() {
 #ifdef VSL_HAVE_AVX2_KERNEL
+int simd_level() {
     const char* simd = std::getenv("VSL_SIMD");
     const std::string cap = simd ? simd : "";
     if (cap != "base" && cap != "avx2" && __builtin_cpu_supports("avx512f") &&
         __builtin_cpu_supports("avx512dq"))
         return 2;
     if (cap != "base" && __builtin_cpu_supports("avx2")) return 1;
-#endif
     return 0;
 }
+#endif
 
 /// The kernels of one instruction set: the contact law for each feature combination and the
 /// particle update without and with energy tracking.

@@ -46,7 +46,7 @@ struct ParticleBlockSums {
 };
 
 /// What the contact kernel needs of the scene for one force computation, built by
-/// Scene::compute_forces: the kernel sees these and nothing else of the scene. It writes the
+/// Scene::run_contact_kernel: the kernel sees these and nothing else of the scene. It writes the
 /// contact list (touching flags, slots, history, outputs, the deadlines of the pairs apart) and
 /// the formed pairs; the block sums it returns are combined by the scene.
 struct ContactStep {

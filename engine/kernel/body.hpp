@@ -21,12 +21,15 @@ struct ContactKernel<VSL_KERNEL_LANES> {
         namespace detail = VSL_KERNEL_NS;
         using Law = detail::LawOf<Rolling, Eq4, Adhesion>;
         const Law law = Law::from(*u.params, u.dt);
+        // The sums in a local, not in the caller's return slot (memory that the kernel's stores
+        // might alias, as far as the compiler knows), copied out at the end.
         ContactBlockSums acc;
         acc.begin = begin;
         detail::ActiveList a;
         detail::pair_search<Energy>(law, u, b, begin, a, acc);
         detail::law_pass<Energy>(law, u, b, a, acc);
-        return acc;
+        ContactBlockSums sums = acc;
+        return sums;
     }
 };
 
