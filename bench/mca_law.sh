@@ -42,8 +42,29 @@ for a in argv:
 subprocess.run(keep + ["-DVSL_MCA", "-S", "-o", f"{work}/law.s", f"{work}/law.cpp"],
                cwd=entry["directory"], check=True)
 PY
-# The region alone, without assembler directives and labels.
-awk '/LLVM-MCA-BEGIN/ {f = 1} f {print} /LLVM-MCA-END/ {f = 0}' "$work/law.s" |
+# The region alone, without assembler directives and labels. GCC may lay the loop out rotated,
+# its END block (and the blocks before it) placed above BEGIN: then the region is BEGIN down to
+# the jump back up, followed by the blocks from the first label it jumps to up to END.
+python3 - "$work/law.s" <<'PY' |
+import re, sys
+lines = open(sys.argv[1]).read().splitlines()
+b = next(k for k, l in enumerate(lines) if "LLVM-MCA-BEGIN" in l)
+e = next(k for k, l in enumerate(lines) if "LLVM-MCA-END" in l)
+if b < e:
+    region = lines[b : e + 1]
+else:
+    at = {l[:-1]: k for k, l in enumerate(lines) if re.match(r"^\.L\w+:$", l)}
+    up, k = [], b
+    while True:
+        m = re.match(r"^\s+(j\w+)\s+(\.L\w+)$", lines[k])
+        if m and at.get(m.group(2), e + 1) <= e:
+            up.append(at[m.group(2)])
+            if m.group(1) == "jmp":
+                break
+        k += 1
+    region = lines[b : k + 1] + lines[min(up) : e + 1]
+print("\n".join(region))
+PY
     grep -v -e '^[[:space:]]*\.' -e '^#APP' -e '^#NO_APP' -e '^[^[:space:]#].*:$' >"$work/region.s"
 n=$(grep -c -v -e 'LLVM-MCA' -e '^[[:space:]]*$' "$work/region.s")
 [ "$n" -gt 0 ] || { echo "no region between the markers in $root" >&2; exit 1; }
