@@ -1,0 +1,223 @@
+#include "jobs/generation.hpp"
+
+#include "engine/checkpoint.hpp"
+#include "engine/cloud.hpp"
+#include "engine/measure.hpp"
+
+#include <algorithm>
+
+namespace vsl::jobs {
+
+namespace {
+
+/// The cloud: spheres of the size distribution at random in a cell at cloud_porosity, with the
+/// contact law of step 1 (mu = 0, adhesion sigma_A) and the cell strained at the reference rate.
+void make_cloud(JobContext& c, const GenerationSpec& g) {
+    Rng rng(g.seed);
+    const SizeDistribution psd =
+        g.psd.empty() ? SizeDistribution::hostun_rf() : SizeDistribution(g.psd);
+    Packing p;
+    try {
+        p = random_cloud(static_cast<std::size_t>(g.spheres), psd, g.cloud_porosity, rng);
+    } catch (const std::invalid_argument& e) {
+        throw JobError(std::string("generation: ") + e.what());
+    }
+    Cell cell;
+    cell.h = p.h;
+    cell.h_ref = p.h;
+    ContactParams cp = g.contact;
+    cp.use_constant_mu = true; // step 1: mu = 0
+    cp.constant_mu = 0.0;
+    cp.sigma_adhesion = g.adhesion;
+    try {
+        c.st.scene =
+            std::make_unique<Scene>(cell, p.positions, p.radii, cp, integrator_from(g.numerics));
+    } catch (const std::invalid_argument& e) {
+        throw JobError(std::string("generation: ") + e.what());
+    }
+    c.scene().rng = rng;
+    c.start_budget();
+    const double rate = reference_rate(g.numerics, c.scene(), g.p0);
+    c.vars().rate = rate;
+    c.vars().generation.n_start = porosity(c.scene());
+    c.scene().controller.enabled = true;
+    for (auto& a : c.scene().controller.axes) a = AxisControl::rate(rate);
+    add_generation_series(c);
+    c.st.phase = gen_compression;
+}
+
+void record_generation(JobContext& c, int step) {
+    const Scene& s = c.scene();
+    const Connectivity k = connectivity(s);
+    c.st.table("generation")
+        .add({double(step), s.time, porosity(s), mean_stress(s) / kPa, k.z, k.z_m,
+              s.contact_params().sigma_adhesion / kPa, unbalanced_force_ratio(s)});
+}
+
+void maybe_record_generation(JobContext& c, int step) {
+    if (c.scene().step_count % (chunk_steps * 20) == 0) record_generation(c, step);
+}
+
+/// Step 1: strain-controlled isotropic compression (mu = 0, adhesion on) until n <= n_t; the
+/// mean pressure may rise above p0 meanwhile.
+void compress_to_target_porosity(JobContext& c, const GenerationSpec& g) {
+    Scene& s = c.scene();
+    s.run(chunk_steps);
+    maybe_record_generation(c, 1);
+    const double n = porosity(s);
+    if (mean_stress(s) > 1000 * g.p0)
+        throw JobError("generation step 1: the mean stress exceeds 1000 p0 before reaching "
+                       "target_porosity (n = " +
+                       std::to_string(n) +
+                       "); target_porosity is below what this PSD can reach: raise it");
+    if (s.step_count > g.equilibrium.max_steps)
+        throw JobError("generation step 1 did not reach target_porosity within "
+                       "equilibrium.max_steps");
+    if (!(n <= g.target_porosity)) return; // (a NaN porosity goes on, to the watchdog)
+    record_generation(c, 1);
+    c.st.summary["step1"] = {{"n", n},
+                             {"p_kPa", mean_stress(s) / kPa},
+                             {"z", connectivity(s).z},
+                             {"steps", s.step_count}};
+    // Step 2: fixed volume, adhesion decreasing linearly over the time needed to strain the
+    // sample by 2 % at the reference rate.
+    for (auto& a : s.controller.axes) a = AxisControl::rate(0.0);
+    GenerationVars& v = c.vars().generation;
+    v.t2_start = s.time;
+    v.t2_duration = 0.02 / c.vars().rate;
+    c.start_budget();
+    c.st.phase =
+        g.adhesion > 0 && mean_stress(s) > g.p0 ? gen_adhesion_reduction : gen_consolidation;
+    if (c.st.phase == gen_consolidation) start_consolidation_to_p0(c, g);
+}
+
+/// Step 2: the adhesion falls linearly at fixed volume, and the mean pressure with it, until
+/// sigma_A = 0 or p = p0.
+void reduce_adhesion(JobContext& c, const GenerationSpec& g) {
+    Scene& s = c.scene();
+    const GenerationVars& v = c.vars().generation;
+    const double f = (s.time - v.t2_start) / v.t2_duration;
+    ContactParams cp = s.contact_params();
+    cp.sigma_adhesion = std::max(0.0, g.adhesion * (1 - f));
+    s.set_contact_params(cp);
+    s.run(chunk_steps);
+    maybe_record_generation(c, 2);
+    if (cp.sigma_adhesion == 0 || mean_stress(s) <= g.p0) {
+        record_generation(c, 2);
+        c.st.summary["step2"] = {{"sigma_A_end_kPa", cp.sigma_adhesion / kPa},
+                                 {"p_kPa", mean_stress(s) / kPa},
+                                 {"z", connectivity(s).z}};
+        start_consolidation_to_p0(c, g);
+    }
+}
+
+/// Describes the consolidated sample: its initial state n0, e0, z0, zm0 at p0 (end of 4.1).
+SampleOutput describe_sample(JobContext& c, const GenerationSpec& g) {
+    Scene& s = c.scene();
+    s.controller.enabled = false;
+    for (auto& v : s.particles.vel) v.setZero();
+    for (auto& w : s.particles.angvel) w.setZero();
+    s.cell.vel_grad.setZero();
+    const Connectivity k = connectivity(s);
+    const double n0 = porosity(s);
+    SampleOutput o;
+    o.meta = {{"n0", n0},
+              {"e0", n0 / (1 - n0)},
+              {"z0", k.z},
+              {"zm0", k.z_m},
+              {"p0_kPa", g.p0 / kPa},
+              {"p_kPa", mean_stress(s) / kPa},
+              {"unbalanced", unbalanced_force_ratio(s)},
+              {"spheres", g.spheres},
+              {"seed", g.seed},
+              {"target_porosity", g.target_porosity},
+              {"adhesion_kPa", g.adhesion / kPa},
+              {"d_mean_mm", mean_diameter(s) * 1e3},
+              {"steps", s.step_count}};
+    o.state = save_checkpoint(s);
+    return o;
+}
+
+/// Stores the sample in the state (a generation job's output, or a test's sample).
+void finish_generation(JobContext& c, const GenerationSpec& g) {
+    c.store_energy_summary("generation_energy");
+    SampleOutput o = describe_sample(c, g);
+    c.st.summary["sample"] = o.meta;
+    for (auto it = o.meta.begin(); it != o.meta.end(); ++it) c.st.summary[it.key()] = it.value();
+    c.st.sample = std::move(o);
+    c.st.phase = gen_done;
+}
+
+/// Step 3: stress-controlled isotropic compression to p0 until equilibrium.
+void consolidate_to_p0(JobContext& c, const GenerationSpec& g) {
+    GenerationVars& v = c.vars().generation;
+    if (!v.consolidation_budget)
+        v.consolidation_budget = c.scene().step_count + g.equilibrium.max_steps;
+    const bool done = c.consolidation_chunk(v.p_target, g.equilibrium, *v.consolidation_budget,
+                                            "generation step 3");
+    maybe_record_generation(c, 3);
+    if (done) {
+        record_generation(c, 3);
+        v.consolidation_budget.reset();
+        finish_generation(c, g);
+    }
+}
+
+} // namespace
+
+void add_generation_series(JobContext& c) {
+    c.st.series.emplace_back("generation",
+                             std::vector<std::string>{"step", "time", "n", "p_kPa", "z", "zm",
+                                                      "sigma_A_kPa", "unbalanced"});
+}
+
+void start_consolidation_to_p0(JobContext& c, const GenerationSpec& g) {
+    ContactParams cp = g.contact; // nominal friction (Eq. 4 unless constant), no adhesion
+    cp.sigma_adhesion = 0;
+    c.scene().set_contact_params(cp);
+    c.start_budget();
+    c.start_isotropic_servo(g.p0, c.vars().rate);
+    c.vars().generation.p_target = g.p0;
+    c.st.phase = gen_consolidation;
+}
+
+void advance_generation(JobContext& c) {
+    const GenerationSpec& g = c.generation();
+    switch (c.st.phase) {
+    case gen_cloud:
+        make_cloud(c, g);
+        break;
+    case gen_compression:
+        compress_to_target_porosity(c, g);
+        break;
+    case gen_adhesion_reduction:
+        reduce_adhesion(c, g);
+        break;
+    case gen_consolidation:
+        consolidate_to_p0(c, g);
+        break;
+    default:
+        throw JobError("internal: phase " + std::to_string(c.st.phase) + " is not generation");
+    }
+}
+
+double generation_progress(const JobContext& c) {
+    // Step 1 is measured by the porosity, step 2 by its time; step 3's end is not known ahead.
+    const GenerationVars& v = c.st.vars.generation;
+    switch (c.st.phase) {
+    case gen_cloud:
+        return 0;
+    case gen_compression: {
+        const double n0 = v.n_start, nt = c.generation().target_porosity;
+        return 0.6 * std::clamp((n0 - porosity(*c.st.scene)) / (n0 - nt), 0.0, 1.0);
+    }
+    case gen_adhesion_reduction:
+        return 0.6 + 0.2 * std::clamp((c.st.scene->time - v.t2_start) / v.t2_duration, 0.0, 1.0);
+    case gen_consolidation:
+        return 0.9;
+    default:
+        return 1;
+    }
+}
+
+} // namespace vsl::jobs

@@ -1,0 +1,139 @@
+// The cyclic undrained path (section 6.3): isochoric, q servo-controlled between +q_cyc and
+// -q_cyc, cycle after cycle until liquefaction (by p', by double-amplitude strain, or by a
+// strain runaway) or the cycle cap.
+#include "jobs/element_test.hpp"
+#include "jobs/paths/loading_path.hpp"
+
+#include <cmath>
+
+namespace vsl::jobs {
+
+namespace {
+
+// q = s1 - (s2 + s3) / 2, the combination the axial servo holds.
+const Vec3 deviator(1, -0.5, -0.5);
+
+class Cyclic final : public LoadingPath {
+  public:
+    void setup(ElementTest& t, double rate, double p0) override {
+        // Isochoric, q servo-controlled between +q_cyc and -q_cyc (section 6.3).
+        const TestSpec& spec = t.spec();
+        CyclicVars& cv = t.vars().cyclic;
+        auto& sm = t.summary();
+        Scene& s = t.scene();
+        const double q_cyc = spec.q_cyc_ratio > 0 ? spec.q_cyc_ratio * 2 * p0 : spec.q_cyc;
+        cv.q_cyc = q_cyc;
+        sm["q_cyc_kPa"] = q_cyc / kPa;
+        sm["cyclic_stress_ratio"] = q_cyc / (2 * p0);
+        const double q_rate = spec.q_rate > 0 ? spec.q_rate : q_cyc * rate / 0.002;
+        cv.q_rate = q_rate;
+        cv.direction = 1;
+        cv.half_cycles = 0;
+        cv.eps1_min = 0;
+        cv.eps1_max = 0;
+        cv.p_min_cycle = p0;
+        cv.du_max_cycle = 0;
+        auto& ctl = s.controller;
+        ctl.max_strain_rate = 50 * rate;
+        ctl.axes[0] = AxisControl::combination(deviator, 0.0, q_rate, s.time);
+        ctl.axes[1] = AxisControl::following(Vec3(-0.5, 0, 0));
+        ctl.axes[2] = AxisControl::following(Vec3(-0.5, 0, 0));
+        t.job().st.series.emplace_back("cycles", std::vector<std::string>{"cycle", "p_min_kPa",
+                                                                          "p_end_kPa", "du_max_kPa",
+                                                                          "eps1_min", "eps1_max"});
+        cv.record_dt = q_cyc / q_rate / 25;
+    }
+
+    void chunk(ElementTest& t, const StatePoint& sp) override {
+        const double du = t.vars().test.p0 - sp.sigma[2];
+        follow_cycle(t, sp, du);
+        const double cycles = double(t.vars().cyclic.half_cycles) / 2;
+        record(t, sp, du, cycles);
+        check_end(t, sp, cycles);
+    }
+
+    void extremes(ElementTest&, const StatePoint&) override {}
+
+  private:
+    /// The target q and its reversals; a row of the cycles series at the end of each cycle.
+    static void follow_cycle(ElementTest& t, const StatePoint& sp, double du) {
+        Scene& s = t.scene();
+        CyclicVars& cv = t.vars().cyclic;
+        auto& axis = s.controller.axes[0];
+        // The target q ramps at q_rate toward +-q_cyc, then holds until q gets there.
+        const double dir = cv.direction, q_cyc = cv.q_cyc;
+        const double target = axis.target_at(s.time);
+        if (dir * target >= q_cyc)
+            axis = AxisControl::combination(deviator, dir * q_cyc, 0.0, s.time);
+        cv.eps1_min = std::min(cv.eps1_min, sp.eps[0]);
+        cv.eps1_max = std::max(cv.eps1_max, sp.eps[0]);
+        cv.p_min_cycle = std::min(cv.p_min_cycle, sp.p);
+        cv.du_max_cycle = std::max(cv.du_max_cycle, du);
+        if (!(dir * sp.q >= q_cyc * 0.999)) return;
+        // Reversal.
+        cv.direction = -dir;
+        cv.half_cycles += 1;
+        axis = AxisControl::combination(deviator, sp.q, -dir * cv.q_rate, s.time);
+        if (!(dir < 0)) return;
+        // A full cycle (compression then extension) is complete.
+        t.job().st.table("cycles").add({double(cv.half_cycles) / 2, cv.p_min_cycle / kPa,
+                                        sp.p / kPa, cv.du_max_cycle / kPa, cv.eps1_min,
+                                        cv.eps1_max});
+        cv.p_min_cycle = sp.p;
+        cv.du_max_cycle = du;
+        cv.da_strain = cv.eps1_max - cv.eps1_min;
+        cv.eps1_min = sp.eps[0];
+        cv.eps1_max = sp.eps[0];
+    }
+
+    /// Progress, rows at a fixed time interval, and the instability state once passed.
+    static void record(ElementTest& t, const StatePoint& sp, double du, double cycles) {
+        const TestSpec& spec = t.spec();
+        ProtocolVars& v = t.vars();
+        const double time = t.scene().time, p0 = v.test.p0;
+        v.test.progress = std::max(cycles / double(spec.max_cycles), 1 - sp.p / p0);
+        if (time - v.test.t0 >= v.cyclic.next_record_time) {
+            v.cyclic.next_record_time = time - v.test.t0 + v.cyclic.record_dt;
+            t.record_row();
+        }
+        auto& sm = t.summary();
+        if (!sm.contains("instability") && std::abs(sp.eps[0]) > spec.instability_strain)
+            sm["instability"] = {{"p_kPa", sp.p / kPa},
+                                 {"du_kPa", du / kPa},
+                                 {"cycle", cycles},
+                                 {"eps1", sp.eps[0]}};
+    }
+
+    /// Liquefaction by p', by the double-amplitude strain or by a runaway; or the cycle cap.
+    static void check_end(ElementTest& t, const StatePoint& sp, double cycles) {
+        const TestSpec& spec = t.spec();
+        const CyclicVars& cv = t.vars().cyclic;
+        auto& sm = t.summary();
+        const double da = std::max(cv.da_strain, cv.eps1_max - cv.eps1_min);
+        const bool by_p = sp.p < spec.liquefaction_p_ratio * t.vars().test.p0;
+        const bool by_da =
+            spec.liquefaction_double_amplitude > 0 && da >= spec.liquefaction_double_amplitude;
+        const bool runaway = std::abs(sp.eps[0]) > 0.3;
+        if (by_p || by_da || runaway) {
+            t.record_row();
+            sm["liquefied"] = true;
+            sm["liquefaction_criterion"] =
+                by_p ? "p_ratio" : (by_da ? "double_amplitude" : "strain_runaway");
+            sm["N_liq"] = cycles;
+            t.finish();
+        } else if (cycles >= double(spec.max_cycles)) {
+            sm["liquefied"] = false;
+            sm["N_liq"] = nullptr; // "no liquefaction", not N = cap
+            sm["cycles_run"] = cycles;
+            t.finish();
+        }
+    }
+};
+
+} // namespace
+
+std::unique_ptr<LoadingPath> make_cyclic_path() {
+    return std::make_unique<Cyclic>();
+}
+
+} // namespace vsl::jobs

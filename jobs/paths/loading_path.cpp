@@ -1,0 +1,27 @@
+#include "jobs/paths/loading_path.hpp"
+
+#include "jobs/job_types.hpp"
+
+#include <string>
+
+namespace vsl::jobs {
+
+std::unique_ptr<LoadingPath> make_loading_path(TestKind kind) {
+    switch (kind) {
+    case TestKind::drained:
+        return make_drained_path();
+    case TestKind::undrained:
+        return make_undrained_path();
+    case TestKind::q_constant:
+        return make_q_constant_path();
+    case TestKind::cyclic_undrained:
+        return make_cyclic_path();
+    case TestKind::proportional:
+        return make_proportional_path();
+    case TestKind::circular:
+        return make_circular_path();
+    }
+    throw JobError("internal: unknown test kind " + std::to_string(static_cast<int>(kind)));
+}
+
+} // namespace vsl::jobs
