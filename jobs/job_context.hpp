@@ -26,7 +26,6 @@ enum Phase : int {
     test_done = 99,
 };
 
-constexpr int chunk_steps = 50;
 constexpr double kPa = 1e3;
 
 double mean_diameter(const Scene& s);

@@ -12,6 +12,12 @@
 
 namespace vsl::jobs {
 
+/// Steps of the engine between two looks at the job (checks, rows, checkpoints).
+constexpr int chunk_steps = 50;
+
+// The variables' defaults are what the string-keyed map of format-1 checkpoints read for a key
+// it did not hold, so that such a checkpoint loads into the same state (load_job_state).
+
 /// References of the energy watch (runner.cpp): the budget at the last check, every
 /// energy_window chunks.
 struct EnergyWatchVars {
@@ -47,7 +53,7 @@ struct TestVars {
     double progress = 0;                   ///< 0..1 along the loading path
     /// The next chunk's steps where a path shortens it to land on a target (q-constant).
     std::optional<std::int64_t> next_chunk_steps;
-    std::int64_t last_chunk_steps = 50; ///< steps of the chunk just run
+    std::int64_t last_chunk_steps = chunk_steps; ///< steps of the chunk just run
 
     bool operator==(const TestVars&) const = default;
 };
