@@ -37,7 +37,7 @@ std::string_view to_string(JobState state) {
     case JobState::cancelled:
         return "cancelled";
     }
-    throw std::invalid_argument("invalid JobState");
+    return "unknown"; // not an enumerator: the same fallback as every to_string of an enum
 }
 
 JobState job_state_from_string(std::string_view name) {

@@ -452,7 +452,14 @@ std::string to_string(CampaignKind k) {
     case CampaignKind::accuracy_study:
         return "accuracy_study";
     }
-    return "?";
+    return "unknown"; // not an enumerator: the same fallback as every to_string of an enum
+}
+
+CampaignPlan plan_stored_campaign(std::string_view text) {
+    std::vector<Problem> problems;
+    CampaignPlan plan = plan_campaign(parse_stored_json(text), problems);
+    throw_stored_problems(std::move(problems));
+    return plan;
 }
 
 CampaignPlan plan_campaign(const json& spec, std::vector<Problem>& problems) {
@@ -491,7 +498,7 @@ json summarise_campaign(const CampaignPlan& plan, const std::vector<CampaignRun>
                                     " planned jobs");
     if (plan.kind == CampaignKind::accuracy_study)
         throw std::invalid_argument("summarise_campaign: an accuracy study is summarised from "
-                                    "its curves (service/accuracy.hpp)");
+                                    "its curves (analysis/accuracy.hpp)");
     return plan.kind == CampaignKind::liquefaction_curve ? summarise_liquefaction(plan, runs)
                                                          : summarise_sweep(plan, runs);
 }

@@ -7,7 +7,7 @@
 // a base spec and a table of overrides, one job per row (like yade-batch parameter tables). An
 // accuracy study runs each test at its costliest settings (the reference), then with one setting
 // at a time moved down its ladder toward cheaper, and at the reference with other seeds (the
-// scatter an error is read against); service/accuracy.hpp measures the errors.
+// scatter an error is read against); analysis/accuracy.hpp measures the errors.
 //
 // plan_campaign() is pure: the same campaign spec always gives the same jobs in the same order,
 // so the store keeps only the spec and its jobs (ascending ids in plan order), and the plan is
@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace vsl::jobs {
@@ -44,6 +45,9 @@ struct CampaignPlan {
 /// Reads and checks a campaign spec, and every job it expands into; problems name the campaign
 /// field (e.g. "amplitudes[2]", "rows[3].contact.mu_max").
 CampaignPlan plan_campaign(const nlohmann::json& spec, std::vector<Problem>& problems);
+/// The plan of a campaign's stored spec text (jobs/spec.hpp's parse_stored_spec for campaigns):
+/// StoredSpecError when it is not JSON or no longer plans.
+CampaignPlan plan_stored_campaign(std::string_view text);
 
 std::string to_string(CampaignKind k);
 
@@ -57,7 +61,7 @@ struct CampaignRun {
 };
 
 /// The campaign's result so far for a liquefaction curve or a sweep (an accuracy study needs the
-/// curves: service/accuracy.hpp): {"table": {"columns", "rows"}}, and for a liquefaction curve
+/// curves: analysis/accuracy.hpp): {"table": {"columns", "rows"}}, and for a liquefaction curve
 /// {"liquefaction": {"runs", "per_amplitude", "regression"}}. `runs` is in plan order (one per
 /// planned job).
 nlohmann::json summarise_campaign(const CampaignPlan& plan, const std::vector<CampaignRun>& runs);

@@ -224,7 +224,29 @@ std::string to_string(TestKind k) {
     case TestKind::circular:
         return "circular";
     }
-    return "?";
+    return "unknown"; // not an enumerator: the same fallback as every to_string of an enum
+}
+
+nlohmann::json parse_stored_json(std::string_view text) {
+    try {
+        return nlohmann::json::parse(text);
+    } catch (const nlohmann::json::parse_error& e) {
+        throw StoredSpecError(e.what(), {});
+    }
+}
+
+void throw_stored_problems(std::vector<Problem> problems) {
+    if (problems.empty()) return;
+    std::string all;
+    for (const auto& p : problems) all += (all.empty() ? "" : "; ") + p.field + ": " + p.message;
+    throw StoredSpecError(all, std::move(problems));
+}
+
+JobSpec parse_stored_spec(std::string_view text) {
+    std::vector<Problem> problems;
+    JobSpec spec = parse_spec(parse_stored_json(text), problems);
+    throw_stored_problems(std::move(problems));
+    return spec;
 }
 
 JobSpec parse_spec(const nlohmann::json& j, std::vector<Problem>& problems) {

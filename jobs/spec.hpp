@@ -9,7 +9,9 @@
 
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace vsl::jobs {
@@ -111,6 +113,30 @@ inline std::vector<Problem> validate_spec(const nlohmann::json& j) {
     parse_spec(j, p);
     return p;
 }
+
+/// Why a stored spec (a queued job's row, a job folder's spec.json, a suite's scene) gives no
+/// job: its text is not JSON, or it no longer validates. what() is the JSON error, or every
+/// problem as "field: message; field: message".
+class StoredSpecError : public std::runtime_error {
+  public:
+    StoredSpecError(const std::string& what, std::vector<Problem> problems)
+        : std::runtime_error(what), problems_(std::move(problems)) {}
+    /// Empty when the text is not JSON.
+    const std::vector<Problem>& problems() const noexcept { return problems_; }
+    bool not_json() const noexcept { return problems_.empty(); }
+
+  private:
+    std::vector<Problem> problems_;
+};
+
+/// The one parser of stored job-spec text: it was validated before it was stored, but the code
+/// may have changed since, so every problem is thrown (StoredSpecError), none ignored.
+JobSpec parse_stored_spec(std::string_view text);
+/// Its two steps, for stored specs of other shapes (a campaign's, jobs/campaign.hpp): the JSON,
+/// or StoredSpecError; then StoredSpecError naming every problem, unless there is none.
+nlohmann::json parse_stored_json(std::string_view text);
+void throw_stored_problems(std::vector<Problem> problems);
+
 /// The spec with every default filled in (what is stored and what runs).
 nlohmann::json canonical_spec(const JobSpec& s);
 
