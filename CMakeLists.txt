@@ -35,7 +35,7 @@ enable_testing()
 include(Catch)
 
 add_subdirectory(engine)
-foreach(layer jobs db service)
+foreach(layer jobs db analysis service regress)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
         add_subdirectory(${layer})
     endif()

@@ -1,21 +1,21 @@
-#include "service/accuracy.hpp"
+#include "analysis/accuracy.hpp"
 
-#include "service/compare.hpp"
+#include "analysis/compare.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
 
-namespace vsl::service {
+namespace vsl::analysis {
 
 namespace {
 
 using nlohmann::json;
 
 // The metrics of issue 7, in table order. "second" is eps_v (drained) or p' (otherwise).
-const std::vector<std::string> kMetrics = {"q_peak",     "second_at_5pct", "second_at_10pct",
-                                           "q_residual", "q_rms",          "second_rms"};
+const std::vector<std::string> metric_names = {"q_peak",     "second_at_5pct", "second_at_10pct",
+                                               "q_residual", "q_rms",          "second_rms"};
 
 bool drained_kind(const json& spec) {
     return spec.value("kind", "") == "drained";
@@ -68,7 +68,7 @@ json errors_of(const TestCurves& run, const TestCurves& ref, bool drained) {
 /// The typical difference between two seeds: RMS over the other seeds of their errors.
 json scatter_of(const std::vector<json>& seed_errors) {
     json s = json::object();
-    for (const std::string& m : kMetrics) {
+    for (const std::string& m : metric_names) {
         double sum = 0;
         int n = 0;
         for (const json& e : seed_errors)
@@ -82,7 +82,7 @@ json scatter_of(const std::vector<json>& seed_errors) {
 }
 
 bool below(const json& errors, const json& scatter) {
-    for (const std::string& m : kMetrics) {
+    for (const std::string& m : metric_names) {
         if (!errors.contains(m) || !errors[m].is_number()) continue;
         if (!scatter[m].is_number()) return false;
         if (std::abs(errors[m].get<double>()) > scatter[m].get<double>()) return false;
@@ -92,6 +92,33 @@ bool below(const json& errors, const json& scatter) {
 
 json cell(const json& errors, const std::string& m) {
     return errors.contains(m) ? errors[m] : json(nullptr);
+}
+
+/// What each error metric of the study's table measures.
+json metric_descriptions() {
+    return {{"q_peak", "relative error of the peak deviator stress"},
+            {"second_at_5pct", "at eps1 = 5 %: eps_v error (absolute; drained) or p' error "
+                               "/ initial p' (undrained)"},
+            {"second_at_10pct", "the same at eps1 = 10 %"},
+            {"q_residual", "error of q at the end of the common strain range / reference "
+                           "peak q"},
+            {"q_rms", "RMS of the q curve's error over the common range / reference peak q"},
+            {"second_rms", "RMS of the eps_v (or p') curve's error / its largest magnitude"},
+            {"scatter", "RMS over the other seeds of their errors against the reference "
+                        "seed, at the reference setting"}};
+}
+
+/// Per setting, the cheapest rung such that it and every costlier one are below the scatter
+/// (rungs are listed cheap to costly; the reference is the costliest).
+json cheapest_below_scatter(const std::map<std::string, std::vector<std::pair<json, bool>>>& rungs,
+                            const json& ladders) {
+    json recommended = json::object();
+    for (const auto& [factor, list] : rungs) {
+        json pick = ladders[factor].back();
+        for (auto it = list.rbegin(); it != list.rend() && it->second; ++it) pick = it->first;
+        recommended[factor] = pick;
+    }
+    return recommended;
 }
 
 } // namespace
@@ -168,20 +195,13 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
                          runs[i].state,
                          row.value("wall_s", json()),
                          row.value("particle_steps", json())};
-            for (const std::string& m : kMetrics)
+            for (const std::string& m : metric_names)
                 trow.push_back(errors.count(i) ? cell(errors[i], m) : json());
             trow.push_back(row.value("below_scatter", json()));
             table_rows.push_back(trow);
             rows.push_back(std::move(row));
         }
-        // Per setting, the cheapest rung such that it and every costlier one are below the
-        // scatter (rungs are listed cheap to costly; the reference is the costliest).
-        json recommended = json::object();
-        for (const auto& [factor, list] : rungs) {
-            json pick = plan.canonical["ladders"][factor].back();
-            for (auto it = list.rbegin(); it != list.rend() && it->second; ++it) pick = it->first;
-            recommended[factor] = pick;
-        }
+        const json recommended = cheapest_below_scatter(rungs, plan.canonical["ladders"]);
         for (auto& [factor, points] : series)
             plot_series.push_back({{"test", label}, {"label", factor}, {"points", points}});
         plot_series.push_back({{"test", label},
@@ -196,22 +216,12 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
         tests.push_back(std::move(test));
     }
     json columns = {"test", "factor", "value", "state", "wall_s", "particle_steps"};
-    for (const std::string& m : kMetrics) columns.push_back(m);
+    for (const std::string& m : metric_names) columns.push_back(m);
     columns.push_back("below_scatter");
     return {{"table", {{"columns", columns}, {"rows", table_rows}}},
             {"accuracy",
              {{"tests", tests},
-              {"metrics",
-               {{"q_peak", "relative error of the peak deviator stress"},
-                {"second_at_5pct", "at eps1 = 5 %: eps_v error (absolute; drained) or p' error "
-                                   "/ initial p' (undrained)"},
-                {"second_at_10pct", "the same at eps1 = 10 %"},
-                {"q_residual", "error of q at the end of the common strain range / reference "
-                               "peak q"},
-                {"q_rms", "RMS of the q curve's error over the common range / reference peak q"},
-                {"second_rms", "RMS of the eps_v (or p') curve's error / its largest magnitude"},
-                {"scatter", "RMS over the other seeds of their errors against the reference "
-                            "seed, at the reference setting"}}},
+              {"metrics", metric_descriptions()},
               {"plot",
                {{"x", "wall time of the test, s"},
                 {"y", "q curve RMS error / reference peak q"},
@@ -220,4 +230,4 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
                 {"series", plot_series}}}}}};
 }
 
-} // namespace vsl::service
+} // namespace vsl::analysis

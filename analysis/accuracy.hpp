@@ -9,7 +9,7 @@
 #include <optional>
 #include <vector>
 
-namespace vsl::service {
+namespace vsl::analysis {
 
 /// A test run's curves against axial strain: q, and the second curve of its kind (eps_v for a
 /// drained test, p' otherwise).
@@ -23,4 +23,4 @@ nlohmann::json summarise_accuracy(const jobs::CampaignPlan& plan,
                                   const std::vector<jobs::CampaignRun>& runs,
                                   const std::vector<std::optional<TestCurves>>& curves);
 
-} // namespace vsl::service
+} // namespace vsl::analysis

@@ -1,10 +1,10 @@
-#include "service/compare.hpp"
+#include "analysis/compare.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-namespace vsl::service {
+namespace vsl::analysis {
 
 namespace {
 
@@ -186,4 +186,4 @@ Comparison compare_curves(const std::vector<Curve>& curves, std::size_t referenc
     return out;
 }
 
-} // namespace vsl::service
+} // namespace vsl::analysis

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace vsl::service {
+namespace vsl::analysis {
 
 struct Curve {
     std::string label; ///< e.g. "job 3", "ref 1"
@@ -49,4 +49,4 @@ Comparison compare_curves(const std::vector<Curve>& curves, std::size_t referenc
 std::vector<double> resample(const std::vector<double>& x, const std::vector<double>& y,
                              const std::vector<double>& at);
 
-} // namespace vsl::service
+} // namespace vsl::analysis

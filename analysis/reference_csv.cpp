@@ -1,11 +1,11 @@
-#include "service/reference_csv.hpp"
+#include "analysis/reference_csv.hpp"
 
 #include <charconv>
 #include <cmath>
 #include <limits>
 #include <set>
 
-namespace vsl::service {
+namespace vsl::analysis {
 
 namespace {
 
@@ -220,4 +220,4 @@ std::string format_csv(const std::vector<std::string>& columns, const db::Column
     return out;
 }
 
-} // namespace vsl::service
+} // namespace vsl::analysis

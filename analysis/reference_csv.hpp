@@ -15,7 +15,7 @@
 #include <string_view>
 #include <vector>
 
-namespace vsl::service {
+namespace vsl::analysis {
 
 inline constexpr std::size_t max_csv_problems = 20;
 
@@ -34,4 +34,4 @@ ReferenceCsv parse_reference_csv(std::string_view text, std::vector<jobs::Proble
 std::string format_csv(const std::vector<std::string>& columns, const db::Columns& data,
                        const std::vector<std::string>& units = {});
 
-} // namespace vsl::service
+} // namespace vsl::analysis

@@ -1,17 +1,18 @@
-#include "service/svg_plot.hpp"
+#include "analysis/svg_plot.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
-namespace vsl::service {
+namespace vsl::analysis {
 
 namespace {
 
-constexpr double kWidth = 760, kHeight = 480, kLeft = 80, kRight = 250, kTop = 40, kBottom = 60;
-const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
-                                "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22"};
+constexpr double chart_width = 760, chart_height = 480, margin_left = 80, margin_right = 250,
+                 margin_top = 40, margin_bottom = 60;
+const char* const series_colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
+                                      "#8c564b", "#e377c2", "#17becf", "#7f7f7f", "#bcbd22"};
 
 std::string fmt(const char* pattern, double a, double b = 0, double c = 0, double d = 0) {
     char buf[160];
@@ -80,40 +81,41 @@ std::string render_panel(const SvgChart& chart, double top) {
             y0 = std::min(y0, s.level), y1 = std::max(y1, s.level);
     }
     std::string svg = fmt("<g transform=\"translate(0,%g)\">\n", top);
-    svg +=
-        fmt("<text x=\"%g\" y=\"24\" font-size=\"15\">", kLeft) + escape(chart.title) + "</text>\n";
+    svg += fmt("<text x=\"%g\" y=\"24\" font-size=\"15\">", margin_left) + escape(chart.title) +
+           "</text>\n";
     if (x0 > x1 || y0 > y1) return svg + "<text x=\"300\" y=\"240\">no data</text>\n</g>\n";
-    Axis ax{chart.log_x, 0, 1, kLeft, kWidth - kRight};
-    Axis ay{chart.log_y, 0, 1, kHeight - kBottom, kTop};
+    Axis ax{chart.log_x, 0, 1, margin_left, chart_width - margin_right};
+    Axis ay{chart.log_y, 0, 1, chart_height - margin_bottom, margin_top};
     ax.fit(x0, x1);
     ay.fit(y0, y1);
     svg +=
         fmt("<rect x=\"%g\" y=\"%g\" width=\"%g\" height=\"%g\" fill=\"none\" stroke=\"#444\"/>\n",
-            kLeft, kTop, kWidth - kRight - kLeft, kHeight - kBottom - kTop);
+            margin_left, margin_top, chart_width - margin_right - margin_left,
+            chart_height - margin_bottom - margin_top);
     for (double v : ax.ticks())
         svg += fmt("<line x1=\"%g\" y1=\"%g\" x2=\"%g\" y2=\"%g\" stroke=\"#ddd\"/>", ax.pixel(v),
-                   kTop, ax.pixel(v), kHeight - kBottom) +
+                   margin_top, ax.pixel(v), chart_height - margin_bottom) +
                fmt("<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">%g</text>\n", ax.pixel(v),
-                   kHeight - kBottom + 16, v);
+                   chart_height - margin_bottom + 16, v);
     for (double v : ay.ticks())
-        svg += fmt("<line x1=\"%g\" y1=\"%g\" x2=\"%g\" y2=\"%g\" stroke=\"#ddd\"/>", kLeft,
-                   ay.pixel(v), kWidth - kRight, ay.pixel(v)) +
-               fmt("<text x=\"%g\" y=\"%g\" text-anchor=\"end\">%g</text>\n", kLeft - 6,
+        svg += fmt("<line x1=\"%g\" y1=\"%g\" x2=\"%g\" y2=\"%g\" stroke=\"#ddd\"/>", margin_left,
+                   ay.pixel(v), chart_width - margin_right, ay.pixel(v)) +
+               fmt("<text x=\"%g\" y=\"%g\" text-anchor=\"end\">%g</text>\n", margin_left - 6,
                    ay.pixel(v) + 4, v);
-    svg += fmt("<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">", (kLeft + kWidth - kRight) / 2,
-               kHeight - 18) +
+    svg += fmt("<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">",
+               (margin_left + chart_width - margin_right) / 2, chart_height - 18) +
            escape(chart.x_label) + "</text>\n";
     svg += fmt("<text transform=\"translate(18,%g) rotate(-90)\" text-anchor=\"middle\">",
-               (kTop + kHeight - kBottom) / 2) +
+               (margin_top + chart_height - margin_bottom) / 2) +
            escape(chart.y_label) + "</text>\n";
     for (std::size_t i = 0; i < chart.series.size(); ++i) {
         const SvgSeries& s = chart.series[i];
-        const std::string colour = kColours[i % std::size(kColours)];
-        const double legend_y = kTop + 14 + 16 * double(i);
+        const std::string colour = series_colours[i % std::size(series_colours)];
+        const double legend_y = margin_top + 14 + 16 * double(i);
         if (s.points.empty()) {
             if (!shown(chart.log_y, s.level)) continue;
-            svg += fmt("<line x1=\"%g\" y1=\"%g\" x2=\"%g\" y2=\"%g\" ", kLeft, ay.pixel(s.level),
-                       kWidth - kRight, ay.pixel(s.level)) +
+            svg += fmt("<line x1=\"%g\" y1=\"%g\" x2=\"%g\" y2=\"%g\" ", margin_left,
+                       ay.pixel(s.level), chart_width - margin_right, ay.pixel(s.level)) +
                    "stroke=\"" + colour + "\" stroke-dasharray=\"6 4\"/>\n";
         } else {
             std::string path;
@@ -127,11 +129,11 @@ std::string render_panel(const SvgChart& chart, double top) {
                 svg +=
                     "<polyline fill=\"none\" stroke=\"" + colour + "\" points=\"" + path + "\"/>\n";
         }
-        svg += fmt("<rect x=\"%g\" y=\"%g\" width=\"12\" height=\"3\" ", kWidth - kRight + 12,
-                   legend_y - 4) +
+        svg += fmt("<rect x=\"%g\" y=\"%g\" width=\"12\" height=\"3\" ",
+                   chart_width - margin_right + 12, legend_y - 4) +
                "fill=\"" + colour + "\"/>" +
-               fmt("<text x=\"%g\" y=\"%g\">", kWidth - kRight + 30, legend_y) + escape(s.label) +
-               "</text>\n";
+               fmt("<text x=\"%g\" y=\"%g\">", chart_width - margin_right + 30, legend_y) +
+               escape(s.label) + "</text>\n";
     }
     return svg + "</g>\n";
 }
@@ -139,13 +141,14 @@ std::string render_panel(const SvgChart& chart, double top) {
 } // namespace
 
 std::string render_svg(const std::vector<SvgChart>& charts) {
-    std::string svg = fmt("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%g\" height=\"%g\" "
-                          "font-family=\"sans-serif\" font-size=\"12\">\n",
-                          kWidth, kHeight * double(std::max<std::size_t>(charts.size(), 1)));
+    std::string svg =
+        fmt("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%g\" height=\"%g\" "
+            "font-family=\"sans-serif\" font-size=\"12\">\n",
+            chart_width, chart_height * double(std::max<std::size_t>(charts.size(), 1)));
     svg += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
     for (std::size_t i = 0; i < charts.size(); ++i)
-        svg += render_panel(charts[i], kHeight * double(i));
+        svg += render_panel(charts[i], chart_height * double(i));
     return svg + "</svg>\n";
 }
 
-} // namespace vsl::service
+} // namespace vsl::analysis

@@ -5,7 +5,7 @@
 #include <utility>
 #include <vector>
 
-namespace vsl::service {
+namespace vsl::analysis {
 
 struct SvgSeries {
     std::string label;
@@ -24,4 +24,4 @@ struct SvgChart {
 /// (<= 0) are left out.
 std::string render_svg(const std::vector<SvgChart>& charts);
 
-} // namespace vsl::service
+} // namespace vsl::analysis

@@ -1,10 +1,10 @@
-#include "service/text_plot.hpp"
+#include "analysis/text_plot.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-namespace vsl::service {
+namespace vsl::analysis {
 
 std::string duration_text(double s) {
     if (!(s >= 0)) return "?";
@@ -82,4 +82,4 @@ std::string plot_curve(const std::vector<double>& x, const std::vector<double>& 
     return out;
 }
 
-} // namespace vsl::service
+} // namespace vsl::analysis

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-namespace vsl::service {
+namespace vsl::analysis {
 
 /// "[########------------]  40%  ETA 1m05s  shearing" (eta_s < 0: unknown).
 std::string progress_line(double fraction, double eta_s, const std::string& stage, int width = 30);
@@ -16,4 +16,4 @@ std::string plot_curve(const std::vector<double>& x, const std::vector<double>& 
                        const std::string& x_label, const std::string& y_label, int width = 64,
                        int height = 18);
 
-} // namespace vsl::service
+} // namespace vsl::analysis

@@ -13,7 +13,7 @@ namespace vsl::db {
 namespace {
 
 // Timestamps are Unix epoch milliseconds (UTC). JSON columns hold canonical JSON text.
-constexpr std::string_view kJobsSchema = R"sql(
+constexpr std::string_view jobs_schema = R"sql(
 CREATE TABLE campaigns (
     id          INTEGER PRIMARY KEY,
     kind        TEXT    NOT NULL,
@@ -73,7 +73,7 @@ CREATE TABLE samples (
 CREATE INDEX samples_job ON samples (job_id);
 )sql";
 
-constexpr std::string_view kDataSchema = R"sql(
+constexpr std::string_view data_schema = R"sql(
 -- A named table of float64 columns produced by a job. Each column is stored in chunks of
 -- chunk_rows values (the last chunk may be shorter), each a little-endian float64 BLOB.
 CREATE TABLE series (
@@ -113,7 +113,7 @@ CREATE TABLE reference_columns (
 )sql";
 
 // A job may wait for another (a campaign's tests wait for the generation of their sample).
-constexpr std::string_view kDependencySchema = R"sql(
+constexpr std::string_view dependency_schema = R"sql(
 ALTER TABLE jobs ADD COLUMN depends_on INTEGER REFERENCES jobs (id) ON DELETE SET NULL;
 CREATE INDEX jobs_depends_on ON jobs (depends_on) WHERE depends_on IS NOT NULL;
 )sql";
@@ -122,7 +122,7 @@ CREATE INDEX jobs_depends_on ON jobs (depends_on) WHERE depends_on IS NOT NULL;
 // Slurm executor submits it as a task of a job array). external_id is the job's name in its
 // executor while it has one there (Slurm: "<array job id>_<task id>"), so that the service can
 // follow it, and cancel it, across its own restarts.
-constexpr std::string_view kExecutorSchema = R"sql(
+constexpr std::string_view executor_schema = R"sql(
 ALTER TABLE jobs ADD COLUMN executor TEXT NOT NULL DEFAULT 'local'
     CHECK (executor IN ('local', 'slurm'));
 ALTER TABLE jobs ADD COLUMN external_id TEXT;
@@ -134,7 +134,7 @@ CREATE INDEX jobs_external ON jobs (external_id) WHERE external_id IS NOT NULL;
 // A checkpoint is of use while its job can still run: once the job is done or cancelled it goes,
 // in the same transaction as the state change (a 10 000-sphere checkpoint is a few MB, and a
 // campaign leaves hundreds of finished jobs). A failed job keeps its last one, for inspection.
-constexpr std::string_view kCheckpointLifetimeSchema = R"sql(
+constexpr std::string_view checkpoint_lifetime_schema = R"sql(
 DELETE FROM checkpoints WHERE job_id IN
     (SELECT id FROM jobs WHERE state IN ('done', 'cancelled'));
 CREATE TRIGGER jobs_ended_drop_checkpoint AFTER UPDATE OF state ON jobs
@@ -144,18 +144,18 @@ BEGIN
 END;
 )sql";
 
-constexpr Migration kMigrations[] = {
-    {1, "jobs, campaigns, checkpoints, summaries, samples", kJobsSchema},
-    {2, "series and reference data", kDataSchema},
-    {3, "job dependencies", kDependencySchema},
-    {4, "executor and external id of jobs", kExecutorSchema},
-    {5, "checkpoints end with their jobs", kCheckpointLifetimeSchema},
+constexpr Migration all_migrations[] = {
+    {1, "jobs, campaigns, checkpoints, summaries, samples", jobs_schema},
+    {2, "series and reference data", data_schema},
+    {3, "job dependencies", dependency_schema},
+    {4, "executor and external id of jobs", executor_schema},
+    {5, "checkpoints end with their jobs", checkpoint_lifetime_schema},
 };
 
 } // namespace
 
 std::span<const Migration> migrations() {
-    return kMigrations;
+    return all_migrations;
 }
 
 int schema_version(Connection& connection) {

@@ -20,7 +20,7 @@ CampaignRow read_campaign(const Statement& st) {
             st.column<std::optional<std::string>>(6)};
 }
 
-constexpr const char* kSelectCampaign =
+constexpr const char* select_campaign_sql =
     "SELECT id, kind, spec, state, created_ms, updated_ms, summary FROM campaigns ";
 
 ReferenceInfo read_reference_info(const Statement& st) {
@@ -29,7 +29,7 @@ ReferenceInfo read_reference_info(const Statement& st) {
             st.column<std::int64_t>(4),         st.column<std::int64_t>(5)};
 }
 
-constexpr const char* kSelectReference =
+constexpr const char* select_reference_sql =
     "SELECT id, name, columns, units, row_count, created_ms FROM reference_sets ";
 
 } // namespace
@@ -80,14 +80,15 @@ std::int64_t Store::insert_campaign(const NewCampaign& campaign) {
 }
 
 std::optional<CampaignRow> Store::get_campaign(std::int64_t id) {
-    auto st = connection_.cached(std::string(kSelectCampaign) + "WHERE id = ?1");
+    auto st = connection_.cached(std::string(select_campaign_sql) + "WHERE id = ?1");
     st->bind(1, id);
     if (!st->step()) return std::nullopt;
     return read_campaign(*st);
 }
 
 std::vector<CampaignRow> Store::list_campaigns(std::int64_t offset, std::int64_t limit) {
-    auto st = connection_.cached(std::string(kSelectCampaign) + "ORDER BY id LIMIT ?1 OFFSET ?2");
+    auto st =
+        connection_.cached(std::string(select_campaign_sql) + "ORDER BY id LIMIT ?1 OFFSET ?2");
     st->bind_all(limit < 0 ? std::int64_t{-1} : limit, std::max<std::int64_t>(offset, 0));
     std::vector<CampaignRow> rows;
     while (st->step()) rows.push_back(read_campaign(*st));
@@ -160,7 +161,7 @@ std::optional<ReferenceRow> Store::get_reference(std::int64_t id) {
     const ReadTransaction snapshot(connection_);
     std::optional<ReferenceInfo> info;
     {
-        auto st = connection_.cached(std::string(kSelectReference) + "WHERE id = ?1");
+        auto st = connection_.cached(std::string(select_reference_sql) + "WHERE id = ?1");
         st->bind(1, id);
         if (st->step()) info = read_reference_info(*st);
     }
@@ -171,7 +172,7 @@ std::optional<ReferenceRow> Store::find_reference(const std::string& name) {
     const ReadTransaction snapshot(connection_);
     std::optional<ReferenceInfo> info;
     {
-        auto st = connection_.cached(std::string(kSelectReference) + "WHERE name = ?1");
+        auto st = connection_.cached(std::string(select_reference_sql) + "WHERE name = ?1");
         st->bind(1, name);
         if (st->step()) info = read_reference_info(*st);
     }
@@ -179,7 +180,7 @@ std::optional<ReferenceRow> Store::find_reference(const std::string& name) {
 }
 
 std::vector<ReferenceInfo> Store::list_references() {
-    auto st = connection_.cached(std::string(kSelectReference) + "ORDER BY name");
+    auto st = connection_.cached(std::string(select_reference_sql) + "ORDER BY name");
     std::vector<ReferenceInfo> out;
     while (st->step()) out.push_back(read_reference_info(*st));
     return out;

@@ -11,7 +11,7 @@ namespace vsl::db {
 
 namespace {
 
-constexpr const char* kSelectJob =
+constexpr const char* select_job_sql =
     "SELECT id, kind, spec, state, progress, eta_s, stage, priority, attempts, worker, "
     "campaign_id, created_ms, started_ms, finished_ms, updated_ms, error, cancel_requested, "
     "EXISTS (SELECT 1 FROM checkpoints WHERE checkpoints.job_id = jobs.id), depends_on, executor, "
@@ -43,7 +43,7 @@ JobRow read_job(const Statement& st) {
     return row;
 }
 
-constexpr const char* kFilterWhere =
+constexpr const char* filter_where_sql =
     "WHERE (?1 IS NULL OR state IN (SELECT value FROM json_each(?1))) "
     "AND (?2 IS NULL OR kind = ?2) AND (?3 IS NULL OR campaign_id = ?3) "
     "AND (?6 IS NULL OR executor = ?6) ";
@@ -69,19 +69,19 @@ std::vector<std::int64_t> collect_ids(Statement& st) {
 }
 
 // A running job of a lost worker goes back to the queue, or is cancelled if that was asked.
-constexpr const char* kRequeueSet =
+constexpr const char* requeue_set_sql =
     "UPDATE jobs SET state = CASE WHEN cancel_requested = 1 THEN 'cancelled' ELSE 'queued' END, "
     "finished_ms = CASE WHEN cancel_requested = 1 THEN ?1 ELSE NULL END, "
     "worker = NULL, updated_ms = ?1 WHERE state = 'running' ";
 
 // A job is claimable once the job it waits for (if any) is done.
-constexpr const char* kDependencyDone =
+constexpr const char* dependency_done_sql =
     "AND (queued.depends_on IS NULL OR "
     "(SELECT d.state FROM jobs d WHERE d.id = queued.depends_on) = 'done') ";
 
 // Fails, in one statement, every queued job that waits (directly or through others) on a job
 // that will never be done.
-constexpr const char* kFailDependents =
+constexpr const char* fail_dependents_sql =
     "WITH RECURSIVE waiting (id) AS (SELECT id FROM jobs WHERE depends_on = ?1 "
     "UNION SELECT jobs.id FROM jobs JOIN waiting ON jobs.depends_on = waiting.id) "
     "UPDATE jobs SET state = 'failed', finished_ms = ?3, updated_ms = ?3, "
@@ -91,7 +91,7 @@ constexpr const char* kFailDependents =
 } // namespace
 
 void Store::fail_dependents(std::int64_t id, const std::string& why) {
-    connection_.cached(kFailDependents)->bind_all(id, why, unix_now_ms()).run();
+    connection_.cached(fail_dependents_sql)->bind_all(id, why, unix_now_ms()).run();
 }
 
 std::int64_t Store::insert_job(const NewJob& job) {
@@ -107,14 +107,14 @@ std::int64_t Store::insert_job(const NewJob& job) {
 }
 
 std::optional<JobRow> Store::get_job(std::int64_t id) {
-    auto st = connection_.cached(std::string(kSelectJob) + "WHERE id = ?1");
+    auto st = connection_.cached(std::string(select_job_sql) + "WHERE id = ?1");
     st->bind(1, id);
     if (!st->step()) return std::nullopt;
     return read_job(*st);
 }
 
 std::vector<JobRow> Store::list_jobs(const JobFilter& filter) {
-    auto st = connection_.cached(std::string(kSelectJob) + kFilterWhere +
+    auto st = connection_.cached(std::string(select_job_sql) + filter_where_sql +
                                  (filter.newest_first ? "ORDER BY id DESC " : "ORDER BY id ") +
                                  "LIMIT ?4 OFFSET ?5");
     bind_filter(*st, filter);
@@ -126,7 +126,7 @@ std::vector<JobRow> Store::list_jobs(const JobFilter& filter) {
 }
 
 std::int64_t Store::count_jobs(const JobFilter& filter) {
-    auto st = connection_.cached(std::string("SELECT count(*) FROM jobs ") + kFilterWhere);
+    auto st = connection_.cached(std::string("SELECT count(*) FROM jobs ") + filter_where_sql);
     bind_filter(*st, filter);
     st->step();
     return st->column<std::int64_t>(0);
@@ -140,7 +140,7 @@ std::optional<JobRow> Store::claim_next_job(const std::string& worker) {
             "UPDATE jobs SET state = 'running', worker = ?1, started_ms = ?2, updated_ms = ?2, "
             "attempts = attempts + 1 WHERE id = (SELECT id FROM jobs queued WHERE executor = "
             "'local' AND state = 'queued' AND cancel_requested = 0 " +
-            std::string(kDependencyDone) +
+            std::string(dependency_done_sql) +
             "ORDER BY priority DESC, created_ms, id LIMIT 1) RETURNING id");
         st->bind_all(worker, unix_now_ms());
         if (st->step()) id = st->column<std::int64_t>(0);
@@ -238,14 +238,14 @@ bool Store::cancel_job(std::int64_t id) {
 }
 
 std::vector<std::int64_t> Store::requeue_running_jobs_of(const std::string& worker) {
-    auto st = connection_.cached(std::string(kRequeueSet) + "AND worker = ?2 RETURNING id");
+    auto st = connection_.cached(std::string(requeue_set_sql) + "AND worker = ?2 RETURNING id");
     st->bind_all(unix_now_ms(), worker);
     return collect_ids(*st);
 }
 
 std::vector<std::int64_t> Store::requeue_orphans(const std::vector<std::string>& live_workers) {
     auto st = connection_.cached(
-        std::string(kRequeueSet) +
+        std::string(requeue_set_sql) +
         "AND (worker IS NULL OR worker NOT IN (SELECT value FROM json_each(?2))) RETURNING id");
     st->bind_all(unix_now_ms(), to_json_array(live_workers));
     return collect_ids(*st);
@@ -259,7 +259,7 @@ bool Store::set_external_id(std::int64_t id, const std::optional<std::string>& e
 }
 
 std::optional<JobRow> Store::find_external(const std::string& external_id) {
-    auto st = connection_.cached(std::string(kSelectJob) + "WHERE external_id = ?1 LIMIT 1");
+    auto st = connection_.cached(std::string(select_job_sql) + "WHERE external_id = ?1 LIMIT 1");
     st->bind(1, external_id);
     if (!st->step()) return std::nullopt;
     return read_job(*st);
@@ -275,7 +275,7 @@ bool Store::start_external(std::int64_t id, const std::string& worker) {
 }
 
 bool Store::requeue_job(std::int64_t id) {
-    auto st = connection_.cached(std::string(kRequeueSet) + "AND id = ?2");
+    auto st = connection_.cached(std::string(requeue_set_sql) + "AND id = ?2");
     st->bind_all(unix_now_ms(), id).run();
     return connection_.changes() > 0;
 }

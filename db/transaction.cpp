@@ -11,12 +11,12 @@
 namespace vsl::db {
 
 namespace {
-constexpr const char* kSavepoint = "vsl_savepoint";
+constexpr const char* savepoint_name = "vsl_savepoint";
 }
 
 Transaction::Transaction(Connection& connection) : connection_(&connection) {
     nested_ = connection.in_transaction();
-    connection.exec(nested_ ? std::string("SAVEPOINT ") + kSavepoint : "BEGIN IMMEDIATE");
+    connection.exec(nested_ ? std::string("SAVEPOINT ") + savepoint_name : "BEGIN IMMEDIATE");
 }
 
 Transaction::Transaction(Transaction&& other) noexcept
@@ -34,7 +34,7 @@ Transaction::~Transaction() {
 
 void Transaction::commit() {
     if (connection_ == nullptr) throw Error(SQLITE_MISUSE, "transaction is not active");
-    connection_->exec(nested_ ? std::string("RELEASE ") + kSavepoint : "COMMIT");
+    connection_->exec(nested_ ? std::string("RELEASE ") + savepoint_name : "COMMIT");
     connection_ = nullptr;
 }
 
@@ -42,7 +42,8 @@ void Transaction::rollback() {
     if (connection_ == nullptr) return;
     Connection* connection = std::exchange(connection_, nullptr);
     if (nested_) {
-        connection->exec(std::string("ROLLBACK TO ") + kSavepoint + "; RELEASE " + kSavepoint);
+        connection->exec(std::string("ROLLBACK TO ") + savepoint_name + "; RELEASE " +
+                         savepoint_name);
     } else if (connection->in_transaction()) {
         connection->exec("ROLLBACK");
     }

@@ -1,4 +1,4 @@
-#include "service/regress.hpp"
+#include "regress/regress.hpp"
 
 #include "jobs/runner.hpp"
 
@@ -8,7 +8,7 @@
 #include <fstream>
 #include <optional>
 
-namespace vsl::service::regress {
+namespace vsl::regress {
 
 namespace {
 
@@ -49,9 +49,10 @@ json to_json(const SceneResult& r) {
 std::optional<jobs::JobOutput> run_scene(const Scene& scene, int threads, SceneResult& result) {
     const auto t0 = std::chrono::steady_clock::now();
     std::optional<jobs::JobOutput> out;
-    std::vector<jobs::Problem> problems; // none: load_suite validated every scene
-    const jobs::JobSpec spec = jobs::parse_spec(with_threads(scene.spec, threads), problems);
     try {
+        // load_suite validated every scene; a problem here is still the scene's error.
+        const jobs::JobSpec spec =
+            jobs::parse_stored_spec(with_threads(scene.spec, threads).dump());
         out = jobs::run_job(spec, {});
     } catch (const std::exception& e) {
         result.error = e.what();
@@ -183,4 +184,4 @@ int run_regress(const RegressOptions& o, std::FILE* out, std::FILE* err) {
     return failed > 0 || (!o.update && drifted > 0) ? 1 : 0;
 }
 
-} // namespace vsl::service::regress
+} // namespace vsl::regress

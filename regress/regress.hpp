@@ -2,14 +2,14 @@
 // `vsl regress SUITE_DIR`: runs every scene of a suite here (no database), compares each with
 // its baseline, prints one verdict line per scene and a table of every quantity beyond its
 // tolerance. `--update` records the baselines instead. The suite's format: regress_suite.hpp.
-#include "service/regress_compare.hpp"
+#include "regress/regress_compare.hpp"
 
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-namespace vsl::service::regress {
+namespace vsl::regress {
 
 struct RegressOptions {
     std::filesystem::path suite_dir;
@@ -41,4 +41,4 @@ std::string difference_table(const std::vector<SceneResult>& results);
 /// reason of a suite error to `err`.
 int run_regress(const RegressOptions& options, std::FILE* out, std::FILE* err);
 
-} // namespace vsl::service::regress
+} // namespace vsl::regress

@@ -1,12 +1,14 @@
-#include "service/regress_compare.hpp"
+#include "regress/regress_compare.hpp"
 
-#include "service/compare.hpp"
+#include "analysis/compare.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-namespace vsl::service::regress {
+namespace vsl::regress {
+
+using namespace vsl::analysis; // resampled curves and their metrics
 
 namespace {
 
@@ -180,4 +182,4 @@ Baseline make_baseline(const std::string& kind, const jobs::JobOutput& out, cons
     return b;
 }
 
-} // namespace vsl::service::regress
+} // namespace vsl::regress

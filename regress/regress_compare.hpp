@@ -3,7 +3,7 @@
 // baseline's grid, each checked against its tolerance. Also the other direction: a new baseline
 // from an output (`vsl regress --update`).
 #include "jobs/job_types.hpp"
-#include "service/regress_suite.hpp"
+#include "regress/regress_suite.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace vsl::service::regress {
+namespace vsl::regress {
 
 /// The summary's leaves under dotted keys ("dilation_peak.q_kPa"); arrays are not compared.
 std::map<std::string, nlohmann::json> flatten(const nlohmann::json& summary);
@@ -40,4 +40,4 @@ std::vector<Check> compare(const Baseline& expected, const jobs::JobOutput& now,
 Baseline make_baseline(const std::string& kind, const jobs::JobOutput& out, const Rules& rules,
                        const Baseline* previous);
 
-} // namespace vsl::service::regress
+} // namespace vsl::regress

@@ -1,4 +1,4 @@
-#include "service/regress_suite.hpp"
+#include "regress/regress_suite.hpp"
 
 #include "jobs/spec.hpp"
 
@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-namespace vsl::service::regress {
+namespace vsl::regress {
 
 namespace {
 
@@ -458,4 +458,4 @@ void save_baseline(const Scene& scene, const Baseline& b) {
     fs::rename(tmp, scene.baseline_file);
 }
 
-} // namespace vsl::service::regress
+} // namespace vsl::regress

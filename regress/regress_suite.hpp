@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-namespace vsl::service::regress {
+namespace vsl::regress {
 
 /// A suite that cannot be run as it stands (bad file, missing baseline); exit status 2.
 struct SuiteError : std::runtime_error {
@@ -119,4 +119,4 @@ std::optional<Baseline> previous_baseline(const Scene& scene);
 /// Writes the baseline (creating baselines/), one value per line for readable diffs.
 void save_baseline(const Scene& scene, const Baseline& b);
 
-} // namespace vsl::service::regress
+} // namespace vsl::regress

@@ -1,11 +1,13 @@
-# vsl_service: the batch service (queue, worker processes, REST API, CLI commands).
+# vsl_service: the batch service: http/ (the REST API and its server), queue/ (the SQLite queue,
+# worker processes, campaigns) and slurm/ (the Slurm executor and its job folders).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
-file(GLOB VSL_SERVICE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB VSL_SERVICE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/queue/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/slurm/*.cpp)
 add_library(vsl_service STATIC ${VSL_SERVICE_SOURCES})
 target_include_directories(vsl_service PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(vsl_service PUBLIC vsl_jobs vsl_db nlohmann_json::nlohmann_json
+target_link_libraries(vsl_service PUBLIC vsl_analysis vsl_jobs vsl_db nlohmann_json::nlohmann_json
                                          spdlog::spdlog Threads::Threads
                                   PRIVATE PkgConfig::HTTPLIB)
 # The tests start real servers whose workers are `vsl worker` processes: tell them where vsl is,
@@ -16,51 +18,3 @@ add_library(vsl_httplib INTERFACE)
 target_link_libraries(vsl_httplib INTERFACE PkgConfig::HTTPLIB)
 target_link_libraries(vsl_service INTERFACE vsl_httplib)
 
-# ---- libFuzzer targets (clang++ -fsanitize=fuzzer,address), run for a bounded time by ctest --
-# They are built with clang beside the main (gcc) build, straight from the sources they test.
-set(VSL_FUZZ_SECONDS 20 CACHE STRING "seconds each fuzz test runs under ctest")
-find_program(VSL_CLANGXX NAMES clang++ clang++-16 clang++-15 clang++-14)
-set(fuzz_ok FALSE)
-if(VSL_CLANGXX)
-    set(probe ${CMAKE_CURRENT_BINARY_DIR}/fuzz_probe.cpp)
-    file(WRITE ${probe} "#include <cstdint>\n#include <cstddef>\nextern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, size_t) { return 0; }\n")
-    execute_process(COMMAND ${VSL_CLANGXX} -fsanitize=fuzzer,address ${probe}
-                            -o ${CMAKE_CURRENT_BINARY_DIR}/fuzz_probe
-                    RESULT_VARIABLE probe_rc OUTPUT_QUIET ERROR_QUIET)
-    if(probe_rc EQUAL 0)
-        set(fuzz_ok TRUE)
-    endif()
-endif()
-if(NOT fuzz_ok)
-    message(WARNING "clang++ with libFuzzer not found: the fuzz tests are skipped "
-                    "(scripts/setup.sh installs clang and libclang-rt-14-dev)")
-else()
-    get_target_property(eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
-    set(fuzz_flags -std=c++20 -O1 -g -fsanitize=fuzzer,address -ffp-contract=off
-                   -I${PROJECT_SOURCE_DIR})
-    foreach(inc ${eigen_inc})
-        list(APPEND fuzz_flags -isystem ${inc})
-    endforeach()
-    set(fuzz_spec_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_spec.cpp
-        ${PROJECT_SOURCE_DIR}/jobs/spec.cpp ${PROJECT_SOURCE_DIR}/jobs/spec_reader.cpp
-        ${PROJECT_SOURCE_DIR}/engine/psd.cpp ${PROJECT_SOURCE_DIR}/engine/contact_params.cpp)
-    set(fuzz_csv_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_csv.cpp
-        ${CMAKE_CURRENT_SOURCE_DIR}/reference_csv.cpp)
-    foreach(target spec csv)
-        set(bin ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${target})
-        add_custom_command(OUTPUT ${bin}
-            COMMAND ${VSL_CLANGXX} ${fuzz_flags} ${fuzz_${target}_sources} -o ${bin}
-            DEPENDS ${fuzz_${target}_sources}
-                    ${CMAKE_CURRENT_SOURCE_DIR}/reference_csv.hpp ${PROJECT_SOURCE_DIR}/jobs/spec.hpp
-                    ${PROJECT_SOURCE_DIR}/jobs/spec_reader.hpp
-            COMMENT "Building libFuzzer target fuzz_${target} with clang"
-            VERBATIM)
-        add_custom_target(vsl_fuzz_${target} ALL DEPENDS ${bin})
-        add_test(NAME fuzz:${target}
-                 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh ${bin}
-                         ${CMAKE_CURRENT_BINARY_DIR}/corpus_${target}
-                         ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/seeds_${target} ${VSL_FUZZ_SECONDS})
-        set_tests_properties(fuzz:${target} PROPERTIES LABELS fuzz
-                             TIMEOUT 600)
-    endforeach()
-endif()

@@ -20,8 +20,11 @@ endif()
 if(TARGET vsl_jobs)
     vsl_layer_tests(jobs vsl_jobs)
 endif()
+if(TARGET vsl_analysis)
+    vsl_layer_tests(analysis vsl_analysis)
+endif()
 if(TARGET vsl_service)
-    vsl_layer_tests(service vsl_service)
+    vsl_layer_tests(service vsl_service vsl_regress)
 endif()
 
 # Tests against a real Slurm (label "slurm"): one executable with its own main, which exits 77
@@ -34,6 +37,9 @@ if(TARGET vsl_service)
     catch_discover_tests(vsl_slurm_tests TEST_PREFIX "slurm:"
                          PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
+
+# libFuzzer targets of the spec and reference-CSV parsers (label "fuzz").
+add_subdirectory(fuzz)
 
 # The web page end to end (tests/web/e2e.mjs): the service on a fresh database, Debian's chromium
 # headless driven by playwright-core, a small drained test submitted through the form and checked

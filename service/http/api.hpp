@@ -1,8 +1,8 @@
 #pragma once
 // The REST API as plain functions from Request to Response (no sockets): jobs, series, samples,
 // references, comparisons, health and the OpenAPI document. http_server.cpp puts it on a port.
-#include "service/router.hpp"
-#include "service/store_pool.hpp"
+#include "service/http/router.hpp"
+#include "service/queue/store_pool.hpp"
 
 #include <cstddef>
 #include <functional>

@@ -1,4 +1,4 @@
-#include "service/api_error.hpp"
+#include "service/http/api_error.hpp"
 
 namespace vsl::service {
 

@@ -4,7 +4,7 @@
 //   ...}]}}
 // Handlers throw ApiError; the router turns it (and any other exception, as a 500) into that.
 #include "jobs/spec_reader.hpp"
-#include "service/http.hpp"
+#include "service/http/http.hpp"
 
 #include <stdexcept>
 #include <string>

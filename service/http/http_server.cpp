@@ -1,4 +1,4 @@
-#include "service/http_server.hpp"
+#include "service/http/http_server.hpp"
 
 #include <httplib.h>
 #include <spdlog/sinks/stdout_color_sinks.h>

@@ -2,7 +2,7 @@
 // The HTTP edge: puts an Api on a socket (cpp-httplib, kept behind a pimpl), serves web/ as
 // static files at / when that folder exists, writes the access log (spdlog logger "access"),
 // answers oversized bodies and any unrouted failure in the one error shape.
-#include "service/api.hpp"
+#include "service/http/api.hpp"
 
 #include <cstddef>
 #include <memory>

@@ -1,12 +1,13 @@
-// The OpenAPI 3 document of the REST API. Written by hand (it is documentation); the test
-// tests/service/test_openapi.cpp checks that it and the router list the same routes.
-#include "service/api.hpp"
+// The OpenAPI 3 document of the REST API. Written by hand (it is documentation); the
+// test "the OpenAPI document lists every route and only those" in tests/service/test_api.cpp
+// checks that it and the router list the same routes.
+#include "service/http/api.hpp"
 
 namespace vsl::service {
 
 namespace {
 
-constexpr const char* kDocument = R"json(
+constexpr const char* openapi_text = R"json(
 {
   "openapi": "3.0.3",
   "info": {
@@ -309,7 +310,7 @@ constexpr const char* kDocument = R"json(
 } // namespace
 
 const nlohmann::json& openapi_document() {
-    static const nlohmann::json doc = nlohmann::json::parse(kDocument);
+    static const nlohmann::json doc = nlohmann::json::parse(openapi_text);
     return doc;
 }
 

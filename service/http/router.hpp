@@ -2,8 +2,8 @@
 // Method + path-pattern routing ("/api/jobs/{id}") over plain handler functions. The router
 // owns the error shape: it answers 404 / 405 itself, turns an ApiError into its response and
 // any other exception into a clean 500.
-#include "service/api_error.hpp"
-#include "service/http.hpp"
+#include "service/http/api_error.hpp"
+#include "service/http/http.hpp"
 
 #include <functional>
 #include <string>

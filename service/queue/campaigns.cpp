@@ -1,12 +1,16 @@
-#include "service/campaigns.hpp"
+#include "service/queue/campaigns.hpp"
 
-#include "service/accuracy.hpp"
-#include "service/submit.hpp"
+#include "analysis/accuracy.hpp"
+#include "jobs/spec.hpp"
+#include "service/queue/submit.hpp"
 
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 namespace vsl::service {
+
+using namespace vsl::analysis; // the accuracy study of a campaign
 
 namespace {
 
@@ -18,14 +22,12 @@ bool ended(db::JobState s) {
 
 /// The plan of a stored campaign: its spec was checked when it was queued.
 jobs::CampaignPlan stored_plan(const db::CampaignRow& row) {
-    std::vector<jobs::Problem> problems;
-    jobs::CampaignPlan plan = jobs::plan_campaign(json::parse(row.spec_json), problems);
-    if (!problems.empty())
+    try {
+        return jobs::plan_stored_campaign(row.spec_json);
+    } catch (const jobs::StoredSpecError& e) {
         throw std::runtime_error("campaign " + std::to_string(row.id) +
-                                 ": its stored spec no "
-                                 "longer plans (" +
-                                 problems.front().field + ": " + problems.front().message + ")");
-    return plan;
+                                 ": its stored spec no longer plans (" + e.what() + ")");
+    }
 }
 
 /// queued -> running -> done | partial (some failed) | failed (none done) | cancelled.
@@ -95,7 +97,11 @@ QueuedCampaign queue_campaign(db::Store& store, const jobs::CampaignPlan& plan) 
 }
 
 json campaign_view(db::Store& store, const db::CampaignRow& row, bool with_results) {
-    const jobs::CampaignPlan plan = stored_plan(row);
+    // The row's spec is the canonical one (kind, executor and name included): the list reads
+    // it as it is; only the results need the plan (each job's tags, the summary's inputs).
+    std::optional<jobs::CampaignPlan> plan;
+    if (with_results) plan = stored_plan(row);
+    const json canonical = plan ? plan->canonical : jobs::parse_stored_json(row.spec_json);
     std::vector<db::JobRow> rows;
     {
         db::ReadTransaction snapshot(store.connection());
@@ -114,19 +120,19 @@ json campaign_view(db::Store& store, const db::CampaignRow& row, bool with_resul
     const std::string state = campaign_state(counts, std::int64_t(rows.size()), cancel_asked);
     json view = {{"id", row.id},
                  {"kind", row.kind},
-                 {"name", plan.name},
-                 {"executor", plan.executor},
+                 {"name", canonical.value("name", "")},
+                 {"executor", canonical.value("executor", "local")},
                  {"state", state},
                  {"counts", counts},
                  {"jobs_total", rows.size()},
                  {"progress", progress},
                  {"created_ms", row.created_ms},
                  {"updated_ms", row.updated_ms},
-                 {"spec", plan.canonical}};
+                 {"spec", canonical}};
     if (!with_results) return view;
 
-    if (rows.size() != plan.jobs.size()) {
-        view["problem"] = "the campaign plans " + std::to_string(plan.jobs.size()) +
+    if (rows.size() != plan->jobs.size()) {
+        view["problem"] = "the campaign plans " + std::to_string(plan->jobs.size()) +
                           " jobs but the store holds " + std::to_string(rows.size()) +
                           " (jobs were deleted): no summary";
         return view;
@@ -147,12 +153,12 @@ json campaign_view(db::Store& store, const db::CampaignRow& row, bool with_resul
                         {"progress", j.progress},
                         {"eta_s", j.eta_s ? json(*j.eta_s) : json(nullptr)},
                         {"stage", j.stage},
-                        {"tags", plan.jobs[i].tags}});
+                        {"tags", plan->jobs[i].tags}});
     }
     view["jobs"] = jobs;
-    const json summary = plan.kind == jobs::CampaignKind::accuracy_study
-                             ? summarise_accuracy(plan, runs, test_curves(store, plan, runs))
-                             : jobs::summarise_campaign(plan, runs);
+    const json summary = plan->kind == jobs::CampaignKind::accuracy_study
+                             ? summarise_accuracy(*plan, runs, test_curves(store, *plan, runs))
+                             : jobs::summarise_campaign(*plan, runs);
     for (auto it = summary.begin(); it != summary.end(); ++it) view[it.key()] = it.value();
     if (all_ended && !row.summary_json) {
         auto tx = store.transaction();

@@ -1,4 +1,4 @@
-#include "service/execution.hpp"
+#include "service/queue/execution.hpp"
 
 #include "db/error.hpp"
 #include "jobs/pacer.hpp"
@@ -27,12 +27,40 @@ auto with_retry(F&& f) {
     }
 }
 
+/// Writes the series of a running job so far. `rows_stored` counts the rows this attempt wrote,
+/// per series.
+void write_series_so_far(db::Store& store, std::int64_t id, const std::vector<jobs::Series>& so_far,
+                         std::map<std::string, std::size_t>& rows_stored) {
+    try {
+        auto tx = store.transaction();
+        for (const jobs::Series& s : so_far) {
+            const std::size_t rows = s.data.empty() ? 0 : s.data.front().size();
+            const auto stored = rows_stored.find(s.name);
+            if (rows == 0 || (stored != rows_stored.end() && stored->second == rows)) continue;
+            if (stored == rows_stored.end()) {
+                // the attempt's first write replaces what an earlier attempt left
+                store.write_series(id, s.name, s.columns, s.data);
+            } else {
+                // series only grow: the rows since the last write
+                db::Columns tail;
+                for (const auto& column : s.data)
+                    tail.emplace_back(column.begin() + static_cast<std::ptrdiff_t>(stored->second),
+                                      column.end());
+                store.append_series(id, s.name, s.columns, tail);
+            }
+            rows_stored[s.name] = rows;
+        }
+        tx.commit();
+    } catch (const db::Error& e) {
+        rows_stored.clear(); // rolled back: written whole again next time
+        spdlog::warn("job {}: series so far not written: {}", id, e.what());
+    }
+}
+
 } // namespace
 
-std::string problems_text(const std::vector<jobs::Problem>& problems) {
-    std::string s;
-    for (const auto& p : problems) s += (s.empty() ? "" : "; ") + p.field + ": " + p.message;
-    return s;
+std::string stored_spec_reason(const std::string& what, const jobs::StoredSpecError& e) {
+    return what + (e.not_json() ? " is not valid JSON: " : " is invalid: ") + e.what();
 }
 
 db::JobResult job_result(const jobs::JobOutput& out, const jobs::JobSpec& spec, std::int64_t id) {
@@ -62,7 +90,7 @@ std::string_view to_string(Outcome o) {
     case Outcome::lost:
         return "lost";
     }
-    return "?";
+    return "unknown"; // not an enumerator: the same fallback as every to_string of an enum
 }
 
 ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const ExecuteOptions& options) {
@@ -72,14 +100,12 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
         return ExecuteResult{Outcome::failed, reason};
     };
 
-    std::vector<jobs::Problem> problems;
     jobs::JobSpec spec;
     try {
-        spec = jobs::parse_spec(nlohmann::json::parse(job.spec_json), problems);
-    } catch (const std::exception& e) {
-        return fail(std::string("stored spec is not valid JSON: ") + e.what());
+        spec = jobs::parse_stored_spec(job.spec_json);
+    } catch (const jobs::StoredSpecError& e) {
+        return fail(stored_spec_reason("stored spec", e));
     }
-    if (!problems.empty()) return fail("stored spec is invalid: " + problems_text(problems));
 
     std::optional<std::string> resume;
     if (job.has_checkpoint) {
@@ -104,32 +130,7 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
     jobs::Pacer series_writes(options.series_interval, false);
     std::map<std::string, std::size_t> rows_stored; // by this attempt, per series
     hooks.series = [&](const std::vector<jobs::Series>& so_far) {
-        if (!series_writes.due()) return;
-        try {
-            auto tx = store.transaction();
-            for (const jobs::Series& s : so_far) {
-                const std::size_t rows = s.data.empty() ? 0 : s.data.front().size();
-                const auto stored = rows_stored.find(s.name);
-                if (rows == 0 || (stored != rows_stored.end() && stored->second == rows)) continue;
-                if (stored == rows_stored.end()) {
-                    // the attempt's first write replaces what an earlier attempt left
-                    store.write_series(id, s.name, s.columns, s.data);
-                } else {
-                    // series only grow: the rows since the last write
-                    db::Columns tail;
-                    for (const auto& column : s.data)
-                        tail.emplace_back(column.begin() +
-                                              static_cast<std::ptrdiff_t>(stored->second),
-                                          column.end());
-                    store.append_series(id, s.name, s.columns, tail);
-                }
-                rows_stored[s.name] = rows;
-            }
-            tx.commit();
-        } catch (const db::Error& e) {
-            rows_stored.clear(); // rolled back: written whole again next time
-            spdlog::warn("job {}: series so far not written: {}", id, e.what());
-        }
+        if (series_writes.due()) write_series_so_far(store, id, so_far, rows_stored);
     };
     hooks.cancelled = [&] {
         if (options.stop && options.stop->load()) return true;

@@ -47,8 +47,9 @@ struct ExecuteResult {
 /// The store's record of job `id`'s output: what a local worker and the Slurm executor store.
 db::JobResult job_result(const jobs::JobOutput& out, const jobs::JobSpec& spec, std::int64_t id);
 
-/// "field: message; field: message"
-std::string problems_text(const std::vector<jobs::Problem>& problems);
+/// Why a job whose stored spec does not parse fails: "<what> is not valid JSON: ..." or
+/// "<what> is invalid: field: message; field: message".
+std::string stored_spec_reason(const std::string& what, const jobs::StoredSpecError& e);
 
 /// Runs `job` (already claimed: state running) to the end and records the outcome. Resumes from
 /// the job's stored checkpoint when it has one. Never throws for a failure of the job itself.

@@ -1,4 +1,4 @@
-#include "service/store_pool.hpp"
+#include "service/queue/store_pool.hpp"
 
 namespace vsl::service {
 

@@ -1,4 +1,4 @@
-#include "service/submit.hpp"
+#include "service/queue/submit.hpp"
 
 #include "db/clock.hpp"
 

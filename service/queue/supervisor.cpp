@@ -1,7 +1,7 @@
-#include "service/supervisor.hpp"
+#include "service/queue/supervisor.hpp"
 
 #include "db/store.hpp"
-#include "service/worker.hpp"
+#include "service/queue/worker.hpp"
 
 #include <spdlog/spdlog.h>
 

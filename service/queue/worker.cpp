@@ -1,4 +1,4 @@
-#include "service/worker.hpp"
+#include "service/queue/worker.hpp"
 
 #include "db/error.hpp"
 

@@ -1,7 +1,7 @@
 #pragma once
 // The worker loop (`vsl worker`, one process per worker): claim the next queued job atomically,
 // run it, record the outcome, repeat. Each worker process owns its own store connection.
-#include "service/execution.hpp"
+#include "service/queue/execution.hpp"
 
 #include <atomic>
 #include <chrono>

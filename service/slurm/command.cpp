@@ -1,4 +1,4 @@
-#include "service/command.hpp"
+#include "service/slurm/command.hpp"
 
 #include <cerrno>
 #include <csignal>

@@ -1,4 +1,4 @@
-#include "service/job_folder.hpp"
+#include "service/slurm/job_folder.hpp"
 
 #include "engine/byte_stream.hpp"
 
@@ -16,8 +16,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // "VSLOUT01" as a little-endian word: an output file, and its format's version.
-constexpr std::uint64_t kOutputMagic = 0x3130'54554f4c5356ull;
-constexpr std::uint64_t kSampleMagic = 0x3130'4d41534c5356ull; // "VSLSAM01"
+constexpr std::uint64_t output_magic = 0x3130'54554f4c5356ull;
+constexpr std::uint64_t sample_magic = 0x3130'4d41534c5356ull; // "VSLSAM01"
 
 [[noreturn]] void fail_io(const std::string& what, const fs::path& path) {
     throw std::runtime_error(what + " " + path.string() + ": " + std::strerror(errno));
@@ -73,7 +73,7 @@ std::optional<std::string> read_file_if_exists(const fs::path& path) {
 
 std::string encode_output(const jobs::JobOutput& out) {
     ByteWriter w;
-    w.put(kOutputMagic);
+    w.put(output_magic);
     w.put_string(out.summary.dump());
     w.put<std::uint64_t>(out.series.size());
     for (const jobs::Series& s : out.series) {
@@ -90,7 +90,7 @@ std::string encode_output(const jobs::JobOutput& out) {
 
 jobs::JobOutput decode_output(const std::string& bytes) {
     ByteReader in(bytes);
-    check_magic(in, kOutputMagic, "result");
+    check_magic(in, output_magic, "result");
     jobs::JobOutput out;
     out.summary = nlohmann::json::parse(in.get_string());
     const auto series = in.get<std::uint64_t>();
@@ -110,7 +110,7 @@ jobs::JobOutput decode_output(const std::string& bytes) {
 
 std::string encode_sample(const jobs::SampleOutput& sample) {
     ByteWriter w;
-    w.put(kSampleMagic);
+    w.put(sample_magic);
     w.put_string(sample.meta.dump());
     w.put_string(sample.state);
     return w.take();
@@ -118,7 +118,7 @@ std::string encode_sample(const jobs::SampleOutput& sample) {
 
 jobs::SampleOutput decode_sample(const std::string& bytes) {
     ByteReader in(bytes);
-    check_magic(in, kSampleMagic, "sample");
+    check_magic(in, sample_magic, "sample");
     jobs::SampleOutput s;
     s.meta = nlohmann::json::parse(in.get_string());
     s.state = in.get_string();

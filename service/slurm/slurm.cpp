@@ -1,4 +1,4 @@
-#include "service/slurm.hpp"
+#include "service/slurm/slurm.hpp"
 
 #include <sstream>
 

@@ -1,11 +1,11 @@
-#include "service/slurm_executor.hpp"
+#include "service/slurm/slurm_executor.hpp"
 
 #include "db/error.hpp"
 #include "db/store.hpp"
 #include "jobs/spec.hpp"
-#include "service/execution.hpp"
-#include "service/job_folder.hpp"
-#include "service/supervisor.hpp"
+#include "service/queue/execution.hpp"
+#include "service/queue/supervisor.hpp"
+#include "service/slurm/job_folder.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -114,9 +114,12 @@ struct SlurmExecutor::Impl {
         const JobFolder folder = folder_of(job.id);
         fs::create_directories(folder.dir);
         write_file_atomic(folder.spec(), job.spec_json);
-        std::vector<jobs::Problem> problems;
-        const jobs::JobSpec spec = jobs::parse_spec(json::parse(job.spec_json), problems);
-        if (!problems.empty()) return "stored spec is invalid: " + problems_text(problems);
+        jobs::JobSpec spec;
+        try {
+            spec = jobs::parse_stored_spec(job.spec_json);
+        } catch (const jobs::StoredSpecError& e) {
+            return stored_spec_reason("stored spec", e);
+        }
         if (!spec.test) return {};
         const std::int64_t id = spec.test->sample.id;
         if (spec.test->sample.source == jobs::SampleSource::id)
@@ -261,10 +264,15 @@ struct SlurmExecutor::Impl {
     /// Stores the result in the folder: done, in one transaction.
     void ingest(const db::JobRow& job, const JobFolder& folder) {
         std::optional<db::JobResult> result;
+        jobs::JobSpec spec;
+        try {
+            spec = jobs::parse_stored_spec(job.spec_json);
+        } catch (const jobs::StoredSpecError& e) {
+            db().fail_job(job.id, stored_spec_reason("stored spec", e));
+            return;
+        }
         try {
             const jobs::JobOutput out = decode_output(*read_file_if_exists(folder.result()));
-            std::vector<jobs::Problem> problems;
-            const jobs::JobSpec spec = jobs::parse_spec(json::parse(job.spec_json), problems);
             result = job_result(out, spec, job.id);
         } catch (const std::exception& e) {
             db().fail_job(job.id,

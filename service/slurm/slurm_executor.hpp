@@ -12,8 +12,8 @@
 // the job at once with Slurm's reason. The service alone writes the database; the tasks write
 // only their folders. Everything it needs survives a restart of the service: the database
 // holds each job's task id, the folders hold the rest.
-#include "service/command.hpp"
-#include "service/slurm.hpp"
+#include "service/slurm/command.hpp"
+#include "service/slurm/slurm.hpp"
 
 #include <nlohmann/json.hpp>
 

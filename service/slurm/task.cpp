@@ -1,10 +1,10 @@
-#include "service/task.hpp"
+#include "service/slurm/task.hpp"
 
 #include "jobs/pacer.hpp"
 #include "jobs/runner.hpp"
-#include "service/execution.hpp"
-#include "service/job_folder.hpp"
-#include "service/worker.hpp"
+#include "service/queue/execution.hpp"
+#include "service/queue/worker.hpp"
+#include "service/slurm/job_folder.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -70,15 +70,12 @@ TaskResult run_task(const std::filesystem::path& dir, const TaskOptions& options
         return {TaskOutcome::failed, nlohmann::json::parse(*failure).value("error", "")};
 
     jobs::JobSpec spec;
+    const auto text = read_file_if_exists(folder.spec());
+    if (!text) return write_failure(folder, "the job folder has no spec.json");
     try {
-        const auto text = read_file_if_exists(folder.spec());
-        if (!text) return write_failure(folder, "the job folder has no spec.json");
-        std::vector<jobs::Problem> problems;
-        spec = jobs::parse_spec(nlohmann::json::parse(*text), problems);
-        if (!problems.empty())
-            return write_failure(folder, "spec.json is invalid: " + problems_text(problems));
-    } catch (const nlohmann::json::exception& e) {
-        return write_failure(folder, std::string("spec.json is not JSON: ") + e.what());
+        spec = jobs::parse_stored_spec(*text);
+    } catch (const jobs::StoredSpecError& e) {
+        return write_failure(folder, stored_spec_reason("spec.json", e));
     }
     const std::optional<std::string> resume = read_file_if_exists(folder.checkpoint());
     record_start(folder, resume.has_value());

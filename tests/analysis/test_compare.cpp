@@ -1,12 +1,12 @@
 // Curve comparison: resampling on the common x range, RMS / max / error at the reference's peak.
-#include "service/compare.hpp"
+#include "analysis/compare.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <stdexcept>
 
-using namespace vsl::service;
+using namespace vsl::analysis;
 
 TEST_CASE("resample interpolates linearly and clamps at the ends", "[service][compare]") {
     const std::vector<double> x = {0, 1, 1, 3}, y = {0, 10, 20, 40};

@@ -1,12 +1,12 @@
 // The reference CSV parser: header with units, separators, quotes, comments, missing values,
 // and every problem reported at once with its line.
-#include "service/reference_csv.hpp"
+#include "analysis/reference_csv.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
 
-using namespace vsl::service;
+using namespace vsl::analysis;
 using vsl::jobs::Problem;
 
 TEST_CASE("reference CSV: named columns with units, comments, CRLF", "[service][csv]") {

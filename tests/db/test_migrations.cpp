@@ -18,7 +18,7 @@ std::set<std::string> table_names(Connection& db) {
     return names;
 }
 
-const Migration kSteps[] = {
+const Migration test_steps[] = {
     {1, "create", "CREATE TABLE a (x INTEGER NOT NULL)"},
     {2, "add column", "ALTER TABLE a ADD COLUMN y TEXT NOT NULL DEFAULT 'v2'"},
     {3, "add table", "CREATE TABLE b (z INTEGER); INSERT INTO b SELECT x * 10 FROM a"},
@@ -53,21 +53,21 @@ TEST_CASE("opening a database at version N upgrades it, keeping its data", "[db]
     {
         Connection db(tmp.path());
         CHECK(schema_version(db) == 0);
-        CHECK(migrate(db, std::span(kSteps).first(1)) == 1);
+        CHECK(migrate(db, std::span(test_steps).first(1)) == 1);
         db.exec("INSERT INTO a (x) VALUES (1), (2)");
     }
     {
         Connection db(tmp.path());
         CHECK(schema_version(db) == 1);
-        CHECK(migrate(db, kSteps) == 3);
+        CHECK(migrate(db, test_steps) == 3);
         Statement st = db.prepare("SELECT x, y FROM a ORDER BY x");
         REQUIRE(st.step());
         CHECK(st.column<int>(0) == 1);
         CHECK(st.column<std::string>(1) == "v2");
         Statement b = db.prepare("SELECT sum(z) FROM b");
         REQUIRE(b.step());
-        CHECK(b.column<int>(0) == 30);   // step 3 saw the data of step 1
-        CHECK(migrate(db, kSteps) == 3); // idempotent
+        CHECK(b.column<int>(0) == 30);       // step 3 saw the data of step 1
+        CHECK(migrate(db, test_steps) == 3); // idempotent
     }
 }
 
@@ -98,9 +98,10 @@ TEST_CASE("each version of the real schema upgrades to the latest", "[db][migrat
 TEST_CASE("a failing migration step leaves the database at its old version", "[db][migrations]") {
     test::TempDb tmp;
     Connection db(tmp.path());
-    migrate(db, std::span(kSteps).first(1));
-    const Migration broken[] = {
-        kSteps[0], {2, "ok", "CREATE TABLE c (x)"}, {3, "bad", "ALTER TABLE nope ADD COLUMN q"}};
+    migrate(db, std::span(test_steps).first(1));
+    const Migration broken[] = {test_steps[0],
+                                {2, "ok", "CREATE TABLE c (x)"},
+                                {3, "bad", "ALTER TABLE nope ADD COLUMN q"}};
     CHECK_THROWS_AS(migrate(db, broken), Error);
     CHECK(schema_version(db) == 1);
     CHECK(table_names(db).count("c") == 0); // step 2 was rolled back with step 3
@@ -110,10 +111,10 @@ TEST_CASE("a database newer than the program is refused", "[db][migrations]") {
     test::TempDb tmp;
     {
         Connection db(tmp.path());
-        migrate(db, kSteps);
+        migrate(db, test_steps);
     }
     Connection db(tmp.path());
-    CHECK_THROWS_AS(migrate(db, std::span(kSteps).first(2)), Error);
+    CHECK_THROWS_AS(migrate(db, std::span(test_steps).first(2)), Error);
     const Migration gap[] = {{1, "a", "SELECT 1"}, {3, "c", "SELECT 1"}};
     CHECK_THROWS_AS(migrate(db, gap), Error);
 }

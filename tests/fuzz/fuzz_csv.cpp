@@ -1,7 +1,7 @@
 // libFuzzer target: the reference CSV parser. Any input gives problems, or columns that are
 // named, distinct and of equal length that write back (format_csv) and parse again to the same
 // bits; nothing may crash or trip the sanitizer.
-#include "service/reference_csv.hpp"
+#include "analysis/reference_csv.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -21,8 +21,8 @@ bool same_bits(double a, double b) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::string_view text(reinterpret_cast<const char*>(data), size);
     std::vector<vsl::jobs::Problem> problems;
-    const auto csv = vsl::service::parse_reference_csv(text, problems);
-    if (problems.size() > vsl::service::max_csv_problems + 1) std::abort();
+    const auto csv = vsl::analysis::parse_reference_csv(text, problems);
+    if (problems.size() > vsl::analysis::max_csv_problems + 1) std::abort();
     if (!problems.empty()) return 0;
     if (csv.columns.empty() || csv.columns.size() != csv.data.size() ||
         csv.units.size() != csv.columns.size())
@@ -42,9 +42,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // A leading byte-order mark is stripped by design, so a first name that starts with one
     // (possible inside quotes) cannot round-trip.
     if (csv.columns.front().rfind("\xEF\xBB\xBF", 0) == 0) return 0;
-    const std::string written = vsl::service::format_csv(csv.columns, csv.data, csv.units);
+    const std::string written = vsl::analysis::format_csv(csv.columns, csv.data, csv.units);
     std::vector<vsl::jobs::Problem> again;
-    const auto back = vsl::service::parse_reference_csv(written, again);
+    const auto back = vsl::analysis::parse_reference_csv(written, again);
     if (!again.empty() || back.columns != csv.columns || back.units != csv.units) std::abort();
     for (std::size_t c = 0; c < csv.data.size(); ++c)
         for (std::size_t r = 0; r < csv.data[c].size(); ++r)

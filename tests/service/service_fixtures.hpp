@@ -2,9 +2,9 @@
 // Shared pieces of the service tests: temporary folders, small job specs, a live service on
 // loopback (API + HTTP server + `vsl worker` processes), a JSON HTTP client and polling.
 #include "db/store.hpp"
-#include "service/api.hpp"
-#include "service/http_server.hpp"
-#include "service/supervisor.hpp"
+#include "service/http/api.hpp"
+#include "service/http/http_server.hpp"
+#include "service/queue/supervisor.hpp"
 
 #include <catch2/catch.hpp>
 #include <httplib.h>

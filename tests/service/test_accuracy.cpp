@@ -2,13 +2,14 @@
 // paper's setups run end to end by `vsl study accuracy` (the CI form of issue 7's study).
 #include "service_fixtures.hpp"
 
+#include "analysis/accuracy.hpp"
 #include "jobs/accuracy_study.hpp"
-#include "service/accuracy.hpp"
 
 #include <cmath>
 #include <fstream>
 
 using namespace vsl::service;
+using namespace vsl::analysis;
 using namespace vsl::service::test;
 using nlohmann::json;
 

@@ -3,14 +3,15 @@
 // OpenAPI document lists exactly the routes.
 #include "service_fixtures.hpp"
 
-#include "service/execution.hpp"
-#include "service/reference_csv.hpp"
-#include "service/router.hpp"
-#include "service/submit.hpp"
+#include "analysis/reference_csv.hpp"
+#include "service/http/router.hpp"
+#include "service/queue/execution.hpp"
+#include "service/queue/submit.hpp"
 
 #include <set>
 
 using namespace vsl::service;
+using namespace vsl::analysis;
 using namespace vsl::service::test;
 using nlohmann::json;
 

@@ -1,5 +1,5 @@
 // The bearer token file and the loopback rule.
-#include "service/auth.hpp"
+#include "service/http/auth.hpp"
 #include "service_fixtures.hpp"
 
 #include <sys/stat.h>

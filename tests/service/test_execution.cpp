@@ -3,8 +3,8 @@
 // and a stopped job resumed from its checkpoint to the same bits.
 #include "service_fixtures.hpp"
 
-#include "service/execution.hpp"
-#include "service/submit.hpp"
+#include "service/queue/execution.hpp"
+#include "service/queue/submit.hpp"
 
 #include <cstring>
 #include <set>

@@ -1,7 +1,7 @@
 // `vsl regress`: the comparison pieces on made-up outputs, then the command on a copy of two of
 // the project's scenes (regress/suite): unchanged it passes; a contact parameter changed by 5 %
 // drifts; a missing baseline is a suite error; --update records the change, which then passes.
-#include "service/regress.hpp"
+#include "regress/regress.hpp"
 #include "service_fixtures.hpp"
 
 #include <cstdlib>
@@ -9,7 +9,7 @@
 #include <sstream>
 #include <sys/wait.h>
 
-using namespace vsl::service::regress;
+using namespace vsl::regress;
 using nlohmann::json;
 using vsl::service::test::Run;
 using vsl::service::test::slurp;

@@ -4,8 +4,8 @@
 // server (truthful states after restart, queued work goes on). PRAGMA integrity_check after each.
 #include "service_fixtures.hpp"
 
-#include "service/reference_csv.hpp"
-#include "service/worker.hpp"
+#include "analysis/reference_csv.hpp"
+#include "service/queue/worker.hpp"
 
 #include <csignal>
 #include <cstring>
@@ -17,6 +17,7 @@
 #include <sys/wait.h>
 
 using namespace vsl::service;
+using namespace vsl::analysis;
 using namespace vsl::service::test;
 using namespace std::chrono_literals;
 

@@ -4,12 +4,12 @@
 // Slurm's reason, cancels reaching Slurm; plus the parsers and the job-folder format.
 #include "service_fixtures.hpp"
 
-#include "service/execution.hpp"
-#include "service/job_folder.hpp"
-#include "service/slurm.hpp"
-#include "service/slurm_executor.hpp"
-#include "service/submit.hpp"
-#include "service/task.hpp"
+#include "service/queue/execution.hpp"
+#include "service/queue/submit.hpp"
+#include "service/slurm/job_folder.hpp"
+#include "service/slurm/slurm.hpp"
+#include "service/slurm/slurm_executor.hpp"
+#include "service/slurm/task.hpp"
 
 #include <cstring>
 #include <map>

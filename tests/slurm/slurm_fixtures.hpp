@@ -4,9 +4,9 @@
 // temporary folder (one node: /tmp is shared with itself).
 #include "service_fixtures.hpp"
 
-#include "service/command.hpp"
-#include "service/job_folder.hpp"
-#include "service/slurm_executor.hpp"
+#include "service/slurm/command.hpp"
+#include "service/slurm/job_folder.hpp"
+#include "service/slurm/slurm_executor.hpp"
 
 #include <cstring>
 #include <fstream>

@@ -2,7 +2,7 @@
 // is up) every test exits 77, which ctest reports as skipped (SKIP_RETURN_CODE), never as passed;
 // with VSL_REQUIRE_SLURM=1 (CI, after scripts/slurm_local.sh started one) it fails instead.
 #define CATCH_CONFIG_RUNNER
-#include "service/command.hpp"
+#include "service/slurm/command.hpp"
 
 #include <catch2/catch.hpp>
 

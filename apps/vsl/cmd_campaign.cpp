@@ -1,0 +1,278 @@
+// `vsl campaign` and `vsl study`: a campaign (or the built-in accuracy study) queued in the
+// database and run here on local workers, then its table and charts; the stability study's
+// cases run in this process.
+#include "analysis/svg_plot.hpp"
+#include "apps/vsl/commands.hpp"
+#include "apps/vsl/progress.hpp"
+#include "apps/vsl/signals.hpp"
+#include "jobs/accuracy_study.hpp"
+#include "jobs/stability_study.hpp"
+#include "service/queue/campaigns.hpp"
+#include "service/queue/supervisor.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+namespace vsl::cli {
+
+namespace {
+
+using nlohmann::json;
+using namespace vsl::service; // the service's pieces these commands drive
+using namespace vsl::analysis;
+
+/// Columns padded to their widest cell; strings bare, fractions to 4 digits.
+std::string cell_text(const json& v) {
+    if (v.is_string()) return v.get<std::string>();
+    if (v.is_number_float()) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.4g", v.get<double>());
+        return buf;
+    }
+    return v.dump();
+}
+
+void print_table(const json& table) {
+    const auto cell = cell_text;
+    const json& columns = table["columns"];
+    std::vector<std::size_t> width;
+    for (const json& c : columns) width.push_back(cell(c).size());
+    for (const json& row : table["rows"])
+        for (std::size_t i = 0; i < row.size() && i < width.size(); ++i)
+            width[i] = std::max(width[i], std::min<std::size_t>(cell(row[i]).size(), 60));
+    auto print_row = [&](const json& row) {
+        for (std::size_t i = 0; i < row.size() && i < width.size(); ++i)
+            std::printf("%s%-*s", i ? "  " : "", int(width[i]), cell(row[i]).substr(0, 60).c_str());
+        std::printf("\n");
+    };
+    print_row(columns);
+    for (const json& row : table["rows"]) print_row(row);
+}
+
+/// Queues a checked campaign in the database and runs it on K local workers until it ends
+/// (Ctrl-C cancels it); returns its final view.
+json run_campaign_here(const std::string& db_path, const jobs::CampaignPlan& plan, int workers,
+                       SignalWaiter& signals) {
+    db::Store store(db_path);
+    const QueuedCampaign q = queue_campaign(store, plan);
+    std::fprintf(stderr, "vsl: campaign %lld (%s, %zu jobs) in %s on %d worker%s\n",
+                 static_cast<long long>(q.id), jobs::to_string(plan.kind).c_str(), q.jobs.size(),
+                 db_path.c_str(), workers, workers == 1 ? "" : "s");
+    Supervisor supervisor(SupervisorOptions{.db_path = db_path, .workers = workers});
+    supervisor.start();
+    ProgressPrinter bar("campaign " + std::to_string(q.id));
+    while (true) {
+        const json view = campaign_view(store, *store.get_campaign(q.id), false);
+        const std::string state = view["state"];
+        const auto& c = view["counts"];
+        bar.update(view["progress"].get<double>(), -1,
+                   state + ": " + c["done"].dump() + " done, " + c["running"].dump() +
+                       " running, " + c["queued"].dump() + " queued, " + c["failed"].dump() +
+                       " failed");
+        if (state != "queued" && state != "running" && state != "cancelling") break;
+        if (signals.wait_for(std::chrono::milliseconds(500)) &&
+            store.get_campaign(q.id)->state != "cancelled") {
+            cancel_campaign(store, q.id);
+            std::fprintf(stderr, "\nvsl: cancelling campaign %lld\n", static_cast<long long>(q.id));
+        }
+    }
+    bar.done();
+    supervisor.stop();
+    return campaign_view(store, *store.get_campaign(q.id), true);
+}
+
+/// The error-against-wall-time charts of an accuracy study's view, one per test.
+std::vector<SvgChart> accuracy_charts(const json& view) {
+    const json& plot = view["accuracy"]["plot"];
+    std::vector<SvgChart> charts;
+    for (const json& s : plot["series"]) {
+        const std::string test = s["test"];
+        if (charts.empty() || charts.back().title != test)
+            charts.push_back({test, plot["x"], plot["y"], true, true, {}});
+        SvgSeries series{s["label"], {}, 0};
+        if (s.contains("points"))
+            for (const json& p : s["points"])
+                series.points.emplace_back(p[0].get<double>(), p[1].get<double>());
+        else if (s["level"].is_number())
+            series.level = s["level"].get<double>();
+        charts.back().series.push_back(std::move(series));
+    }
+    return charts;
+}
+
+/// The liquefaction curve of a campaign: q_cyc/(2 p0) against N_liq on a log axis, a scatter
+/// per seed and the regression line over the liquefied runs (Fig. 15).
+std::vector<SvgChart> liquefaction_charts(const json& view) {
+    const json& liq = view["liquefaction"];
+    SvgChart chart{view.value("name", std::string("liquefaction curve")),
+                   "N_liq (cycles)",
+                   "q_cyc/(2 p0)",
+                   true,
+                   false,
+                   {}};
+    std::map<std::int64_t, SvgSeries> by_seed;
+    double n_min = INFINITY, n_max = 0;
+    for (const json& r : liq["runs"]) {
+        if (!r.value("liquefied", false) || !r["N_liq"].is_number()) continue;
+        const double n = r["N_liq"], amplitude = r["amplitude"];
+        const std::int64_t seed = r.value("seed", std::int64_t{0});
+        SvgSeries& s = by_seed[seed];
+        s.label = "seed " + std::to_string(seed);
+        s.joined = false;
+        s.points.emplace_back(n, amplitude);
+        n_min = std::min(n_min, n);
+        n_max = std::max(n_max, n);
+    }
+    for (auto& [seed, s] : by_seed) chart.series.push_back(std::move(s));
+    const json& reg = liq["regression"];
+    if (reg.is_object() && n_max > n_min) {
+        const double a = reg["intercept"], b = reg["slope"];
+        char label[64];
+        std::snprintf(label, sizeof label, "regression, slope %.4f", b);
+        chart.series.push_back(
+            {label,
+             {{n_min, a + b * std::log10(n_min)}, {n_max, a + b * std::log10(n_max)}},
+             0,
+             true});
+    }
+    return {chart};
+}
+
+/// Each test's reference, seed scatter and the cheapest settings below it.
+void print_accuracy(const json& view) {
+    for (const json& t : view["accuracy"]["tests"]) {
+        std::printf("\n%s: reference %s s; seed scatter:", t["label"].get<std::string>().c_str(),
+                    t.value("reference_wall_s", json()).dump().c_str());
+        const json scatter = t.value("scatter", json::object());
+        for (auto it = scatter.begin(); it != scatter.end(); ++it)
+            std::printf(" %s %s", it.key().c_str(), cell_text(it.value()).c_str());
+        std::printf("\n  cheapest below the scatter: %s\n",
+                    t.value("recommended", json::object()).dump().c_str());
+    }
+}
+
+/// `vsl study accuracy`: the error of cheaper settings against the costliest, and the seed
+/// scatter it is read against; stored as a campaign in --db, like any other.
+int cmd_study_accuracy(const Args& a) {
+    const std::string db_path = a.get("db", "vsl.db");
+    const int workers = int_option(a, "workers", cores(), 1, 256);
+    const json spec = jobs::accuracy_study_spec(!a.has("full"));
+    jobs::CampaignPlan plan;
+    {
+        db::Store store(db_path);
+        std::vector<Problem> problems;
+        plan = check_campaign(store, spec, problems);
+        if (!problems.empty()) {
+            print_problems("the built-in accuracy study", problems);
+            return 1;
+        }
+    }
+    SignalWaiter signals;
+    const json view = run_campaign_here(db_path, plan, workers, signals);
+    print_table(view["table"]);
+    print_accuracy(view);
+    if (a.options.count("json")) write_text(a.options.at("json"), view.dump(1) + "\n");
+    if (a.options.count("svg")) write_text(a.options.at("svg"), render_svg(accuracy_charts(view)));
+    std::fprintf(stderr, "vsl: accuracy study stored as campaign %lld in %s (%s)\n",
+                 static_cast<long long>(view["id"].get<std::int64_t>()), db_path.c_str(),
+                 view["state"].get<std::string>().c_str());
+    return view["state"] == "done" ? 0 : 1;
+}
+
+} // namespace
+
+int cmd_campaign(const Args& a) {
+    const bool show = a.positional.size() == 2 && a.positional[0] == "show";
+    if (a.positional.size() != 1 && !show)
+        throw UsageError("campaign needs one CAMPAIGN.json, or: show ID");
+    const std::string db_path = a.get("db", "vsl.db");
+    json view;
+    if (show) {
+        db::Store store(db_path);
+        const auto row = store.get_campaign(std::stoll(a.positional[1]));
+        if (!row) throw std::runtime_error("no campaign " + a.positional[1] + " in " + db_path);
+        view = campaign_view(store, *row, true);
+    } else {
+        auto spec = read_spec_file(a.positional[0]);
+        if (!spec) return 2;
+        const int workers = int_option(a, "workers", cores(), 1, 256);
+        jobs::CampaignPlan plan;
+        {
+            db::Store store(db_path);
+            std::vector<Problem> problems;
+            plan = check_campaign(store, *spec, problems);
+            if (plan.executor != "local")
+                problems.push_back({"executor", "`vsl campaign` runs its jobs here (local); queue "
+                                                "a Slurm campaign on `vsl serve --executor slurm` "
+                                                "with POST /api/campaigns"});
+            if (!problems.empty()) {
+                print_problems(a.positional[0], problems);
+                return 2;
+            }
+        }
+        SignalWaiter signals;
+        view = run_campaign_here(db_path, plan, workers, signals);
+    }
+    print_table(view["table"]);
+    if (view.contains("accuracy")) print_accuracy(view);
+    if (a.options.count("svg")) {
+        if (view.contains("accuracy"))
+            write_text(a.options.at("svg"), render_svg(accuracy_charts(view)));
+        else if (view.contains("liquefaction"))
+            write_text(a.options.at("svg"), render_svg(liquefaction_charts(view)));
+        else
+            std::fprintf(stderr,
+                         "vsl: --svg: a %s campaign has no chart (liquefaction curves and "
+                         "accuracy studies have one); none written\n",
+                         view.value("kind", std::string("?")).c_str());
+    }
+    if (view.contains("liquefaction")) {
+        const json& reg = view["liquefaction"]["regression"];
+        if (reg.is_object())
+            std::printf("\nq_cyc/(2 p0) = %.4f %+.4f log10 N  (r2 %.3f, %s liquefied runs; "
+                        "paper: slope -0.0365 model, -0.0299 experiments)\n",
+                        reg["intercept"].get<double>(), reg["slope"].get<double>(),
+                        reg["r2"].get<double>(), reg["points"].dump().c_str());
+        else
+            std::printf("\nno regression: %s\n",
+                        view["liquefaction"]["regression_note"].get<std::string>().c_str());
+    }
+    if (a.options.count("json")) write_text(a.options.at("json"), view.dump(1) + "\n");
+    std::fprintf(stderr, "vsl: campaign %lld %s\n",
+                 static_cast<long long>(view["id"].get<std::int64_t>()),
+                 view["state"].get<std::string>().c_str());
+    return view["state"] == "done" ? 0 : 1;
+}
+
+/// `vsl study stability [--full] [--json FILE]`: the stiff and extreme cases, one line each.
+int cmd_study(const Args& a) {
+    if (a.positional.size() == 1 && a.positional[0] == "accuracy") return cmd_study_accuracy(a);
+    if (a.positional.size() != 1 || a.positional[0] != "stability")
+        throw UsageError("study needs a study name: stability or accuracy");
+    const bool full = a.has("full");
+    json table = json::array();
+    int unexpected = 0;
+    std::printf("%-15s %-8s %-11s %8s  %s\n", "case", "outcome", "as stated", "wall s",
+                "energy error / diagnosis");
+    for (const auto& c : jobs::stability_cases(!full)) {
+        const jobs::StabilityOutcome o = jobs::run_stability_case(c);
+        unexpected += o.as_expected ? 0 : 1;
+        std::printf("%-15s %-8s %-11s %8.1f  %s\n", o.name.c_str(), o.stable ? "ran" : "stopped",
+                    o.as_expected ? "yes" : "NO", o.wall_s,
+                    o.stable ? std::to_string(o.energy_error).c_str() : o.error.c_str());
+        std::fflush(stdout);
+        json row = jobs::to_json(o);
+        row["description"] = c.description;
+        table.push_back(row);
+    }
+    if (a.options.count("json")) {
+        std::FILE* f = std::fopen(a.options.at("json").c_str(), "w");
+        if (!f) throw std::runtime_error("cannot write " + a.options.at("json"));
+        std::fputs(table.dump(1).c_str(), f);
+        std::fclose(f);
+    }
+    return unexpected == 0 ? 0 : 1;
+}
+
+} // namespace vsl::cli
