@@ -1,7 +1,9 @@
 // Campaigns through the HTTP API on live workers: a liquefaction curve of 3 amplitudes x 2 seeds
 // runs to its summary (N per run, regression slope), a sweep gives its table, a cancel reaches
-// every job, and bad campaigns are refused naming their fields.
+// every job, and bad campaigns are refused naming their fields; the list reads stored rows.
 #include "service_fixtures.hpp"
+
+#include "service/queue/campaigns.hpp"
 
 #include <cmath>
 
@@ -139,4 +141,23 @@ TEST_CASE("bad campaigns are refused naming their fields", "[service][campaign]"
     CHECK(c.post("/api/campaigns", "{nope").status == 400);
     // nothing was queued by the refusals
     CHECK(service.store().count_jobs() == 0);
+}
+
+TEST_CASE("the campaign list reads the stored row, and only a campaign's own view plans it",
+          "[service][campaign]") {
+    TempDir dir;
+    vsl::db::Store store((dir.path() / "vsl.db").string());
+    // A stored spec that no longer plans (base is not an object): what a changed planner would
+    // meet in an old database.
+    const std::int64_t id = store.insert_campaign(
+        {.kind = "sweep",
+         .spec_json = R"({"kind":"sweep","executor":"local","name":"old","base":1})",
+         .state = "open"});
+    const json listed = vsl::service::campaign_view(store, *store.get_campaign(id), false);
+    CHECK(listed["name"] == "old");
+    CHECK(listed["executor"] == "local");
+    CHECK(listed["spec"]["base"] == 1);
+    CHECK(listed["jobs_total"] == 0);
+    CHECK_THROWS_WITH(vsl::service::campaign_view(store, *store.get_campaign(id), true),
+                      Catch::Contains("its stored spec no longer plans"));
 }

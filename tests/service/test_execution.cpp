@@ -217,3 +217,16 @@ TEST_CASE("a stopped job resumes from its checkpoint to the same bits", "[servic
     CHECK(same_series_bits(store, whole, split));
     CHECK(store.get_summary(whole) == store.get_summary(split));
 }
+
+TEST_CASE("a stored spec that no longer validates fails its job, naming every problem",
+          "[service][execution]") {
+    TempDir dir;
+    Store store((dir.path() / "vsl.db").string());
+    const std::int64_t id = queue(store, small_spec());
+    // What a changed parser would meet in an old database: the row's spec no longer validates.
+    store.connection().exec(R"(UPDATE jobs SET spec = '{"kind":"no_such_kind"}')");
+    const ExecuteResult r = execute_job(store, claim(store), {});
+    CHECK(r.outcome == Outcome::failed);
+    CHECK_THAT(r.message, Catch::StartsWith("stored spec is invalid: kind: "));
+    CHECK(store.get_job(id)->state == JobState::failed);
+}
