@@ -1,0 +1,130 @@
+#include "service/http/api.hpp"
+
+#include "jobs/spec.hpp"
+#include "service/http/api_handlers.hpp"
+#include "service/http/auth.hpp"
+
+#include <algorithm>
+#include <charconv>
+
+namespace vsl::service {
+
+using namespace api_detail;
+using nlohmann::json;
+
+std::int64_t parse_int(const std::string& field, const std::string& text) {
+    std::int64_t v = 0;
+    const auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (text.empty() || ec != std::errc() || p != text.data() + text.size())
+        throw ApiError::bad_field(field, "'" + text.substr(0, 40) + "' is not an integer");
+    return v;
+}
+
+namespace {
+
+const char* placeholder_page = R"html(<!doctype html>
+<html><head><meta charset="utf-8"><title>vsl — virtual soil laboratory</title></head>
+<body><h1>Virtual soil laboratory</h1>
+<p>The web page is not built yet (no <code>web/index.html</code>). The REST API is served here:
+see <a href="/api/openapi.json">/api/openapi.json</a>, <a href="/api/jobs">/api/jobs</a>,
+<a href="/api/health">/api/health</a>.</p></body></html>
+)html";
+
+} // namespace
+
+Response Api::Handlers::health(const Request&) const {
+    auto store = stores.acquire();
+    json counts = json::object();
+    for (auto s : {db::JobState::queued, db::JobState::running, db::JobState::done,
+                   db::JobState::failed, db::JobState::cancelled}) {
+        db::JobFilter f;
+        f.states = {s};
+        counts[std::string(db::to_string(s))] = store->count_jobs(f);
+    }
+    return json_response(
+        200, {{"status", "ok"},
+              {"version", service_version},
+              {"database", options.db_path},
+              {"schema_version", store->schema_version()},
+              {"jobs", counts},
+              {"workers", options.workers_status ? options.workers_status() : json(nullptr)},
+              {"executors", options.executors},
+              {"default_executor", options.default_executor},
+              {"slurm", options.slurm_status ? options.slurm_status() : json(nullptr)},
+              {"token_required", options.token.has_value()}});
+}
+
+Response Api::Handlers::kinds(const Request&) const {
+    return json_response(200, {{"kinds", jobs::job_kinds()}});
+}
+
+/// ApiError naming `executor` unless this service runs that executor.
+void Api::Handlers::check_executor(const std::string& executor) const {
+    if (std::find(options.executors.begin(), options.executors.end(), executor) !=
+        options.executors.end())
+        return;
+    std::string list;
+    for (const auto& e : options.executors) list += (list.empty() ? "" : ", ") + e;
+    throw ApiError::bad_field("executor", "'" + executor.substr(0, 40) +
+                                              "' is not an executor of this service (it runs: " +
+                                              list + "; `vsl serve --executor slurm` adds slurm)");
+}
+
+Response Api::Handlers::openapi(const Request&) const {
+    return json_response(200, openapi_document());
+}
+
+Response Api::Handlers::index(const Request&) const {
+    return text_response(200, "text/html; charset=utf-8", placeholder_page);
+}
+
+Api::Api(ApiOptions options)
+    : options_(std::move(options)), stores_(options_.db_path),
+      handlers_(std::make_unique<Handlers>(Handlers{options_, stores_})) {
+    Handlers& h = *handlers_;
+    auto add = [&](std::string method, std::string pattern,
+                   Response (Handlers::*fn)(const Request&) const) {
+        const bool write = method != "GET";
+        router_.add({std::move(method), std::move(pattern),
+                     [&h, fn](const Request& r) { return (h.*fn)(r); }, write});
+    };
+    add("GET", "/", &Handlers::index);
+    add("GET", "/api/health", &Handlers::health);
+    add("GET", "/api/openapi.json", &Handlers::openapi);
+    add("GET", "/api/kinds", &Handlers::kinds);
+    add("POST", "/api/jobs", &Handlers::submit_job);
+    add("GET", "/api/jobs", &Handlers::list_jobs);
+    add("GET", "/api/jobs/{id}", &Handlers::get_job);
+    add("DELETE", "/api/jobs/{id}", &Handlers::cancel_job);
+    add("GET", "/api/jobs/{id}/series", &Handlers::job_series);
+    add("POST", "/api/campaigns", &Handlers::submit_campaign);
+    add("GET", "/api/campaigns", &Handlers::list_campaigns);
+    add("GET", "/api/campaigns/{id}", &Handlers::get_campaign);
+    add("DELETE", "/api/campaigns/{id}", &Handlers::cancel_campaign_jobs);
+    add("GET", "/api/samples/{id}", &Handlers::get_sample);
+    add("POST", "/api/references", &Handlers::post_reference);
+    add("GET", "/api/references", &Handlers::list_references);
+    add("GET", "/api/references/{id}", &Handlers::get_reference);
+    add("DELETE", "/api/references/{id}", &Handlers::delete_reference);
+    add("GET", "/api/compare", &Handlers::compare);
+}
+
+Api::~Api() = default;
+
+Response Api::handle(const Request& request) const {
+    Response res = router_.dispatch(request, [this](const Route& route, const Request& r) {
+        if (!route.write || !options_.token) return;
+        const std::string auth = r.header("Authorization").value_or("");
+        const std::string prefix = "Bearer ";
+        if (auth.rfind(prefix, 0) != 0 ||
+            !constant_time_equal(auth.substr(prefix.size()), *options_.token))
+            throw ApiError(401, "unauthorized",
+                           "this server is not on a loopback address: write requests need "
+                           "'Authorization: Bearer <token>' (the token is in the file " +
+                               token_path(options_.db_path) + " on the server)");
+    });
+    if (res.status == 401) res.headers["WWW-Authenticate"] = "Bearer";
+    return res;
+}
+
+} // namespace vsl::service
