@@ -5,8 +5,11 @@
 namespace vsl {
 
 namespace {
-constexpr std::uint64_t magic = 0x31544b43'4c5356ULL; // "VSLCKT1"
-}
+constexpr std::uint64_t magic_v1 = 0x31544b43'4c5356ULL; // "VSLCKT1"
+// Version 2 adds the time step's estimate (critical_step.hpp), so that a resumed run takes the
+// same steps.
+constexpr std::uint64_t magic = 0x32544b43'4c5356ULL; // "VSLCKT2"
+} // namespace
 
 struct SceneAccess {
     static void save(const Scene& s, ByteWriter& w) {
@@ -15,6 +18,15 @@ struct SceneAccess {
         w.put(s.integrator_);
         w.put(s.track_energy_);
         w.put(s.dt_);
+        const StepEstimate& e = s.step_estimate_;
+        w.put(e.network);
+        w.put(e.floor);
+        w.put_vector(e.added);
+        w.put(e.added_max);
+        w.put(e.touching);
+        w.put(e.step);
+        w.put(e.iterations);
+        w.put(s.guard_grew_);
         w.put(s.skin_);
         w.put(s.r_max_);
         w.put(s.h_at_build_);
@@ -47,13 +59,25 @@ struct SceneAccess {
     }
 
     static Scene load(ByteReader& r) {
-        if (r.get<std::uint64_t>() != magic)
+        const auto version = r.get<std::uint64_t>();
+        if (version != magic && version != magic_v1)
             throw std::runtime_error("not a vsl engine checkpoint (bad magic or version)");
         Scene s;
         s.contact_ = r.get<ContactParams>();
         s.integrator_ = r.get<IntegratorParams>();
         s.track_energy_ = r.get<bool>();
         s.dt_ = r.get<double>();
+        if (version == magic) {
+            StepEstimate& e = s.step_estimate_;
+            e.network = r.get<double>();
+            e.floor = r.get<double>();
+            e.added = r.get_vector<double>();
+            e.added_max = r.get<double>();
+            e.touching = r.get<std::uint64_t>();
+            e.step = r.get<std::int64_t>();
+            e.iterations = r.get<int>();
+            s.guard_grew_ = r.get<bool>();
+        }
         s.skin_ = r.get<double>();
         s.r_max_ = r.get<double>();
         s.h_at_build_ = r.get<Mat3>();
@@ -97,6 +121,12 @@ struct SceneAccess {
         c.build_adjacency(n);
         c.set_pair_constants(p.radius);
         s.select_kernel();
+        // A version 1 checkpoint keeps its step until the next rebuild estimates the network.
+        if (version == magic_v1) {
+            const double dt = s.dt_;
+            s.refresh_time_step();
+            s.dt_ = dt;
+        }
         return s;
     }
 };

@@ -136,7 +136,7 @@ void Scene::update_neighbours(bool force) {
     max_drift_ = 0;
     h_at_build_ = h;
     ++rebuild_count;
-    refresh_time_step();
+    refresh_time_step_at_rebuild();
 }
 
 } // namespace vsl

@@ -149,24 +149,29 @@ void Scene::set_integrator_params(const IntegratorParams& p) {
     refresh_time_step();
 }
 
-void Scene::refresh_time_step() {
-    dt_ = integrator_.fixed_dt > 0 ? integrator_.fixed_dt
-                                   : integrator_.dt_safety * critical_time_step();
-}
-
 void Scene::step() {
     update_neighbours();
     compute_step_forces();
     apply_controller();
     integrate();
+    // The step changes between steps only, so that a contact's tangential increment (Eq. 2)
+    // and the particles' move of one step use the same dt.
+    if (guard_grew_) {
+        if (estimate_is_stale())
+            refresh_time_step();
+        else
+            set_dt_from_estimate();
+    }
 }
 
 void Scene::compute_step_forces() {
     run_contact_kernel(true);
+    guard_formed_contacts();
 }
 
 void Scene::compute_forces() {
     run_contact_kernel(false);
+    guard_formed_contacts();
 }
 
 void Scene::run_contact_kernel(bool skip_by_deadline) {

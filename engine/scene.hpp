@@ -2,11 +2,12 @@
 // A scene: spheres in a periodic deformable cell with the contact law of Sibille et al. (2021).
 // One step runs a fixed sequence (after LAMMPS' Verlet::run, Scene::step): neighbour check ->
 // contact forces -> controller (which sets the velocity gradient from the stress just computed)
-// -> integration -> cell update.
+// -> integration -> cell update -> time step guard (time_step.cpp).
 #include "engine/cell.hpp"
 #include "engine/contact_list.hpp"
 #include "engine/contact_params.hpp"
 #include "engine/controller.hpp"
+#include "engine/critical_step.hpp"
 #include "engine/particles.hpp"
 #include "engine/rng.hpp"
 
@@ -110,10 +111,20 @@ class Scene {
     bool track_energy() const { return track_energy_; }
 
     // ---- time step ----
-    /// Critical step of the explicit scheme for translation and rotation (see time_step.cpp).
-    double critical_time_step() const;
+    /// The largest fixed step that stays bounded over 20 000 steps of loading was 0.85 to 0.95
+    /// of the network's linear limit 2 / omega_max on Table 1 packings (contacts that open,
+    /// close and slide, and the cell's motion, are not in the linear limit); the critical step
+    /// is that limit times this margin (see `vsl study stability`).
+    static constexpr double nonlinear_margin = 0.8;
+    /// Critical step of the explicit scheme for translation and rotation on the current contact
+    /// network (critical_step.hpp, time_step.cpp): the linear limit times nonlinear_margin.
+    double critical_time_step() const { return nonlinear_margin * linear_critical_time_step(); }
+    /// 2 / omega_max of the linearised network (exact for two spheres).
+    double linear_critical_time_step() const;
     double dt() const { return dt_; }
+    /// Estimates the network's critical step anew and sets dt from it.
     void refresh_time_step();
+    const StepEstimate& step_estimate() const { return step_estimate_; }
 
     // ---- state, public for measurements, jobs and checkpoints ----
     Particles particles;
@@ -146,11 +157,20 @@ class Scene {
     void check_inputs() const;
     /// The contact kernel over all blocks of pairs, and the sums of its blocks in block order.
     void run_contact_kernel(bool skip_by_deadline);
+    /// At a neighbour rebuild: a new estimate when the network has changed enough, else the
+    /// step of the last one with the contacts formed since.
+    void refresh_time_step_at_rebuild();
+    /// Adds the contacts that formed in the last force computation to the step's guard.
+    void guard_formed_contacts();
+    void set_dt_from_estimate();
+    bool estimate_is_stale() const;
 
     ContactParams contact_;
     IntegratorParams integrator_;
     bool track_energy_ = false;
     double dt_ = 0;
+    StepEstimate step_estimate_;
+    bool guard_grew_ = false; ///< a contact formed: dt is set again at the end of the step
     double skin_ = 0;
     double r_max_ = 0;
     Mat3 h_at_build_ = Mat3::Identity();

@@ -1,50 +1,94 @@
-// Critical time step of the central-difference (leapfrog) scheme. For a linear system the step
-// is stable while dt < 2 / omega_max; Gershgorin's theorem bounds omega_max^2 per particle by
-// (diagonal + off-diagonal stiffness) / mass, i.e. 2 sum_c k / m for springs between particles.
-// The same is done for rotations, where the rolling spring (kr = alpha_r R1 R2 kt, Eq. 9) with
-// the paper's alpha_r = 5 is stiffer than the normal one; the tangential spring adds kt a^2.
-// For two equal spheres the bound is exact, so the estimate is tight, not merely safe.
-// Every pair of the Verlet list counts, touching or not: the step is refreshed at rebuilds only,
-// and a pair inside the skin may close before the next one (a compressed cloud gains several
-// contacts per particle between rebuilds; counting only touching pairs there creates energy).
+// The scene's time step: dt_safety times the critical step of the contact network it runs
+// (critical_step.hpp). A Lanczos estimate of the network is made at the start, when the law or
+// the masses change, and at a neighbour rebuild when contacts have formed or opened enough to
+// matter; between estimates, each contact that forms adds its own bound to its spheres' guard
+// in the step it forms (Weyl's inequality), so the step only falls until the next estimate.
+// Every sphere also counts one first contact with an equal sphere (the floor), so that a loose
+// cloud takes the step of its first collisions before they happen.
 #include "engine/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
-#include <limits>
+#include <cstdlib>
 
 namespace vsl {
 
-double Scene::critical_time_step() const {
+namespace {
+/// A new estimate once the guard or the count of touching contacts has moved by this fraction:
+/// more often costs Lanczos passes, less often keeps a lower step.
+constexpr double estimate_drift = 0.05;
+/// ... but not sooner than this many steps per Lanczos iteration of the last estimate (one
+/// iteration costs about two steps at 10 000 spheres: at most some 5 % of the run).
+constexpr std::int64_t steps_per_iteration = 40;
+} // namespace
+
+double Scene::linear_critical_time_step() const {
+    return 2.0 / std::sqrt(step_estimate_.omega2());
+}
+
+bool Scene::estimate_is_stale() const {
+    const StepEstimate& e = step_estimate_;
+    if (e.added.size() != particles.size()) return true;
+    if (e.network == 0) return e.added_max > 0; // the first contacts of a cloud
+    if (step_count - e.step < steps_per_iteration * e.iterations) return false;
+    if (e.added_max > estimate_drift * e.network) return true;
+    std::uint64_t touching = 0;
+    for (const auto t : contacts.touching) touching += t;
+    const double changed =
+        std::abs(static_cast<double>(touching) - static_cast<double>(e.touching));
+    return changed > estimate_drift * static_cast<double>(e.touching);
+}
+
+void Scene::set_dt_from_estimate() {
+    guard_grew_ = false;
+    dt_ = integrator_.fixed_dt > 0 ? integrator_.fixed_dt
+                                   : integrator_.dt_safety * critical_time_step();
+}
+
+void Scene::refresh_time_step() {
     const Particles& P = particles;
-    const std::size_t n = P.size();
-    const ContactParams& cp = contact_;
-    const bool rolling = cp.rolling();
-    std::vector<double> kt_sum(n, 0.0), kr_sum(n, 0.0);
-    for (std::size_t c = 0; c < contacts.size(); ++c) {
-        const Index i = contacts.i[c], j = contacts.j[c];
-        const double ri = P.radius[i], rj = P.radius[j];
-        const double kn = cp.young_c * 2 * ri * rj / (ri + rj);
-        const double kt = cp.alpha_t * kn;
-        const double kr = rolling ? cp.alpha_r * ri * rj * kt : 0.0;
-        kt_sum[i] += 2 * std::max(kn, kt);
-        kt_sum[j] += 2 * std::max(kn, kt);
-        kr_sum[i] += 2 * (kr + kt * ri * ri);
-        kr_sum[j] += 2 * (kr + kt * rj * rj);
+    StepEstimate& e = step_estimate_;
+    e.floor = 0;
+    for (std::size_t p = 0; p < P.size(); ++p)
+        e.floor = std::max(
+            e.floor, lone_contact_omega2(contact_, P.radius[p], P.inv_mass[p], P.inv_inertia[p]));
+    const NetworkOmega2 net = network_omega2(P, contacts, cell, contact_);
+    e.network = net.value;
+    e.iterations = net.iterations;
+    e.touching = net.contacts;
+    e.added.assign(P.size(), 0.0);
+    e.added_max = 0;
+    e.step = step_count;
+    set_dt_from_estimate();
+}
+
+void Scene::refresh_time_step_at_rebuild() {
+    if (estimate_is_stale())
+        refresh_time_step();
+    else
+        set_dt_from_estimate();
+}
+
+void Scene::guard_formed_contacts() {
+    StepEstimate& e = step_estimate_;
+    if (e.added.size() != particles.size()) return;
+    const Particles& P = particles;
+    const auto shifts = cell.shift_vectors();
+    for (const ContactBlockSums& b : contact_blocks_) {
+        for (std::size_t k = 0; k < b.formed; ++k) {
+            const Index c = formed_[b.begin + k];
+            const Index i = contacts.i[c], j = contacts.j[c];
+            const double ri = P.radius[i], rj = P.radius[j];
+            const double dist = (P.pos[j] - P.pos[i] + shifts[contacts.shift[c]]).norm();
+            const double half = 0.5 * (ri + rj - dist);
+            const double w2 = contact_omega2(contact_, ri, rj, ri - half, rj - half, P.inv_mass[i],
+                                             P.inv_mass[j], P.inv_inertia[i], P.inv_inertia[j]);
+            e.added[i] += w2;
+            e.added[j] += w2;
+            e.added_max = std::max({e.added_max, e.added[i], e.added[j]});
+            guard_grew_ = true;
+        }
     }
-    double dt = std::numeric_limits<double>::infinity();
-    for (std::size_t p = 0; p < n; ++p) {
-        // A particle without contacts yet is given one contact with an equal sphere, so that a
-        // loose cloud gets the step it will need at its first collision.
-        const double r = P.radius[p];
-        const double kn_self = cp.young_c * r;
-        const double kt_self = cp.alpha_t * kn_self;
-        const double kr_self = rolling ? cp.alpha_r * r * r * kt_self : 0.0;
-        const double kt_p = std::max(kt_sum[p], 2 * std::max(kn_self, kt_self));
-        const double kr_p = std::max(kr_sum[p], 2 * (kr_self + kt_self * r * r));
-        const double w2 = std::max(kt_p * P.inv_mass[p], kr_p * P.inv_inertia[p]);
-        dt = std::min(dt, 2.0 / std::sqrt(w2));
-    }
-    return dt;
 }
 
 } // namespace vsl

@@ -14,6 +14,8 @@ function(vsl_layer_tests layer)
 endfunction()
 
 vsl_layer_tests(engine vsl_engine)
+# The engine's tests read the regression suite's packings.
+target_compile_definitions(vsl_engine_tests PRIVATE VSL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET vsl_db)
     vsl_layer_tests(db vsl_db)
 endif()

@@ -132,7 +132,7 @@ Amplitude vibrate(double dt_factor, bool rotational) {
     ip.damping = 0;
     Scene s = two_spheres(r, r, 2 * r - 1e-7, cp, ip);
     s.compute_forces();
-    const double crit = s.critical_time_step();
+    const double crit = s.linear_critical_time_step();
     ip.fixed_dt = dt_factor * crit;
     s.set_integrator_params(ip);
     if (rotational) {
@@ -178,9 +178,9 @@ TEST_CASE("the critical time step estimate is tight", "[engine][timestep]") {
         CHECK(ok.estimate <= ok.exact);
         CHECK(ok.estimate >= 0.85 * ok.exact);
         CHECK_FALSE(ok.broke);
-        // Leapfrog near its limit shows half-step spins up to 1/sqrt(1 - (w dt / 2)^2) = 2 times
-        // the initial one; bounded means no growth beyond that.
-        CHECK(ok.spin < 3.0);
+        // Leapfrog near its limit shows half-step spins up to 1/sqrt(1 - (w dt / 2)^2) = 3.2
+        // times the initial one at 0.95 of the limit; bounded means no growth beyond that.
+        CHECK(ok.spin < 1.1 / std::sqrt(1 - 0.95 * 0.95));
         CHECK((bad.broke || bad.spin > 100.0));
     }
 }

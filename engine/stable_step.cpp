@@ -1,0 +1,66 @@
+#include "engine/stable_step.hpp"
+
+#include "engine/measure.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vsl {
+
+StepTrial run_fixed_step(const Scene& scene, double dt, double duration, const BoundedCriterion& c,
+                         double reference_stress) {
+    Scene s = scene;
+    IntegratorParams ip = s.integrator_params();
+    ip.fixed_dt = dt;
+    s.set_integrator_params(ip);
+    s.set_track_energy(true);
+    start_energy_budget(s);
+    StepTrial t;
+    t.dt = dt;
+    const auto steps = static_cast<std::int64_t>(std::ceil(duration / dt));
+    t.min_estimate = s.critical_time_step();
+    for (std::int64_t k = 0; k < steps; ++k) {
+        s.step();
+        if (k % c.estimate_every == 0) {
+            s.refresh_time_step(); // dt stays fixed: only the estimate is made anew
+            t.min_estimate = std::min(t.min_estimate, s.critical_time_step());
+        }
+        // A blown-up run is seen early by its stress; the balance is checked at the end.
+        if (k % 500 == 0 && !std::isfinite(mean_stress(s))) return t;
+    }
+    const EnergyBudget b = energy_budget(s);
+    t.energy_error = std::abs(b.relative_error);
+    t.mean_stress = mean_stress(s);
+    const bool stress_ok = !(reference_stress > 0) || std::abs(t.mean_stress - reference_stress) <=
+                                                          c.stress_tolerance * reference_stress;
+    t.bounded = std::isfinite(t.mean_stress) && t.energy_error <= c.energy_tolerance && stress_ok;
+    return t;
+}
+
+StepBisection bisect_stable_step(const Scene& scene, double low, double high,
+                                 const BoundedCriterion& c, double rel_width) {
+    StepBisection out;
+    const double duration = static_cast<double>(c.steps) * high;
+    out.reference = run_fixed_step(scene, low, duration, c, 0);
+    out.trials = 1;
+    if (!out.reference.bounded) return out;
+    const double p_ref = out.reference.mean_stress;
+    out.bounded_dt = low;
+    const StepTrial top = run_fixed_step(scene, high, duration, c, p_ref);
+    ++out.trials;
+    if (top.bounded) {
+        out.bounded_dt = high;
+        return out;
+    }
+    double hi = high;
+    while (hi - out.bounded_dt > rel_width * out.bounded_dt) {
+        const double mid = 0.5 * (out.bounded_dt + hi);
+        const StepTrial t = run_fixed_step(scene, mid, duration, c, p_ref);
+        ++out.trials;
+        (t.bounded ? out.bounded_dt : hi) = mid;
+    }
+    out.unbounded_dt = hi;
+    return out;
+}
+
+} // namespace vsl
