@@ -37,6 +37,14 @@ StepTrial run_fixed_step(const Scene& scene, double dt, double duration, const B
     return t;
 }
 
+void set_drained_probe(Scene& s, double axial_rate) {
+    const double p = mean_stress(s);
+    s.controller.enabled = true;
+    s.controller.axes[0] = AxisControl::stress_on_axis(0, p);
+    s.controller.axes[1] = AxisControl::stress_on_axis(1, p);
+    s.controller.axes[2] = AxisControl::rate(axial_rate);
+}
+
 StepBisection bisect_stable_step(const Scene& scene, double low, double high,
                                  const BoundedCriterion& c, double rel_width) {
     StepBisection out;

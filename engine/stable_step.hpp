@@ -42,6 +42,10 @@ struct StepBisection {
     int trials = 0;
 };
 
+/// The loading of the trials: axial (z) compression at a strain rate, the lateral stresses held
+/// at the current mean stress by the controller (a drained triaxial path).
+void set_drained_probe(Scene& s, double axial_rate);
+
 /// Bisects in [low, high] (low must be bounded; its run is the reference) until the bracket is
 /// narrower than rel_width of it.
 StepBisection bisect_stable_step(const Scene& scene, double low, double high,

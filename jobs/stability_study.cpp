@@ -1,5 +1,8 @@
 #include "jobs/stability_study.hpp"
 
+#include "engine/checkpoint.hpp"
+#include "engine/measure.hpp"
+#include "engine/stable_step.hpp"
 #include "jobs/runner.hpp"
 
 #include <chrono>
@@ -94,6 +97,107 @@ nlohmann::json to_json(const StabilityOutcome& o) {
     return {{"case", o.name},     {"stable", o.stable},
             {"error", o.error},   {"energy_error", o.energy_error},
             {"wall_s", o.wall_s}, {"as_expected", o.as_expected}};
+}
+
+} // namespace vsl::jobs
+
+namespace vsl::jobs {
+
+std::vector<StabilityCase> step_cases(bool reduced) {
+    std::vector<StabilityCase> cases;
+    if (reduced) return cases;
+    // The recipes of docs/replication (generate_dense.json, generate_loose.json).
+    for (const int spheres : {1000, 10000}) {
+        nlohmann::json dense = base_spec(false), loose = base_spec(false);
+        auto& gd = dense["sample"]["generate"];
+        gd["spheres"] = spheres;
+        gd["target_porosity"] = 0.37;
+        gd["adhesion_kPa"] = 300;
+        gd["p0_kPa"] = 350;
+        auto& gl = loose["sample"]["generate"];
+        gl["spheres"] = spheres;
+        gl["target_porosity"] = 0.46;
+        gl["adhesion_kPa"] = 3000;
+        const std::string n = std::to_string(spheres);
+        cases.push_back({"dense_" + n, "Table 1 dense sample, " + n + " spheres", dense, {}});
+        cases.push_back({"loose_" + n, "Table 1 loose sample, " + n + " spheres", loose, {}});
+    }
+    return cases;
+}
+
+bool StepStudy::within_bounds() const {
+    return bisected && estimate <= bounded_dt && estimate >= 0.7 * bounded_dt &&
+           default_dt <= 0.95 * bounded_dt && default_dt >= 0.7 * bounded_dt;
+}
+
+StepStudy bisect_case_step(const StabilityCase& c, std::int64_t steps) {
+    StepStudy st;
+    st.name = c.name;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        std::vector<Problem> problems;
+        const JobSpec spec = parse_spec(c.spec, problems);
+        if (!problems.empty() || !spec.test)
+            throw JobError(
+                "invalid spec: " +
+                (problems.empty() ? "not a test" : problems[0].field + " " + problems[0].message));
+        const TestSpec& t = *spec.test;
+        JobSpec gen;
+        gen.kind = "generate";
+        gen.generation = t.sample.generate;
+        const JobOutput made = run_job(gen, {});
+        if (!made.sample) throw JobError("the generation made no sample");
+        Scene s = load_checkpoint(made.sample->state);
+        s.set_contact_params(t.contact.value_or(t.sample.generate.contact));
+        IntegratorParams ip = s.integrator_params();
+        ip.damping = t.numerics.damping;
+        ip.density_scale = t.numerics.density_scale;
+        ip.dt_safety = t.numerics.dt_safety;
+        s.set_integrator_params(ip);
+        s.compute_forces();
+        s.refresh_time_step();
+        // The test's strain rate: given, or from its inertial number (linear in the rate).
+        const double rate = t.numerics.strain_rate > 0
+                                ? t.numerics.strain_rate
+                                : t.numerics.inertial_number / inertial_number(s, 1.0);
+        set_drained_probe(s, rate);
+        const double linear = s.linear_critical_time_step();
+        BoundedCriterion crit;
+        crit.steps = steps;
+        const StepBisection b = bisect_stable_step(s, 0.5 * linear, 1.3 * linear, crit);
+        if (!b.reference.bounded)
+            throw JobError("not bounded even at half the linear limit (energy error " +
+                           std::to_string(b.reference.energy_error) + ")");
+        st.bisected = true;
+        st.bounded_dt = b.bounded_dt;
+        st.unbounded_dt = b.unbounded_dt;
+        st.estimate = b.reference.min_estimate;
+        st.default_dt = t.numerics.dt_safety * st.estimate;
+        st.trials = b.trials;
+    } catch (const std::exception& e) {
+        st.error = e.what();
+    }
+    st.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return st;
+}
+
+nlohmann::json to_json(const StepStudy& s) {
+    nlohmann::json j = {{"case", s.name},
+                        {"bisected", s.bisected},
+                        {"bounded_dt_s", s.bounded_dt},
+                        {"unbounded_dt_s", s.unbounded_dt},
+                        {"estimate_s", s.estimate},
+                        {"default_dt_s", s.default_dt},
+                        {"trials", s.trials},
+                        {"wall_s", s.wall_s},
+                        {"within_bounds", s.within_bounds()}};
+    if (s.bisected) {
+        j["estimate_ratio"] = s.estimate / s.bounded_dt;
+        j["default_ratio"] = s.default_dt / s.bounded_dt;
+    } else {
+        j["error"] = s.error;
+    }
+    return j;
 }
 
 } // namespace vsl::jobs

@@ -35,4 +35,26 @@ struct StabilityOutcome {
 StabilityOutcome run_stability_case(const StabilityCase& c);
 nlohmann::json to_json(const StabilityOutcome& o);
 
+/// The critical step of a case's sample against the largest fixed step that stays bounded
+/// (engine/stable_step.hpp) under the case's drained loading, its contact law and numerics.
+struct StepStudy {
+    std::string name;
+    bool bisected = false; ///< false: the sample could not be made (error says why)
+    std::string error;
+    double bounded_dt = 0; ///< s, the largest fixed step found bounded
+    double unbounded_dt = 0;
+    double estimate = 0;   ///< s, the smallest critical_time_step() along the reference run
+    double default_dt = 0; ///< s, numerics.dt_safety x estimate
+    int trials = 0;
+    double wall_s = 0;
+    /// The stated bounds: estimate in [0.7, 1.0] and the default in [0.7, 0.95] of bounded_dt.
+    bool within_bounds() const;
+};
+
+/// Table 1's dense and loose samples at 1000 and 10 000 spheres (the full study only).
+std::vector<StabilityCase> step_cases(bool reduced);
+
+StepStudy bisect_case_step(const StabilityCase& c, std::int64_t steps = 20000);
+nlohmann::json to_json(const StepStudy& s);
+
 } // namespace vsl::jobs

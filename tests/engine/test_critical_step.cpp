@@ -51,16 +51,6 @@ Scene size_ratio_10() {
     return s;
 }
 
-/// Drained-like loading: axial compression at a rate that reaches 1 % in the bisection's time,
-/// the lateral stresses held at the current mean stress.
-void load_axially(Scene& s, double duration) {
-    const double p = mean_stress(s);
-    s.controller.enabled = true;
-    s.controller.axes[0] = AxisControl::stress_on_axis(0, p);
-    s.controller.axes[1] = AxisControl::stress_on_axis(1, p);
-    s.controller.axes[2] = AxisControl::rate(0.01 / duration);
-}
-
 struct Measured {
     double estimate; ///< the smallest estimate along the reference run
     double linear;   ///< the linear limit at the start
@@ -71,7 +61,8 @@ Measured measure(Scene s, std::int64_t steps) {
     const double linear = s.linear_critical_time_step();
     BoundedCriterion c;
     c.steps = steps;
-    load_axially(s, static_cast<double>(steps) * 1.3 * linear);
+    // Drained loading to 1 % axial strain in the bisection's time.
+    set_drained_probe(s, 0.01 / (static_cast<double>(steps) * 1.3 * linear));
     const StepBisection b = bisect_stable_step(s, 0.5 * linear, 1.3 * linear, c);
     INFO("reference energy error " << b.reference.energy_error);
     REQUIRE(b.reference.bounded);
