@@ -275,6 +275,88 @@ void stage_breakdown(const vsl::Packing& p, const Options& o, double dt, double 
     std::fflush(stdout);
 }
 
+/// The packing as read, for the header.
+struct Geometry {
+    std::size_t n;
+    double r_min, r_max, r_mean, p, z;
+};
+
+void print_run_header(const Options& o, const Geometry& g, double dt, double dt_peer,
+                      double dt_crit, double skin_factor) {
+    const vsl::IntegratorParams defaults;
+    std::printf("# bench_shear: %s\n", o.packing.c_str());
+    std::printf("# particles=%zu r_min=%.4g r_max=%.4g r_mean=%.4g m; packing as read: p=%.4g Pa "
+                "z=%.3f\n",
+                g.n, g.r_min, g.r_max, g.r_mean, g.p, g.z);
+    std::printf("# dt=%.6e s (%s; peer rule 0.5*sqrt(m_min/(Ec r_max)) = %.6e s); engine "
+                "critical_time_step (full model) = %.6e s, dt/critical = %.3f\n",
+                dt, o.dt > 0 ? "given" : "peer rule", dt_peer, dt_crit, dt / dt_crit);
+    std::printf("# shear: controller axes[2] = rate(%g) (z compression, 1/s), axes[0,1] = "
+                "rate(0); damping %.2g, density %.0f, density_scale 1\n",
+                o.rate, defaults.damping, defaults.density);
+    std::printf("# skin = %.4g m (skin_factor %.4f of r_mean%s); warm-up %ld steps untimed, then "
+                "%ld timed steps, best of %d (rounds: every configuration once per round)\n",
+                skin_factor * g.r_mean, skin_factor, o.skin_factor > 0 ? "" : " = r_min, as peers",
+                o.warmup, o.steps, o.repeat);
+    const char* wait = std::getenv("OMP_WAIT_POLICY");
+    const char* spin = std::getenv("GOMP_SPINCOUNT");
+    std::printf("# OMP_WAIT_POLICY=%s GOMP_SPINCOUNT=%s (as set when the program started: "
+                "libgomp reads them before main)\n",
+                wait ? wait : "(unset)", spin ? spin : "(unset)");
+    std::printf("# sphere order: %s\n",
+                o.sort ? "slab-major Morton order (the engine's order for imported packings)"
+                       : "as in the file (--no-sort)");
+    std::printf("# configs: full = rolling + Eq.4 (Table 1); plain = no rolling, constant mu=%g; "
+                "+rolling = rolling, constant mu (the peers' physics); +adhesion = full + "
+                "sigma_A=%g Pa\n",
+                o.mu, o.adhesion);
+    if (dt > dt_crit)
+        std::printf("# note: dt exceeds the engine's critical_time_step() (the network's linear "
+                    "limit by Lanczos times its margin, engine/critical_step.hpp); the stress "
+                    "check below shows whether the run stayed stable\n");
+    std::fflush(stdout);
+}
+
+/// The timed results by thread count, then the features' costs against plain; returns the rows
+/// of the RESULT lines.
+std::vector<Result> report(const std::vector<Result>& timed, std::size_t thread_configs,
+                           bool features) {
+    std::vector<Result> results;
+    std::printf("\n# full model by thread count\n");
+    print_header();
+    for (std::size_t k = 0; k < thread_configs; ++k) {
+        print_result(timed[k], nullptr);
+        results.push_back(timed[k]);
+    }
+    const Result* r1 = nullptr;
+    const Result* r2 = nullptr;
+    for (const auto& r : results) {
+        if (r.cfg.threads == 1 && !r1) r1 = &r;
+        if (r.cfg.threads == 2 && !r2) r2 = &r;
+    }
+    if (r1 && r2)
+        std::printf("speed-up 1->2 threads (full): %.3f (target >= 1.8)\n",
+                    r2->rate() / r1->rate());
+
+    if (features) {
+        std::printf("\n# feature cost, 1 thread (ratio = particle-steps/s relative to plain, by "
+                    "wall / by CPU time)\n");
+        print_header();
+        const Result plain = timed[thread_configs];
+        for (std::size_t k = thread_configs; k < timed.size(); ++k) {
+            Result r = timed[k];
+            const Config& c = r.cfg;
+            print_result(r, &plain);
+            r.cfg.name = c.name == "+eq4"        ? "rolling_eq4"
+                         : c.name == "+rolling"  ? "rolling"
+                         : c.name == "+adhesion" ? "rolling_eq4_adhesion"
+                                                 : "plain";
+            results.push_back(r);
+        }
+    }
+    return results;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -313,40 +395,13 @@ int main(int argc, char** argv) {
     {
         vsl::Scene s = make_scene(p, full1, o, dt, skin_factor);
         s.compute_forces();
+        s.refresh_time_step(); // the network's estimate, now that its contacts are listed
         dt_crit = s.critical_time_step();
         p_file = vsl::mean_stress(s);
         z_file = vsl::connectivity(s).z;
     }
-    std::printf("# bench_shear: %s\n", o.packing.c_str());
-    std::printf("# particles=%zu r_min=%.4g r_max=%.4g r_mean=%.4g m; packing as read: p=%.4g Pa "
-                "z=%.3f\n",
-                n, r_min, r_max, r_mean, p_file, z_file);
-    std::printf("# dt=%.6e s (%s; peer rule 0.5*sqrt(m_min/(Ec r_max)) = %.6e s); engine "
-                "critical_time_step (full model) = %.6e s, dt/critical = %.3f\n",
-                dt, o.dt > 0 ? "given" : "peer rule", dt_peer, dt_crit, dt / dt_crit);
-    std::printf("# shear: controller axes[2] = rate(%g) (z compression, 1/s), axes[0,1] = "
-                "rate(0); damping %.2g, density %.0f, density_scale 1\n",
-                o.rate, defaults.damping, defaults.density);
-    std::printf("# skin = %.4g m (skin_factor %.4f of r_mean%s); warm-up %ld steps untimed, then "
-                "%ld timed steps, best of %d (rounds: every configuration once per round)\n",
-                skin_factor * r_mean, skin_factor, o.skin_factor > 0 ? "" : " = r_min, as peers",
-                o.warmup, o.steps, o.repeat);
-    const char* wait = std::getenv("OMP_WAIT_POLICY");
-    const char* spin = std::getenv("GOMP_SPINCOUNT");
-    std::printf("# OMP_WAIT_POLICY=%s GOMP_SPINCOUNT=%s (as set when the program started: "
-                "libgomp reads them before main)\n",
-                wait ? wait : "(unset)", spin ? spin : "(unset)");
-    std::printf("# sphere order: %s\n",
-                o.sort ? "slab-major Morton order (the engine's order for imported packings)"
-                       : "as in the file (--no-sort)");
-    std::printf("# configs: full = rolling + Eq.4 (Table 1); plain = no rolling, constant mu=%g; "
-                "+rolling = rolling, constant mu (the peers' physics); +adhesion = full + "
-                "sigma_A=%g Pa\n",
-                o.mu, o.adhesion);
-    if (dt > dt_crit)
-        std::printf("# note: dt exceeds the engine's critical_time_step(), a Gershgorin upper "
-                    "bound of the frequency (conservative); the stress check below shows whether "
-                    "the run stayed stable\n");
+    print_run_header(o, Geometry{n, r_min, r_max, r_mean, p_file, z_file}, dt, dt_peer, dt_crit,
+                     skin_factor);
     std::fflush(stdout);
 
     std::vector<Config> configs;
@@ -364,39 +419,7 @@ int main(int argc, char** argv) {
             configs.push_back(c);
     const std::vector<Result> timed = run_configs(p, configs, o, dt, skin_factor);
 
-    std::vector<Result> results;
-    std::printf("\n# full model by thread count\n");
-    print_header();
-    for (std::size_t k = 0; k < thread_configs; ++k) {
-        print_result(timed[k], nullptr);
-        results.push_back(timed[k]);
-    }
-    const Result* r1 = nullptr;
-    const Result* r2 = nullptr;
-    for (const auto& r : results) {
-        if (r.cfg.threads == 1 && !r1) r1 = &r;
-        if (r.cfg.threads == 2 && !r2) r2 = &r;
-    }
-    if (r1 && r2)
-        std::printf("speed-up 1->2 threads (full): %.3f (target >= 1.8)\n",
-                    r2->rate() / r1->rate());
-
-    if (o.features) {
-        std::printf("\n# feature cost, 1 thread (ratio = particle-steps/s relative to plain, by "
-                    "wall / by CPU time)\n");
-        print_header();
-        const Result plain = timed[thread_configs];
-        for (std::size_t k = thread_configs; k < timed.size(); ++k) {
-            Result r = timed[k];
-            const Config& c = r.cfg;
-            print_result(r, &plain);
-            r.cfg.name = c.name == "+eq4"        ? "rolling_eq4"
-                         : c.name == "+rolling"  ? "rolling"
-                         : c.name == "+adhesion" ? "rolling_eq4_adhesion"
-                                                 : "plain";
-            results.push_back(r);
-        }
-    }
+    const std::vector<Result> results = report(timed, thread_configs, o.features);
     if (o.stages)
         for (int t : o.threads) stage_breakdown(p, o, dt, skin_factor, t);
 

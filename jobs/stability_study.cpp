@@ -3,6 +3,7 @@
 #include "engine/checkpoint.hpp"
 #include "engine/measure.hpp"
 #include "engine/stable_step.hpp"
+#include "jobs/job_context.hpp"
 #include "jobs/runner.hpp"
 
 #include <chrono>
@@ -149,11 +150,7 @@ StepStudy bisect_case_step(const StabilityCase& c, std::int64_t steps) {
         if (!made.sample) throw JobError("the generation made no sample");
         Scene s = load_checkpoint(made.sample->state);
         s.set_contact_params(t.contact.value_or(t.sample.generate.contact));
-        IntegratorParams ip = s.integrator_params();
-        ip.damping = t.numerics.damping;
-        ip.density_scale = t.numerics.density_scale;
-        ip.dt_safety = t.numerics.dt_safety;
-        s.set_integrator_params(ip);
+        s.set_integrator_params(integrator_from(t.numerics)); // as the element test does
         s.compute_forces();
         s.refresh_time_step();
         // The test's strain rate: given, or from its inertial number (linear in the rate).

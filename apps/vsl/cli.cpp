@@ -23,7 +23,7 @@ usage:
                                        queue a campaign (liquefaction curve, sweep, accuracy
                                        study), run it here on K workers, print its table and
                                        regression; `vsl campaign show ID` prints a stored one
-  vsl study stability [--full] [--json FILE]
+  vsl study stability [--full] [--no-steps] [--steps N] [--json FILE]
                                        stiff/extreme cases: each runs with a closed energy
                                        balance or stops with a named cause (reduced by default)
   vsl study accuracy [--full] [--db PATH] [--workers K] [--json FILE] [--svg FILE]
@@ -71,7 +71,8 @@ int cli_main(int argc, char** argv) {
         if (cmd == "campaign")
             return cmd_campaign(parse_args(argc, argv, 2, {"db", "workers", "json", "svg"}, {}));
         if (cmd == "study")
-            return cmd_study(parse_args(argc, argv, 2, {"json", "svg", "db", "workers"}, {"full"}));
+            return cmd_study(parse_args(argc, argv, 2, {"json", "svg", "db", "workers", "steps"},
+                                        {"full", "no-steps"}));
         if (cmd == "regress")
             return cmd_regress(
                 parse_args(argc, argv, 2, {"only", "threads", "report"}, {"update"}));

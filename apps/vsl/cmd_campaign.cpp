@@ -1,12 +1,10 @@
-// `vsl campaign` and `vsl study`: a campaign (or the built-in accuracy study) queued in the
-// database and run here on local workers, then its table and charts; the stability study's
-// cases run in this process.
+// `vsl campaign` and `vsl study accuracy`: a campaign (or the built-in accuracy study) queued in
+// the database and run here on local workers, then its table and charts.
 #include "analysis/svg_plot.hpp"
 #include "apps/vsl/commands.hpp"
 #include "apps/vsl/progress.hpp"
 #include "apps/vsl/signals.hpp"
 #include "jobs/accuracy_study.hpp"
-#include "jobs/stability_study.hpp"
 #include "service/queue/campaigns.hpp"
 #include "service/queue/supervisor.hpp"
 
@@ -152,8 +150,8 @@ void print_accuracy(const json& view) {
     }
 }
 
-/// `vsl study accuracy`: the error of cheaper settings against the costliest, and the seed
-/// scatter it is read against; stored as a campaign in --db, like any other.
+} // namespace
+
 int cmd_study_accuracy(const Args& a) {
     const std::string db_path = a.get("db", "vsl.db");
     const int workers = int_option(a, "workers", cores(), 1, 256);
@@ -179,8 +177,6 @@ int cmd_study_accuracy(const Args& a) {
                  view["state"].get<std::string>().c_str());
     return view["state"] == "done" ? 0 : 1;
 }
-
-} // namespace
 
 int cmd_campaign(const Args& a) {
     const bool show = a.positional.size() == 2 && a.positional[0] == "show";
@@ -243,36 +239,6 @@ int cmd_campaign(const Args& a) {
                  static_cast<long long>(view["id"].get<std::int64_t>()),
                  view["state"].get<std::string>().c_str());
     return view["state"] == "done" ? 0 : 1;
-}
-
-/// `vsl study stability [--full] [--json FILE]`: the stiff and extreme cases, one line each.
-int cmd_study(const Args& a) {
-    if (a.positional.size() == 1 && a.positional[0] == "accuracy") return cmd_study_accuracy(a);
-    if (a.positional.size() != 1 || a.positional[0] != "stability")
-        throw UsageError("study needs a study name: stability or accuracy");
-    const bool full = a.has("full");
-    json table = json::array();
-    int unexpected = 0;
-    std::printf("%-15s %-8s %-11s %8s  %s\n", "case", "outcome", "as stated", "wall s",
-                "energy error / diagnosis");
-    for (const auto& c : jobs::stability_cases(!full)) {
-        const jobs::StabilityOutcome o = jobs::run_stability_case(c);
-        unexpected += o.as_expected ? 0 : 1;
-        std::printf("%-15s %-8s %-11s %8.1f  %s\n", o.name.c_str(), o.stable ? "ran" : "stopped",
-                    o.as_expected ? "yes" : "NO", o.wall_s,
-                    o.stable ? std::to_string(o.energy_error).c_str() : o.error.c_str());
-        std::fflush(stdout);
-        json row = jobs::to_json(o);
-        row["description"] = c.description;
-        table.push_back(row);
-    }
-    if (a.options.count("json")) {
-        std::FILE* f = std::fopen(a.options.at("json").c_str(), "w");
-        if (!f) throw std::runtime_error("cannot write " + a.options.at("json"));
-        std::fputs(table.dump(1).c_str(), f);
-        std::fclose(f);
-    }
-    return unexpected == 0 ? 0 : 1;
 }
 
 } // namespace vsl::cli

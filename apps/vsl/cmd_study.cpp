@@ -1,0 +1,85 @@
+// `vsl study stability`: the stiff and extreme cases, run in this process, each either running
+// with its energy balance closed or stopping with the cause and the remedy; then the critical
+// step of each case's sample against the largest fixed step that stays bounded (issue 19).
+#include "apps/vsl/commands.hpp"
+#include "jobs/stability_study.hpp"
+
+#include <cstdio>
+
+namespace vsl::cli {
+
+namespace {
+
+using nlohmann::json;
+
+/// The outcome of every case, one line each; counts the cases that did not go as stated.
+json run_outcomes(const std::vector<jobs::StabilityCase>& cases, int& unexpected) {
+    json table = json::array();
+    std::printf("%-15s %-8s %-11s %8s  %s\n", "case", "outcome", "as stated", "wall s",
+                "energy error / diagnosis");
+    for (const auto& c : cases) {
+        const jobs::StabilityOutcome o = jobs::run_stability_case(c);
+        unexpected += o.as_expected ? 0 : 1;
+        std::printf("%-15s %-8s %-11s %8.1f  %s\n", o.name.c_str(), o.stable ? "ran" : "stopped",
+                    o.as_expected ? "yes" : "NO", o.wall_s,
+                    o.stable ? std::to_string(o.energy_error).c_str() : o.error.c_str());
+        std::fflush(stdout);
+        json row = jobs::to_json(o);
+        row["description"] = c.description;
+        table.push_back(row);
+    }
+    return table;
+}
+
+/// Per case: the bisected stable step, the estimate and the default, and their ratios.
+json run_steps(const std::vector<jobs::StabilityCase>& cases, std::int64_t steps,
+               int& out_of_bounds) {
+    json table = json::array();
+    std::printf("\ncritical step: the largest fixed step bounded over %lld steps of drained "
+                "loading (energy balance 2 %%, mean stress 25 %%) against the estimate\n",
+                static_cast<long long>(steps));
+    std::printf("%-15s %11s %11s %11s %8s %8s %6s %8s\n", "case", "bounded s", "unbounded s",
+                "estimate s", "est/bis", "dflt/bis", "within", "wall s");
+    for (const auto& c : cases) {
+        const jobs::StepStudy st = jobs::bisect_case_step(c, steps);
+        if (!st.bisected) {
+            std::printf("%-15s not bisected: %s\n", st.name.c_str(), st.error.c_str());
+        } else {
+            out_of_bounds += st.within_bounds() ? 0 : 1;
+            std::printf("%-15s %11.4g %11.4g %11.4g %8.3f %8.3f %6s %8.1f\n", st.name.c_str(),
+                        st.bounded_dt, st.unbounded_dt, st.estimate, st.estimate / st.bounded_dt,
+                        st.default_dt / st.bounded_dt, st.within_bounds() ? "yes" : "NO",
+                        st.wall_s);
+        }
+        std::fflush(stdout);
+        table.push_back(jobs::to_json(st));
+    }
+    return table;
+}
+
+} // namespace
+
+/// `vsl study stability [--full] [--no-steps] [--steps N] [--json FILE]`.
+int cmd_study(const Args& a) {
+    if (a.positional.size() == 1 && a.positional[0] == "accuracy") return cmd_study_accuracy(a);
+    if (a.positional.size() != 1 || a.positional[0] != "stability")
+        throw UsageError("study needs a study name: stability or accuracy");
+    const bool full = a.has("full");
+    int unexpected = 0, out_of_bounds = 0;
+    auto cases = jobs::stability_cases(!full);
+    json out = {{"cases", run_outcomes(cases, unexpected)}};
+    if (!a.has("no-steps")) {
+        for (auto& c : jobs::step_cases(!full)) cases.push_back(std::move(c));
+        const int steps = int_option(a, "steps", 20000, 1000, 10000000);
+        out["critical_step"] = run_steps(cases, steps, out_of_bounds);
+    }
+    if (a.options.count("json")) {
+        std::FILE* f = std::fopen(a.options.at("json").c_str(), "w");
+        if (!f) throw std::runtime_error("cannot write " + a.options.at("json"));
+        std::fputs(out.dump(1).c_str(), f);
+        std::fclose(f);
+    }
+    return unexpected == 0 && out_of_bounds == 0 ? 0 : 1;
+}
+
+} // namespace vsl::cli
