@@ -18,8 +18,10 @@ namespace {
 /// more often costs Lanczos passes, less often keeps a lower step.
 constexpr double estimate_drift = 0.05;
 /// ... but not sooner than this many steps per Lanczos iteration of the last estimate (one
-/// iteration costs about two steps at 10 000 spheres: at most some 5 % of the run).
-constexpr std::int64_t steps_per_iteration = 40;
+/// iteration costs about two steps). Measured on the drained test of a 1000-sphere packing at
+/// 30 /s to 10 %: 40 took 91 850 steps (7.1 s), 10 took 76 100 (5.5 s), 4 took 70 550 (5.6 s):
+/// between estimates the guard lowers the step as contacts form, and shearing forms many.
+constexpr std::int64_t steps_per_iteration = 10;
 } // namespace
 
 double Scene::linear_critical_time_step() const {
