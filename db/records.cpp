@@ -1,5 +1,7 @@
 #include "db/records.hpp"
 
+#include "common/enum_names.hpp"
+
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -24,27 +26,17 @@ std::size_t check_columns(const std::vector<std::string>& names, const Columns& 
     return data.front().size();
 }
 
+namespace {
+constexpr std::array<std::string_view, 5> job_state_names{"queued", "running", "done", "failed",
+                                                          "cancelled"};
+}
+
 std::string_view to_string(JobState state) {
-    switch (state) {
-    case JobState::queued:
-        return "queued";
-    case JobState::running:
-        return "running";
-    case JobState::done:
-        return "done";
-    case JobState::failed:
-        return "failed";
-    case JobState::cancelled:
-        return "cancelled";
-    }
-    return "unknown"; // not an enumerator: the same fallback as every to_string of an enum
+    return enum_name(state, job_state_names);
 }
 
 JobState job_state_from_string(std::string_view name) {
-    for (JobState s : {JobState::queued, JobState::running, JobState::done, JobState::failed,
-                       JobState::cancelled}) {
-        if (to_string(s) == name) return s;
-    }
+    if (const auto s = enum_from_name<JobState>(name, job_state_names)) return *s;
     throw std::invalid_argument("unknown job state '" + std::string(name) + "'");
 }
 

@@ -1,5 +1,7 @@
 #include "jobs/campaign.hpp"
 
+#include "common/enum_names.hpp"
+
 #include "jobs/spec.hpp"
 
 #include <algorithm>
@@ -444,15 +446,9 @@ json summarise_sweep(const CampaignPlan& plan, const std::vector<CampaignRun>& r
 } // namespace
 
 std::string to_string(CampaignKind k) {
-    switch (k) {
-    case CampaignKind::liquefaction_curve:
-        return "liquefaction_curve";
-    case CampaignKind::sweep:
-        return "sweep";
-    case CampaignKind::accuracy_study:
-        return "accuracy_study";
-    }
-    return "unknown"; // not an enumerator: the same fallback as every to_string of an enum
+    static constexpr std::array<std::string_view, 3> names{"liquefaction_curve", "sweep",
+                                                           "accuracy_study"};
+    return std::string(enum_name(k, names));
 }
 
 CampaignPlan plan_stored_campaign(std::string_view text) {

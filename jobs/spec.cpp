@@ -1,5 +1,7 @@
 #include "jobs/spec.hpp"
 
+#include "common/enum_names.hpp"
+
 #include <cmath>
 
 namespace vsl::jobs {
@@ -210,21 +212,9 @@ std::vector<std::string> job_kinds() {
 }
 
 std::string to_string(TestKind k) {
-    switch (k) {
-    case TestKind::drained:
-        return "drained";
-    case TestKind::undrained:
-        return "undrained";
-    case TestKind::q_constant:
-        return "q_constant";
-    case TestKind::cyclic_undrained:
-        return "cyclic_undrained";
-    case TestKind::proportional:
-        return "proportional";
-    case TestKind::circular:
-        return "circular";
-    }
-    return "unknown"; // not an enumerator: the same fallback as every to_string of an enum
+    static constexpr std::array<std::string_view, 6> names{
+        "drained", "undrained", "q_constant", "cyclic_undrained", "proportional", "circular"};
+    return std::string(enum_name(k, names));
 }
 
 nlohmann::json parse_stored_json(std::string_view text) {

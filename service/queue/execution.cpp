@@ -1,5 +1,7 @@
 #include "service/queue/execution.hpp"
 
+#include "common/enum_names.hpp"
+
 #include "db/error.hpp"
 #include "jobs/pacer.hpp"
 #include "jobs/runner.hpp"
@@ -78,19 +80,9 @@ db::JobResult job_result(const jobs::JobOutput& out, const jobs::JobSpec& spec, 
 }
 
 std::string_view to_string(Outcome o) {
-    switch (o) {
-    case Outcome::done:
-        return "done";
-    case Outcome::failed:
-        return "failed";
-    case Outcome::cancelled:
-        return "cancelled";
-    case Outcome::stopped:
-        return "stopped";
-    case Outcome::lost:
-        return "lost";
-    }
-    return "unknown"; // not an enumerator: the same fallback as every to_string of an enum
+    static constexpr std::array<std::string_view, 5> names{"done", "failed", "cancelled", "stopped",
+                                                           "lost"};
+    return enum_name(o, names);
 }
 
 ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const ExecuteOptions& options) {
