@@ -6,6 +6,7 @@
 #include "jobs/job_context.hpp"
 #include "jobs/runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -25,6 +26,15 @@ nlohmann::json base_spec(bool reduced) {
                 {"numerics", {{"inertial_number", 0.01}, {"density_scale", 100}}}}}}},
             {"axial_strain_max", reduced ? 0.005 : 0.05},
             {"numerics", {{"inertial_number", 0.005}, {"records", 20}}}};
+}
+
+/// A case's spec, parsed; its first problem as a JobError (the cases are ours, so one is a bug).
+JobSpec parsed_case(const StabilityCase& c) {
+    std::vector<Problem> problems;
+    JobSpec spec = parse_spec(c.spec, problems);
+    if (!problems.empty())
+        throw JobError("invalid spec: " + problems[0].field + " " + problems[0].message);
+    return spec;
 }
 
 } // namespace
@@ -74,10 +84,7 @@ StabilityOutcome run_stability_case(const StabilityCase& c) {
     o.name = c.name;
     const auto t0 = std::chrono::steady_clock::now();
     try {
-        std::vector<Problem> problems;
-        const JobSpec spec = parse_spec(c.spec, problems);
-        if (!problems.empty())
-            throw JobError("invalid spec: " + problems[0].field + " " + problems[0].message);
+        const JobSpec spec = parsed_case(c);
         const JobOutput out = run_job(spec, {});
         o.stable = true;
         o.energy_error = out.summary.contains("energy")
@@ -136,12 +143,8 @@ StepStudy bisect_case_step(const StabilityCase& c, std::int64_t steps) {
     st.name = c.name;
     const auto t0 = std::chrono::steady_clock::now();
     try {
-        std::vector<Problem> problems;
-        const JobSpec spec = parse_spec(c.spec, problems);
-        if (!problems.empty() || !spec.test)
-            throw JobError(
-                "invalid spec: " +
-                (problems.empty() ? "not a test" : problems[0].field + " " + problems[0].message));
+        const JobSpec spec = parsed_case(c);
+        if (!spec.test) throw JobError("invalid spec: not a test");
         const TestSpec& t = *spec.test;
         JobSpec gen;
         gen.kind = "generate";
@@ -153,15 +156,18 @@ StepStudy bisect_case_step(const StabilityCase& c, std::int64_t steps) {
         s.set_integrator_params(integrator_from(t.numerics)); // as the element test does
         s.compute_forces();
         s.refresh_time_step();
-        // The test's strain rate: given, or from its inertial number (linear in the rate).
-        const double rate = t.numerics.strain_rate > 0
-                                ? t.numerics.strain_rate
-                                : t.numerics.inertial_number / inertial_number(s, 1.0);
-        set_drained_probe(s, rate);
+        // The test's strain rate (given, or from its inertial number, linear in the rate), capped
+        // so that the trials' loading stays within 2 % of axial strain: a small sample's cell
+        // would become too narrow for its largest spheres.
         const double linear = s.linear_critical_time_step();
+        const double test_rate = t.numerics.strain_rate > 0
+                                     ? t.numerics.strain_rate
+                                     : t.numerics.inertial_number / inertial_number(s, 1.0);
+        const double high = 1.3 * linear;
+        set_drained_probe(s, std::min(test_rate, 0.02 / (static_cast<double>(steps) * high)));
         BoundedCriterion crit;
         crit.steps = steps;
-        const StepBisection b = bisect_stable_step(s, 0.5 * linear, 1.3 * linear, crit);
+        const StepBisection b = bisect_stable_step(s, 0.5 * linear, high, crit);
         if (!b.reference.bounded)
             throw JobError("not bounded even at half the linear limit (energy error " +
                            std::to_string(b.reference.energy_error) + ")");

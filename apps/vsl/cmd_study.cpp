@@ -36,7 +36,8 @@ json run_steps(const std::vector<jobs::StabilityCase>& cases, std::int64_t steps
                int& out_of_bounds) {
     json table = json::array();
     std::printf("\ncritical step: the largest fixed step bounded over %lld steps of drained "
-                "loading (energy balance 2 %%, mean stress 25 %%) against the estimate\n",
+                "loading (the test's rate, at most 2 %% axial strain; energy balance 2 %%, mean "
+                "stress 25 %%) against the estimate\n",
                 static_cast<long long>(steps));
     std::printf("%-15s %11s %11s %11s %8s %8s %6s %8s\n", "case", "bounded s", "unbounded s",
                 "estimate s", "est/bis", "dflt/bis", "within", "wall s");
