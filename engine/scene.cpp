@@ -156,12 +156,10 @@ void Scene::step() {
     integrate();
     // The step changes between steps only, so that a contact's tangential increment (Eq. 2)
     // and the particles' move of one step use the same dt.
-    if (guard_grew_) {
-        if (estimate_is_stale())
-            refresh_time_step();
-        else
-            set_dt_from_estimate();
-    }
+    if (guard_grew_ && estimate_is_stale())
+        refresh_time_step();
+    else if (guard_grew_ || dt_ < target_dt())
+        set_dt_from_estimate();
 }
 
 void Scene::compute_step_forces() {

@@ -163,6 +163,8 @@ class Scene {
     /// Adds the contacts that formed in the last force computation to the step's guard.
     void guard_formed_contacts();
     void set_dt_from_estimate();
+    /// dt_safety x critical_time_step(), or the fixed step: what dt rises to.
+    double target_dt() const;
     bool estimate_is_stale() const;
 
     ContactParams contact_;

@@ -22,6 +22,8 @@ constexpr double estimate_drift = 0.05;
 /// 30 /s to 10 %: 40 took 91 850 steps (7.1 s), 10 took 76 100 (5.5 s), 4 took 70 550 (5.6 s):
 /// between estimates the guard lowers the step as contacts form, and shearing forms many.
 constexpr std::int64_t steps_per_iteration = 10;
+/// The largest relative rise of the step from one step to the next.
+constexpr double dt_rise = 0.01;
 } // namespace
 
 double Scene::linear_critical_time_step() const {
@@ -41,10 +43,20 @@ bool Scene::estimate_is_stale() const {
     return changed > estimate_drift * static_cast<double>(e.touching);
 }
 
+double Scene::target_dt() const {
+    return integrator_.fixed_dt > 0 ? integrator_.fixed_dt
+                                    : integrator_.dt_safety * critical_time_step();
+}
+
 void Scene::set_dt_from_estimate() {
     guard_grew_ = false;
-    dt_ = integrator_.fixed_dt > 0 ? integrator_.fixed_dt
-                                   : integrator_.dt_safety * critical_time_step();
+    const double target = target_dt();
+    // A step that falls does so at once (stability); one that rises, after a new estimate,
+    // by at most dt_rise a step: the servos and the stress-rate paths act per step, and a jump
+    // of the step was a jump of their increments (b of a stress-proportional path off by 1.5 %
+    // instead of 0.7 %).
+    const bool ramp = integrator_.fixed_dt <= 0 && dt_ > 0 && target > dt_;
+    dt_ = ramp ? std::min(target, dt_ * (1 + dt_rise)) : target;
 }
 
 void Scene::refresh_time_step() {

@@ -140,9 +140,10 @@ TEST_CASE("vsl regress: passes unchanged, drifts on a 5 % contact change, --upda
     CHECK(has(r.out, "all within tolerance"));
     CHECK_FALSE(has(r.out, "beyond tolerance:"));
 
-    // Ec of the dense drained test and alpha_r of the loose undrained test, each +5 %.
+    // Ec of both tests +5 % (alpha_r +5 % of the loose undrained test moved only its p_end
+    // beyond tolerance once its step followed the contact network).
     scale_contact(suite / "drained.json", "Ec_MPa", 500, 1.05);
-    scale_contact(suite / "undrained.json", "alpha_r", 5, 1.05);
+    scale_contact(suite / "undrained.json", "Ec_MPa", 500, 1.05);
     r = regress(dir, arg + " --report '" + dir.file("report.json") + "'");
     INFO(r.out << r.err);
     CHECK(r.code == 1);
