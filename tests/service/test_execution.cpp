@@ -54,7 +54,7 @@ TEST_CASE("a job runs, stores its result, and writes progress at most once a sec
     TempDir dir;
     Store store(dir.file("t.db"));
     log_progress_writes(store);
-    const auto id = queue(store, checkpointed_spec(0.12)); // a few seconds: several writes
+    const auto id = queue(store, checkpointed_spec(0.12, 1500)); // a few seconds: several writes
     const auto job = claim(store);
     int reports = 0;
     ExecuteOptions options;
