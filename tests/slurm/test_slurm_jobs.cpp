@@ -63,7 +63,7 @@ TEST_CASE("kill -9 of a Slurm task: it resumes from its checkpoint with its resu
           "[slurm]") {
     SlurmService service;
     Client c = service.client();
-    const json spec = checkpointed_spec(0.12);
+    const json spec = checkpointed_spec(0.12, 1500); // long enough to be caught running
     const auto id = service.submit(spec, "slurm");
     const JobFolder folder = service.folder(id);
     wait_running_with_checkpoint(c, folder, id);
@@ -87,7 +87,9 @@ TEST_CASE("scancel --signal=KILL and a requeue: the task resumes with its result
           "[slurm]") {
     SlurmService service(1, 20s); // the requeue comes well within the settle time
     Client c = service.client();
-    const json spec = checkpointed_spec(0.12);
+    // 1500 spheres: the 500-sphere job ended within two seconds with the network's time step,
+    // before the service saw it running past 20 % with a checkpoint.
+    const json spec = checkpointed_spec(0.12, 1500);
     const auto id = service.submit(spec, "slurm");
     const JobFolder folder = service.folder(id);
     wait_running_with_checkpoint(c, folder, id);
