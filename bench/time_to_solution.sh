@@ -4,6 +4,7 @@
 # Run by hand; results go to bench/results/DATE-time_to_solution-HOST.txt.
 #
 #   bench/time_to_solution.sh [PACKING ...]     (default: bench/peers/data/dense1k.txt)
+#   YADE_RULES="pwave" bench/time_to_solution.sh ...   (only 0.5 * PWaveTimeStep(); default both)
 #
 # The test: the imported packing brought to p0 = 300 kPa, Table 1 springs with constant
 # mu = 0.5 (as the peers have it), axial compression at a true strain rate of 30 /s with the
@@ -45,7 +46,7 @@ EOF
     "$vsl" show 1 --db "$work/vsl.db" > "$work/vsl.show"
     "$vsl" show 1 --db "$work/vsl.db" --csv main --columns eps1,q_kPa > "$work/vsl.csv"
     vsl_wall=$(python3 -c "print(f'{$t1 - $t0:.1f}')")
-    for rule in pwave gsts; do
+    for rule in ${YADE_RULES:-pwave gsts}; do
         t0=$(date +%s.%N)
         (cd bench/peers && yade -n -x -j 1 yade_drained.py "$root/$packing" "$work/yade_$rule.csv" \
             --dt-rule "$rule") > "$work/yade_$rule.log" 2>&1
@@ -72,7 +73,10 @@ print(f"\n## {name}: drained, p0 300 kPa, mu 0.5, 30 /s to eps1 = 10 %, 1 thread
 print(f"{'code':<24}{'steps':>10}{'wall s':>9}{'q_peak kPa':>12}{'RMS dq/q_peak':>15}{'wall / vsl':>12}")
 print(f"{'vsl (defaults)':<24}{summary['steps']:>10}{vsl_wall:>9.1f}{max(vq):>12.1f}{'-':>15}{1.0:>12.2f}")
 for rule, label in (("pwave", "yade 0.5 PWaveTimeStep"), ("gsts", "yade GlobalStiffnessTS")):
-    log = open(f"{work}/yade_{rule}.log").read()
+    try:
+        log = open(f"{work}/yade_{rule}.log").read()
+    except FileNotFoundError:
+        continue
     m = re.search(r"RESULT .*steps=(\d+) .*q_peak_kPa=([0-9.e+-]+)", log)
     wall = float(open(f"{work}/yade_{rule}.wall").read())
     if not m:

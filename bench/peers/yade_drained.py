@@ -52,7 +52,11 @@ mat = O.materials.append(CohFrictMat(
 O.bodies.append([utils.sphere(Vector3(x, y, z), r, material=mat) for (x, y, z, r) in spheres])
 
 triax = PeriTriaxController(goal=(-args.p0, -args.p0, -args.p0), stressMask=0b111,
-                            maxStrainRate=(args.rate, args.rate, args.rate), maxUnbalanced=0.01,
+                            # the lateral axes may move ten times as fast as the axial one: a
+                            # dilating sample needs more than the axial rate (at 1x the lateral
+                            # stress rose from 300 to 580 kPa after the peak)
+                            maxStrainRate=(10 * args.rate, 10 * args.rate, args.rate),
+                            maxUnbalanced=0.01,
                             relStressTol=0.01, growDamping=GROW,
                             # the stiffness every step: at the default 5 the lateral stress
                             # lagged by 15 % at 30 /s; at 1 it stays within 0.4 %
