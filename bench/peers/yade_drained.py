@@ -23,6 +23,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 import peerlib as pl  # noqa: E402
+from yade_scene import load_table1_packing  # noqa: E402
 
 from yade import *  # noqa: F401,F403,E402
 from yade import utils  # noqa: E402
@@ -40,16 +41,8 @@ ap.add_argument('--grow', type=float, default=0.25,
 args = ap.parse_args(sys.argv[1:])
 GROW = args.grow
 
-H, spheres = pl.read_packing(args.packing)
-H, spheres, _ = pl.normalize_cell(H, spheres)
+H, spheres = load_table1_packing(args.packing, args.mu)
 rmin = min(s[3] for s in spheres)
-O.periodic = True
-O.cell.hSize = Matrix3(*[H[i][j] for i in range(3) for j in range(3)])
-mat = O.materials.append(CohFrictMat(
-    young=pl.EC, poisson=pl.ALPHA_T, frictionAngle=math.atan(args.mu), density=pl.DENSITY,
-    isCohesive=False, normalCohesion=0, shearCohesion=0, fragile=True,
-    momentRotationLaw=True, alphaKr=pl.ALPHA_R, alphaKtw=0.0, etaRoll=pl.ETA_R, etaTwist=-1))
-O.bodies.append([utils.sphere(Vector3(x, y, z), r, material=mat) for (x, y, z, r) in spheres])
 
 triax = PeriTriaxController(goal=(-args.p0, -args.p0, -args.p0), stressMask=0b111,
                             # the lateral axes may move ten times as fast as the axial one: a

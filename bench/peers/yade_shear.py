@@ -23,13 +23,13 @@ O.run(STEPS, True) is timed with time.time().  Last line:
 RESULT code=yade threads=... particles=... steps=... seconds=... particle_steps_per_s=...
 """
 import argparse
-import math
 import os
 import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 import peerlib as pl  # noqa: E402
+from yade_scene import load_table1_packing  # noqa: E402
 
 from yade import *  # noqa: F401,F403,E402
 from yade import utils  # noqa: E402
@@ -46,21 +46,9 @@ ap.add_argument('--verlet', type=float, default=0.5,
 args = ap.parse_args(sys.argv[1:])
 
 t_load = time.time()
-H, spheres = pl.read_packing(args.packing)
-# same cell normalisation as the LAMMPS peer (no-op for a box): upper-triangular,
-# reduced tilts -- YADE's periodic collider misses contacts in strongly skewed cells
-H, spheres, _ = pl.normalize_cell(H, spheres)
+H, spheres = load_table1_packing(args.packing, args.mu)
 dt = args.dt if args.dt > 0 else pl.default_dt(spheres)
 rmin = min(s[3] for s in spheres)
-
-O.periodic = True
-O.cell.hSize = Matrix3(*[H[i][j] for i in range(3) for j in range(3)])
-mat = O.materials.append(CohFrictMat(
-    young=pl.EC, poisson=pl.ALPHA_T, frictionAngle=math.atan(args.mu), density=pl.DENSITY,
-    isCohesive=False, normalCohesion=0, shearCohesion=0, fragile=True,
-    momentRotationLaw=True, alphaKr=pl.ALPHA_R, alphaKtw=0.0, etaRoll=pl.ETA_R, etaTwist=-1,
-    label='grain'))
-O.bodies.append([utils.sphere(Vector3(x, y, z), r, material=mat) for (x, y, z, r) in spheres])
 
 law = Law2_ScGeom6D_CohFrictPhys_CohesionMoment(useIncrementalForm=True, always_use_moment_law=True)
 O.engines = [

@@ -1,0 +1,29 @@
+# -*- coding: utf-8 -*-
+"""The YADE peers' common scene: an engine packing in a periodic cell with the benchmark's law.
+
+CohFrictMat + Ip2_CohFrictMat_CohFrictMat_CohFrictPhys + Law2_ScGeom6D_CohFrictPhys_CohesionMoment
+(see yade_shear.py for the mapping to the engine's Table 1 springs); imported inside YADE only.
+"""
+import math
+
+import peerlib as pl
+
+from yade import CohFrictMat, Matrix3, O, Vector3, utils
+
+
+def load_table1_packing(path, mu):
+    """Reads PACKING into O (periodic cell, spheres of the Table 1 material with constant mu);
+    returns (H, spheres) after the peers' cell normalisation."""
+    H, spheres = pl.read_packing(path)
+    # same cell normalisation as the LAMMPS peer (no-op for a box): upper-triangular,
+    # reduced tilts -- YADE's periodic collider misses contacts in strongly skewed cells
+    H, spheres, _ = pl.normalize_cell(H, spheres)
+    O.periodic = True
+    O.cell.hSize = Matrix3(*[H[i][j] for i in range(3) for j in range(3)])
+    mat = O.materials.append(CohFrictMat(
+        young=pl.EC, poisson=pl.ALPHA_T, frictionAngle=math.atan(mu), density=pl.DENSITY,
+        isCohesive=False, normalCohesion=0, shearCohesion=0, fragile=True,
+        momentRotationLaw=True, alphaKr=pl.ALPHA_R, alphaKtw=0.0, etaRoll=pl.ETA_R, etaTwist=-1,
+        label='grain'))
+    O.bodies.append([utils.sphere(Vector3(x, y, z), r, material=mat) for (x, y, z, r) in spheres])
+    return H, spheres
