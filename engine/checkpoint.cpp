@@ -2,6 +2,8 @@
 
 #include "engine/byte_stream.hpp"
 
+#include <algorithm>
+
 namespace vsl {
 
 namespace {
@@ -22,7 +24,6 @@ struct SceneAccess {
         w.put(e.network);
         w.put(e.floor);
         w.put_vector(e.added);
-        w.put(e.added_max);
         w.put(e.touching);
         w.put(e.step);
         w.put(e.iterations);
@@ -72,7 +73,7 @@ struct SceneAccess {
             e.network = r.get<double>();
             e.floor = r.get<double>();
             e.added = r.get_vector<double>();
-            e.added_max = r.get<double>();
+            e.added_max = e.added.empty() ? 0.0 : *std::max_element(e.added.begin(), e.added.end());
             e.touching = r.get<std::uint64_t>();
             e.step = r.get<std::int64_t>();
             e.iterations = r.get<int>();

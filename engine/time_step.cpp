@@ -86,6 +86,10 @@ void Scene::refresh_time_step_at_rebuild() {
 void Scene::guard_formed_contacts() {
     StepEstimate& e = step_estimate_;
     if (e.added.size() != particles.size()) return;
+    // Most steps form no contact: then nothing to do, not even the shift vectors.
+    if (std::none_of(contact_blocks_.begin(), contact_blocks_.end(),
+                     [](const ContactBlockSums& b) { return b.formed > 0; }))
+        return;
     const Particles& P = particles;
     const auto shifts = cell.shift_vectors();
     for (const ContactBlockSums& b : contact_blocks_) {
