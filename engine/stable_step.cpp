@@ -8,7 +8,7 @@
 namespace vsl {
 
 StepTrial run_fixed_step(const Scene& scene, double dt, double duration, const BoundedCriterion& c,
-                         double reference_stress) {
+                         double reference_stress, bool track_estimate) {
     Scene s = scene;
     IntegratorParams ip = s.integrator_params();
     ip.fixed_dt = dt;
@@ -21,7 +21,7 @@ StepTrial run_fixed_step(const Scene& scene, double dt, double duration, const B
     t.min_estimate = s.critical_time_step();
     for (std::int64_t k = 0; k < steps; ++k) {
         s.step();
-        if (k % c.estimate_every == 0) {
+        if (track_estimate && k % c.estimate_every == 0) {
             s.refresh_time_step(); // dt stays fixed: only the estimate is made anew
             t.min_estimate = std::min(t.min_estimate, s.critical_time_step());
         }
@@ -49,7 +49,7 @@ StepBisection bisect_stable_step(const Scene& scene, double low, double high,
                                  const BoundedCriterion& c, double rel_width) {
     StepBisection out;
     const double duration = static_cast<double>(c.steps) * high;
-    out.reference = run_fixed_step(scene, low, duration, c, 0);
+    out.reference = run_fixed_step(scene, low, duration, c, 0, true);
     out.trials = 1;
     if (!out.reference.bounded) return out;
     const double p_ref = out.reference.mean_stress;

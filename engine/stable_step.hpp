@@ -26,14 +26,17 @@ struct StepTrial {
     bool bounded = false;
     double energy_error = 0; ///< |balance error| / boundary work
     double mean_stress = 0;  ///< Pa, at the end
-    /// The smallest critical_time_step() of the network along the run (estimated every
-    /// estimate_every steps): what a run at the default step would have taken at its lowest.
+    /// With track_estimate, the smallest critical_time_step() of the network along the run
+    /// (estimated every estimate_every steps): what a run at the default step would have taken
+    /// at its lowest; else the estimate at the start.
     double min_estimate = 0;
 };
 
-/// Runs a copy of the scene (its controller and law as set) at a fixed dt for a time.
+/// Runs a copy of the scene (its controller and law as set) at a fixed dt for a time;
+/// track_estimate: also estimate the critical step along the run (min_estimate), which only the
+/// reference run of a bisection needs.
 StepTrial run_fixed_step(const Scene& scene, double dt, double duration, const BoundedCriterion& c,
-                         double reference_stress);
+                         double reference_stress, bool track_estimate = false);
 
 struct StepBisection {
     double bounded_dt = 0;   ///< the largest step found bounded

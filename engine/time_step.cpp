@@ -1,15 +1,14 @@
 // The scene's time step: dt_safety times the critical step of the contact network it runs
 // (critical_step.hpp). A Lanczos estimate of the network is made at the start, when the law or
-// the masses change, and at a neighbour rebuild when contacts have formed or opened enough to
-// matter; between estimates, each contact that forms adds its own bound to its spheres' guard
-// in the step it forms (Weyl's inequality), so the step only falls until the next estimate.
-// Every sphere also counts one first contact with an equal sphere (the floor), so that a loose
-// cloud takes the step of its first collisions before they happen.
+// the masses change, and at a neighbour rebuild or the end of a step once contacts have formed or
+// opened enough to matter (estimate_is_stale); between estimates, each contact that forms adds its
+// own bound to its spheres' guard in the step it forms (Weyl's inequality), so the step only falls
+// until the next estimate. Every sphere also counts one first contact with an equal sphere (the
+// floor), so that a loose cloud takes the step of its first collisions before they happen.
 #include "engine/scene.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 
 namespace vsl {
 
