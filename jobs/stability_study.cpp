@@ -156,13 +156,11 @@ StepStudy bisect_case_step(const StabilityCase& c, std::int64_t steps) {
         s.set_integrator_params(integrator_from(t.numerics)); // as the element test does
         s.compute_forces();
         s.refresh_time_step();
-        // The test's strain rate (given, or from its inertial number, linear in the rate), capped
-        // so that the trials' loading stays within 2 % of axial strain: a small sample's cell
-        // would become too narrow for its largest spheres.
+        // The test's strain rate as the element test takes it, capped so that the trials' loading
+        // stays within 2 % of axial strain: a small sample's cell would become too narrow for its
+        // largest spheres.
         const double linear = s.linear_critical_time_step();
-        const double test_rate = t.numerics.strain_rate > 0
-                                     ? t.numerics.strain_rate
-                                     : t.numerics.inertial_number / inertial_number(s, 1.0);
+        const double test_rate = reference_rate(t.numerics, s, t.p0.value_or(t.sample.generate.p0));
         const double high = 1.3 * linear;
         set_drained_probe(s, std::min(test_rate, 0.02 / (static_cast<double>(steps) * high)));
         BoundedCriterion crit;
