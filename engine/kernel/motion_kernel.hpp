@@ -58,8 +58,8 @@ inline MotionSums<T> move(const MotionStep& u, V3<T>& x, V3<T>& v, V3<T>& w, V3<
 
 /// The particle update of Scene::integrate for the particles [begin, end), after their forces
 /// and torques were gathered: `lanes` particles at a time, their x y z records turned into
-/// packs of x, y and z and back by shuffles. With energy tracking the block sums are added in
-/// particle order, so that case runs one particle at a time.
+/// packs of x, y and z and back by shuffles. The energy sums of a pack are added lane by lane,
+/// that is in particle order, as the one-particle loop adds them: the same sums either way.
 template <>
 struct MotionKernel<VSL_KERNEL_LANES> {
     template <bool Energy>
@@ -68,24 +68,26 @@ struct MotionKernel<VSL_KERNEL_LANES> {
         constexpr int W = detail::lanes;
         ParticleBlockSums acc;
         std::size_t p = begin;
-        if constexpr (!Energy) {
-            for (; p + W <= end; p += W) {
-                const std::size_t q = 3 * p;
-                detail::PV x = detail::load_records(u.pos + q), v = detail::load_records(u.vel + q),
-                           w = detail::load_records(u.angvel + q),
-                           drift = detail::load_records(u.drift + q);
-                const detail::PV f = detail::load_records(u.force + q),
-                                 t = detail::load_records(u.torque + q);
-                const auto sums =
-                    detail::move<false>(u, x, v, w, drift, f, t, detail::load(u.inv_mass + p),
-                                        detail::load(u.inv_inertia + p));
-                detail::store_records(u.pos + q, x);
-                detail::store_records(u.vel + q, v);
-                detail::store_records(u.angvel + q, w);
-                detail::store_records(u.drift + q, drift);
-                for (int l = 0; l < W; ++l) {
-                    acc.max_drift2 = std::max(acc.max_drift2, sums.drift2[l]);
-                    acc.max_move2 = std::max(acc.max_move2, sums.move2[l]);
+        for (; p + W <= end; p += W) {
+            const std::size_t q = 3 * p;
+            detail::PV x = detail::load_records(u.pos + q), v = detail::load_records(u.vel + q),
+                       w = detail::load_records(u.angvel + q),
+                       drift = detail::load_records(u.drift + q);
+            const detail::PV f = detail::load_records(u.force + q),
+                             t = detail::load_records(u.torque + q);
+            const auto sums =
+                detail::move<Energy>(u, x, v, w, drift, f, t, detail::load(u.inv_mass + p),
+                                     detail::load(u.inv_inertia + p));
+            detail::store_records(u.pos + q, x);
+            detail::store_records(u.vel + q, v);
+            detail::store_records(u.angvel + q, w);
+            detail::store_records(u.drift + q, drift);
+            for (int l = 0; l < W; ++l) {
+                acc.max_drift2 = std::max(acc.max_drift2, sums.drift2[l]);
+                acc.max_move2 = std::max(acc.max_move2, sums.move2[l]);
+                if constexpr (Energy) {
+                    acc.kinetic_work -= sums.kinetic_work[l];
+                    acc.damping += sums.damping[l];
                 }
             }
         }
