@@ -9,8 +9,9 @@ namespace vsl {
 namespace {
 constexpr std::uint64_t magic_v1 = 0x31544b43'4c5356ULL; // "VSLCKT1"
 // Version 2 adds the time step's estimate (critical_step.hpp), so that a resumed run takes the
-// same steps.
-constexpr std::uint64_t magic = 0x32544b43'4c5356ULL; // "VSLCKT2"
+// same steps; version 3 its Ritz vector, the next estimate's start.
+constexpr std::uint64_t magic_v2 = 0x32544b43'4c5356ULL; // "VSLCKT2"
+constexpr std::uint64_t magic = 0x33544b43'4c5356ULL;    // "VSLCKT3"
 } // namespace
 
 struct SceneAccess {
@@ -27,6 +28,7 @@ struct SceneAccess {
         w.put(e.touching);
         w.put(e.step);
         w.put(e.iterations);
+        w.put_vector(e.ritz);
         w.put(s.guard_grew_);
         w.put(s.skin_);
         w.put(s.r_max_);
@@ -61,14 +63,14 @@ struct SceneAccess {
 
     static Scene load(ByteReader& r) {
         const auto version = r.get<std::uint64_t>();
-        if (version != magic && version != magic_v1)
+        if (version != magic && version != magic_v2 && version != magic_v1)
             throw std::runtime_error("not a vsl engine checkpoint (bad magic or version)");
         Scene s;
         s.contact_ = r.get<ContactParams>();
         s.integrator_ = r.get<IntegratorParams>();
         s.track_energy_ = r.get<bool>();
         s.dt_ = r.get<double>();
-        if (version == magic) {
+        if (version != magic_v1) {
             StepEstimate& e = s.step_estimate_;
             e.network = r.get<double>();
             e.floor = r.get<double>();
@@ -77,6 +79,7 @@ struct SceneAccess {
             e.touching = r.get<std::uint64_t>();
             e.step = r.get<std::int64_t>();
             e.iterations = r.get<int>();
+            if (version == magic) e.ritz = r.get_vector<double>();
             s.guard_grew_ = r.get<bool>();
         }
         s.skin_ = r.get<double>();

@@ -114,10 +114,25 @@ std::vector<double> start_vector(std::size_t n) {
     return v;
 }
 
+/// The Lanczos start: the fixed vector, or the warm one plus the fixed one at the same norm
+/// (see network_omega2), normalised.
+std::vector<double> first_vector(std::size_t n, const LanczosStart& start) {
+    std::vector<double> q = start_vector(6 * n);
+    const std::vector<double>* warm = start.warm;
+    if (warm && warm->size() == q.size()) {
+        const double scale = 1.0 / std::sqrt(dot(q, q)); // the warm vector has norm 1
+        for (std::size_t k = 0; k < q.size(); ++k) q[k] = (*warm)[k] + scale * q[k];
+    }
+    const double norm = std::sqrt(dot(q, q));
+    for (double& v : q) v /= norm;
+    return q;
+}
+
 } // namespace
 
 NetworkOmega2 network_omega2(const Particles& p, const ContactList& c, const Cell& cell,
-                             const ContactParams& cp, int max_iterations, double rel_tol) {
+                             const ContactParams& cp, const LanczosStart& start, int max_iterations,
+                             double rel_tol) {
     NetworkOmega2 out;
     const std::vector<Link> links = links_of(p, c, cell, cp);
     out.contacts = links.size();
@@ -128,12 +143,12 @@ NetworkOmega2 network_omega2(const Particles& p, const ContactList& c, const Cel
         sm[k] = std::sqrt(p.inv_mass[k]);
         si[k] = std::sqrt(p.inv_inertia[k]);
     }
-    std::vector<double> q = start_vector(6 * n), q_prev(6 * n, 0.0), w(6 * n);
-    const double norm0 = std::sqrt(dot(q, q));
-    for (double& v : q) v /= norm0;
+    std::vector<double> q = first_vector(n, start), q_prev(6 * n, 0.0), w(6 * n);
+    std::vector<double> basis; // the Lanczos vectors, for the Ritz vector
     std::vector<double> alpha, beta;
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig;
     for (int k = 0; k < max_iterations; ++k) {
+        if (start.ritz_vector) basis.insert(basis.end(), q.begin(), q.end());
         apply(links, sm, si, q, w);
         const double a = dot(q, w);
         const double b_prev = beta.empty() ? 0.0 : beta.back();
@@ -155,6 +170,20 @@ NetworkOmega2 network_omega2(const Particles& p, const ContactList& c, const Cel
         beta.push_back(b);
         q_prev.swap(q);
         for (std::size_t m = 0; m < w.size(); ++m) q[m] = w[m] / b;
+    }
+    if (start.ritz_vector) {
+        // y = Q s for the largest Ritz pair, normalised.
+        std::vector<double>& y = *start.ritz_vector;
+        y.assign(6 * n, 0.0);
+        const auto kk = static_cast<Eigen::Index>(alpha.size());
+        for (Eigen::Index k = 0; k < kk; ++k) {
+            const double s = eig.eigenvectors()(k, kk - 1);
+            const double* qk = basis.data() + static_cast<std::size_t>(k) * 6 * n;
+            for (std::size_t m = 0; m < y.size(); ++m) y[m] += s * qk[m];
+        }
+        const double norm = std::sqrt(dot(y, y));
+        if (norm > 0)
+            for (double& v : y) v /= norm;
     }
     return out;
 }

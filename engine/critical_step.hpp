@@ -40,12 +40,24 @@ struct NetworkOmega2 {
     std::size_t contacts = 0;
 };
 
-/// Largest eigenvalue of the touching network's mass-scaled stiffness, by Lanczos from a fixed
-/// pseudo-random start (the same for any thread count), until the residual of the largest Ritz
-/// pair is below rel_tol of it or max_iterations are done.
+/// Largest eigenvalue of the touching network's mass-scaled stiffness, by Lanczos until the
+/// residual of the largest Ritz pair is below rel_tol of it or max_iterations are done.
+///
+/// The start is a fixed pseudo-random vector (the same for any thread count), or, with `warm`
+/// (six values per sphere: the last estimate's largest Ritz vector), the sum of the two at equal
+/// norms. The warm half makes a network that changed little since converge in about half the
+/// iterations (7 instead of 14 on the drained 1000-sphere test); the random half keeps every
+/// mode in the start, so that a stiffest mode that formed since is found: warm alone took 4
+/// iterations but gave up to 2.8 % less than the cold estimate in 13 of 1352 estimates, the sum
+/// at most 0.66 % (docs/time_step.md). With `ritz_vector`, the largest Ritz vector is returned
+/// in it, the next estimate's warm start.
+struct LanczosStart {
+    const std::vector<double>* warm = nullptr;
+    std::vector<double>* ritz_vector = nullptr;
+};
 NetworkOmega2 network_omega2(const Particles& p, const ContactList& c, const Cell& cell,
-                             const ContactParams& cp, int max_iterations = 60,
-                             double rel_tol = 1e-3);
+                             const ContactParams& cp, const LanczosStart& start = {},
+                             int max_iterations = 60, double rel_tol = 1e-3);
 
 /// What the scene keeps between estimates (saved with checkpoints: a resumed run takes the
 /// same steps).
@@ -57,6 +69,7 @@ struct StepEstimate {
     std::uint64_t touching = 0; ///< touching contacts at the last estimate
     std::int64_t step = 0;      ///< the scene's step count at the last estimate
     int iterations = 0;         ///< of the last estimate
+    std::vector<double> ritz;   ///< the last estimate's largest Ritz vector (the next one's start)
 
     /// Bound on omega_max^2 of the network now.
     double omega2() const;

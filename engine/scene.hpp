@@ -111,11 +111,13 @@ class Scene {
     bool track_energy() const { return track_energy_; }
 
     // ---- time step ----
-    /// The largest fixed step that stays bounded over 20 000 steps of loading was 0.85 to 0.95
-    /// of the network's linear limit 2 / omega_max on Table 1 packings (contacts that open,
-    /// close and slide, and the cell's motion, are not in the linear limit); the critical step
-    /// is that limit times this margin (see `vsl study stability`).
-    static constexpr double nonlinear_margin = 0.8;
+    /// The largest fixed step that stays bounded over 20 000 steps of loading was 0.90 to 1.10
+    /// of the network's lowest linear limit 2 / omega_max along the loading, over the cases of
+    /// `vsl study stability` and the Catch2 packings (contacts that open, close and slide, the
+    /// damping and the cell's motion are not in the linear limit): 0.85 of the limit is never
+    /// above and at least 0.77 of that step; the default dt_safety (0.95) puts the step at 0.73
+    /// to 0.90 of it (docs/time_step.md).
+    static constexpr double nonlinear_margin = 0.85;
     /// Critical step of the explicit scheme for translation and rotation on the current contact
     /// network (critical_step.hpp, time_step.cpp): the linear limit times nonlinear_margin.
     double critical_time_step() const { return nonlinear_margin * linear_critical_time_step(); }

@@ -8,7 +8,7 @@
 namespace vsl {
 
 StepTrial run_fixed_step(const Scene& scene, double dt, double duration, const BoundedCriterion& c,
-                         double reference_stress, bool track_estimate) {
+                         double reference_peak, bool track_estimate) {
     Scene s = scene;
     IntegratorParams ip = s.integrator_params();
     ip.fixed_dt = dt;
@@ -26,13 +26,18 @@ StepTrial run_fixed_step(const Scene& scene, double dt, double duration, const B
             t.min_estimate = std::min(t.min_estimate, s.critical_time_step());
         }
         // A blown-up run is seen early by its stress; the balance is checked at the end.
-        if (k % 500 == 0 && !std::isfinite(mean_stress(s))) return t;
+        if (k % 500 == 0) {
+            const double p = mean_stress(s);
+            if (!std::isfinite(p)) return t;
+            t.peak_stress = std::max(t.peak_stress, p);
+        }
     }
     const EnergyBudget b = energy_budget(s);
     t.energy_error = std::abs(b.relative_error);
     t.mean_stress = mean_stress(s);
-    const bool stress_ok = !(reference_stress > 0) || std::abs(t.mean_stress - reference_stress) <=
-                                                          c.stress_tolerance * reference_stress;
+    t.peak_stress = std::max(t.peak_stress, t.mean_stress);
+    const bool stress_ok =
+        !(reference_peak > 0) || t.peak_stress <= (1 + c.stress_tolerance) * reference_peak;
     t.bounded = std::isfinite(t.mean_stress) && t.energy_error <= c.energy_tolerance && stress_ok;
     return t;
 }
@@ -51,11 +56,13 @@ StepBisection bisect_stable_step(const Scene& scene, double low, double high,
     const double duration = static_cast<double>(c.steps) * high;
     out.reference = run_fixed_step(scene, low, duration, c, 0, true);
     out.trials = 1;
+    out.history.push_back(out.reference);
     if (!out.reference.bounded) return out;
-    const double p_ref = out.reference.mean_stress;
+    const double p_ref = out.reference.peak_stress;
     out.bounded_dt = low;
     const StepTrial top = run_fixed_step(scene, high, duration, c, p_ref);
     ++out.trials;
+    out.history.push_back(top);
     if (top.bounded) {
         out.bounded_dt = high;
         return out;
@@ -65,6 +72,7 @@ StepBisection bisect_stable_step(const Scene& scene, double low, double high,
         const double mid = 0.5 * (out.bounded_dt + hi);
         const StepTrial t = run_fixed_step(scene, mid, duration, c, p_ref);
         ++out.trials;
+        out.history.push_back(t);
         (t.bounded ? out.bounded_dt : hi) = mid;
     }
     out.unbounded_dt = hi;

@@ -65,7 +65,11 @@ void Scene::refresh_time_step() {
     for (std::size_t p = 0; p < P.size(); ++p)
         e.floor = std::max(
             e.floor, lone_contact_omega2(contact_, P.radius[p], P.inv_mass[p], P.inv_inertia[p]));
-    const NetworkOmega2 net = network_omega2(P, contacts, cell, contact_);
+    // Warm: from the last estimate's Ritz vector (critical_step.hpp).
+    std::vector<double> ritz;
+    const LanczosStart start{e.ritz.empty() ? nullptr : &e.ritz, &ritz};
+    const NetworkOmega2 net = network_omega2(P, contacts, cell, contact_, start);
+    e.ritz = std::move(ritz);
     e.network = net.value;
     e.iterations = net.iterations;
     e.touching = net.contacts;

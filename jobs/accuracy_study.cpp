@@ -36,7 +36,10 @@ json accuracy_study_spec(bool reduced) {
                   {{"label", "undrained loose"},
                    {"spec", paper_test("undrained", 0.46, 3000, 200, spheres, strain)}}};
     // Cheap to costly; the last value of each is the reference's.
-    json ladders = reduced ? json{{"numerics.inertial_number", {0.02, 0.005}},
+    // The reduced loading rung is 2x, I = 0.01: the fastest the full study finds below the seed
+    // scatter at 1000 spheres (docs/accuracy.md). At I = 0.02 the 300-sphere q_peak moved by
+    // 4.5 % against a single other seed's 2.4 % once the default step rose by 12 %.
+    json ladders = reduced ? json{{"numerics.inertial_number", {0.01, 0.005}},
                                   {"numerics.dt_safety", {0.9, 0.5}},
                                   {"sample.generate.spheres", {200, 300}},
                                   {"numerics.damping", {0.4, 0.2}},

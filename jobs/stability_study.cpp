@@ -53,8 +53,10 @@ std::vector<StabilityCase> stability_cases(bool reduced) {
         [&](nlohmann::json& s) { g(s)["contact"]["alpha_r"] = 50; });
     add("p0_1kPa", "very low confinement, 1 kPa", [&](nlohmann::json& s) { g(s)["p0_kPa"] = 1; });
     add(
-        "p0_10MPa", "very high confinement, 10 MPa: overlaps pass 20 % of the radius",
-        [&](nlohmann::json& s) { g(s)["p0_kPa"] = 10000; }, "contacts too soft for this pressure");
+        // At 10 MPa the largest overlap of consolidation is 0.24 to 0.26 of R_mean, on either side
+        // of the limit (0.25) depending on the step; 20 MPa is past it whatever the step.
+        "p0_20MPa", "very high confinement, 20 MPa: overlaps pass the limit, 25 % of R_mean",
+        [&](nlohmann::json& s) { g(s)["p0_kPa"] = 20000; }, "contacts too soft for this pressure");
     add("sigmaA_x100",
         "adhesion x100 of the loose preparation: 300 MPa (overlaps stay under the limit)",
         [&](nlohmann::json& s) {
@@ -175,6 +177,8 @@ StepStudy bisect_case_step(const StabilityCase& c, std::int64_t steps) {
         st.estimate = b.reference.min_estimate;
         st.default_dt = t.numerics.dt_safety * st.estimate;
         st.trials = b.trials;
+        st.linear_dt = linear;
+        st.history = b.history;
     } catch (const std::exception& e) {
         st.error = e.what();
     }
@@ -195,6 +199,14 @@ nlohmann::json to_json(const StepStudy& s) {
     if (s.bisected) {
         j["estimate_ratio"] = s.estimate / s.bounded_dt;
         j["default_ratio"] = s.default_dt / s.bounded_dt;
+        j["linear_dt_s"] = s.linear_dt;
+        nlohmann::json trials = nlohmann::json::array();
+        for (const StepTrial& t : s.history)
+            trials.push_back({{"dt_s", t.dt},
+                              {"bounded", t.bounded},
+                              {"energy_error", t.energy_error},
+                              {"mean_stress_Pa", t.mean_stress}});
+        j["history"] = trials;
     } else {
         j["error"] = s.error;
     }

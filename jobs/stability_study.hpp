@@ -2,6 +2,8 @@
 // Numerical stability on stiff and extreme cases (the stability study): each case either runs
 // with no NaN and its energy balance closed within tolerance, or stops early with an error that
 // names the cause and the remedy. Never silent garbage.
+#include "engine/stable_step.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <string>
@@ -46,6 +48,8 @@ struct StepStudy {
     double estimate = 0;   ///< s, the smallest critical_time_step() along the reference run
     double default_dt = 0; ///< s, numerics.dt_safety x estimate
     int trials = 0;
+    double linear_dt = 0;           ///< s, the network's linear limit at the start of the loading
+    std::vector<StepTrial> history; ///< every trial of the bisection, the reference first
     double wall_s = 0;
     /// The stated bounds: estimate in [0.7, 1.0] and the default in [0.7, 0.95] of bounded_dt.
     bool within_bounds() const;

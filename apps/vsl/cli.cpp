@@ -71,8 +71,9 @@ int cli_main(int argc, char** argv) {
         if (cmd == "campaign")
             return cmd_campaign(parse_args(argc, argv, 2, {"db", "workers", "json", "svg"}, {}));
         if (cmd == "study")
-            return cmd_study(parse_args(argc, argv, 2, {"json", "svg", "db", "workers", "steps"},
-                                        {"full", "no-steps"}));
+            return cmd_study(parse_args(argc, argv, 2,
+                                        {"json", "svg", "db", "workers", "steps", "case"},
+                                        {"full", "no-steps", "trials"}));
         if (cmd == "regress")
             return cmd_regress(
                 parse_args(argc, argv, 2, {"only", "threads", "report"}, {"update"}));

@@ -31,8 +31,27 @@ json run_outcomes(const std::vector<jobs::StabilityCase>& cases, int& unexpected
     return table;
 }
 
+/// Each trial of a case's bisection: where the bound was found, and by which criterion.
+void print_history(const jobs::StepStudy& st) {
+    for (const StepTrial& t : st.history)
+        std::printf("    dt %11.4g s = %5.3f of the linear limit: %-9s energy error %9.3g, mean "
+                    "stress %9.4g Pa\n",
+                    t.dt, t.dt / st.linear_dt, t.bounded ? "bounded" : "unbounded", t.energy_error,
+                    t.mean_stress);
+}
+
+/// The cases named by --case (a comma-separated list), or all.
+std::vector<jobs::StabilityCase> selected(std::vector<jobs::StabilityCase> cases, const Args& a) {
+    if (!a.options.count("case")) return cases;
+    const std::string list = "," + a.options.at("case") + ",";
+    std::vector<jobs::StabilityCase> kept;
+    for (auto& c : cases)
+        if (list.find("," + c.name + ",") != std::string::npos) kept.push_back(std::move(c));
+    return kept;
+}
+
 /// Per case: the bisected stable step, the estimate and the default, and their ratios.
-json run_steps(const std::vector<jobs::StabilityCase>& cases, std::int64_t steps,
+json run_steps(const std::vector<jobs::StabilityCase>& cases, std::int64_t steps, bool print_trials,
                int& out_of_bounds) {
     json table = json::array();
     std::printf("\ncritical step: the largest fixed step bounded over %lld steps of drained "
@@ -51,6 +70,7 @@ json run_steps(const std::vector<jobs::StabilityCase>& cases, std::int64_t steps
                         st.bounded_dt, st.unbounded_dt, st.estimate, st.estimate / st.bounded_dt,
                         st.default_dt / st.bounded_dt, st.within_bounds() ? "yes" : "NO",
                         st.wall_s);
+            if (print_trials) print_history(st);
         }
         std::fflush(stdout);
         table.push_back(jobs::to_json(st));
@@ -60,19 +80,22 @@ json run_steps(const std::vector<jobs::StabilityCase>& cases, std::int64_t steps
 
 } // namespace
 
-/// `vsl study stability [--full] [--no-steps] [--steps N] [--json FILE]`.
+/// `vsl study stability [--full] [--no-steps] [--steps N] [--case A,B] [--trials] [--json FILE]`.
 int cmd_study(const Args& a) {
     if (a.positional.size() == 1 && a.positional[0] == "accuracy") return cmd_study_accuracy(a);
     if (a.positional.size() != 1 || a.positional[0] != "stability")
         throw UsageError("study needs a study name: stability or accuracy");
     const bool full = a.has("full");
     int unexpected = 0, out_of_bounds = 0;
-    auto cases = jobs::stability_cases(!full);
+    auto cases = selected(jobs::stability_cases(!full), a);
+    const auto extra = selected(jobs::step_cases(!full), a);
+    if (cases.empty() && extra.empty())
+        throw UsageError("--case names no case of the study: " + a.options.at("case"));
     json out = {{"cases", run_outcomes(cases, unexpected)}};
     if (!a.has("no-steps")) {
-        for (auto& c : jobs::step_cases(!full)) cases.push_back(std::move(c));
+        for (const auto& c : extra) cases.push_back(c);
         const int steps = int_option(a, "steps", 20000, 1000, 10000000);
-        out["critical_step"] = run_steps(cases, steps, out_of_bounds);
+        out["critical_step"] = run_steps(cases, steps, a.has("trials"), out_of_bounds);
     }
     if (a.options.count("json")) {
         std::FILE* f = std::fopen(a.options.at("json").c_str(), "w");

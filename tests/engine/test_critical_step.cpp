@@ -142,3 +142,27 @@ TEST_CASE("contacts that form lower the step at once, and a rebuild estimates an
     CHECK(lowest < lone);
     CHECK(s.step_estimate().network > 0);
 }
+
+TEST_CASE("a warm-started estimate takes fewer iterations and agrees with a cold one",
+          "[engine][timestep]") {
+    Scene s = from_packing_file("dense.txt", ContactParams{});
+    set_drained_probe(s, 5.0);
+    std::vector<double> ritz;
+    const NetworkOmega2 first =
+        network_omega2(s.particles, s.contacts, s.cell, s.contact_params(), {nullptr, &ritz});
+    REQUIRE(ritz.size() == 6 * s.particles.size());
+    for (int k = 0; k < 2000; ++k) s.step(); // contacts open, form and slide
+    const NetworkOmega2 cold = network_omega2(s.particles, s.contacts, s.cell, s.contact_params());
+    const NetworkOmega2 warm =
+        network_omega2(s.particles, s.contacts, s.cell, s.contact_params(), {&ritz, nullptr});
+    INFO("first " << first.value << " cold " << cold.value << " (" << cold.iterations
+                  << " iterations), warm " << warm.value << " (" << warm.iterations << ")");
+    CHECK(cold.value != first.value); // the network did change
+    CHECK(warm.iterations < cold.iterations);
+    CHECK(warm.value == Approx(cold.value).epsilon(0.01));
+    // A checkpoint carries the vector, so that a resumed run estimates from the same start.
+    s.refresh_time_step();
+    const Scene back = load_checkpoint(save_checkpoint(s));
+    CHECK(back.step_estimate().ritz == s.step_estimate().ritz);
+    CHECK_FALSE(s.step_estimate().ritz.empty());
+}

@@ -71,7 +71,11 @@ TEST_CASE("q-constant path: dilation, then collapse (Eq. 18)", "[jobs][q_constan
           s["dilation_peak"]["eps_v"].get<double>());
     // q stays at its target along the path until the collapse (servo within 1 % of p0); the
     // last rows are the collapse itself, where the servo can no longer hold q.
-    for (std::size_t i = k + 1; i + 2 < q.size(); ++i) CHECK(std::abs(q[i] - 54) < 3.0);
+    const auto& pc = m.column("p_kPa");
+    for (std::size_t i = k + 1; i + 2 < q.size(); ++i) {
+        INFO("row " << i << " of " << q.size() << ", p " << pc[i]);
+        CHECK(std::abs(q[i] - 54) < 3.0);
+    }
 }
 
 TEST_CASE("cyclic undrained: p' decreases cycle after cycle until liquefaction", "[jobs][cyclic]") {

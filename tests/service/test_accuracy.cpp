@@ -93,7 +93,7 @@ TEST_CASE("vsl study accuracy runs the reduced study of the paper's setups end t
                 CHECK(r["errors"][m].is_number());
         }
     }
-    // Drained dense: a 4x faster loading moves q by less than another sample does.
+    // Drained dense: a 2x faster loading moves q by less than another sample does.
     for (const json& r : tests[0]["runs"])
         if (r["factor"] == "numerics.inertial_number")
             CHECK(std::abs(r["errors"]["q_peak"].get<double>()) <
