@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Installs the web page's npm packages (web/: Chart.js, served; tests/web/: playwright-core, the
-# end-to-end test's driver) with `npm ci` from the committed lock files, only when node_modules
-# is missing or older than its lock file, and copies what the page loads into web/vendor/ (the
+# Installs the web page's npm packages (web/: Chart.js and three.js, served; tests/web/:
+# playwright-core, the end-to-end test's driver, and @axe-core/playwright, its accessibility
+# scan) with `npm ci` from the committed lock files, only when node_modules is missing or older
+# than its lock file, and copies what the page loads into web/vendor/ (the
 # service serves web/, so nothing is fetched from the internet when the page runs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,3 +22,9 @@ install_locked tests/web
 mkdir -p web/vendor
 cp -u web/node_modules/chart.js/dist/chart.umd.min.js web/vendor/chart.umd.min.js
 cp -u web/node_modules/chart.js/LICENSE.md web/vendor/chart.js.LICENSE.md
+# three.js for the sample's 3D view: the ES module (it imports three.core.js beside it) and the
+# orbit controls, which import "three" (index.html's import map points that at the module).
+mkdir -p web/vendor/three
+cp -u web/node_modules/three/build/three.module.js web/node_modules/three/build/three.core.js \
+    web/node_modules/three/examples/jsm/controls/OrbitControls.js web/vendor/three/
+cp -u web/node_modules/three/LICENSE web/vendor/three/LICENSE
