@@ -125,9 +125,11 @@ class Runner {
                 const double elapsed =
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
                 Progress p;
-                p.fraction = std::clamp(fraction(), 0.0, 1.0);
-                const double done_here = p.fraction - start_fraction_;
-                p.eta_s = done_here > 1e-3 ? elapsed / done_here * (1 - p.fraction) : -1;
+                // Never backwards: a cyclic test's p' recovers within a cycle, and its measure
+                // (the larger of cycles / max_cycles and 1 - p'/p0) with it.
+                reported_ = std::max(reported_, std::clamp(fraction(), 0.0, 1.0));
+                p.fraction = reported_;
+                p.eta_s = eta(elapsed);
                 p.stage = stage();
                 hooks.progress(p);
             }
@@ -141,7 +143,7 @@ class Runner {
         return out;
     }
 
-    void set_start_fraction() { start_fraction_ = fraction(); }
+    void set_start_fraction() { reported_ = start_fraction_ = fraction(); }
 
   private:
     bool finished() const { return c_.st.phase == (c_.is_generation() ? gen_done : test_done); }
@@ -172,6 +174,15 @@ class Runner {
         default:
             throw JobError("internal: unknown phase " + std::to_string(c_.st.phase));
         }
+    }
+
+    /// Seconds left at the mean rate since this run started; -1 until that rate means
+    /// something: the first seconds of a run (and the first percent of its progress) are its
+    /// setup and first contacts, whose rate said 42 min one second and 8 s the next.
+    double eta(double elapsed) const {
+        const double done_here = reported_ - start_fraction_;
+        if (elapsed < eta_settle_s || done_here < eta_settle_fraction) return -1;
+        return elapsed / done_here * (1 - reported_);
     }
 
     double fraction() const {
@@ -205,6 +216,10 @@ class Runner {
             return "setup";
         case test_main:
         case test_second:
+            if (c_.test().kind == TestKind::cyclic_undrained)
+                return "cyclic undrained: cycle " +
+                       std::to_string(c_.st.vars.cyclic.half_cycles / 2 + 1) + " of " +
+                       std::to_string(c_.test().max_cycles);
             return to_string(c_.test().kind);
         default:
             return "done";
@@ -214,6 +229,8 @@ class Runner {
     JobContext c_;
     std::optional<ElementTest> test_;
     double start_fraction_ = 0;
+    double reported_ = 0; ///< the largest fraction reported so far
+    static constexpr double eta_settle_s = 5, eta_settle_fraction = 0.02;
 };
 
 } // namespace

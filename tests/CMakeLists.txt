@@ -40,6 +40,16 @@ if(TARGET vsl_service)
                          PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
 
+# The .vtu files of `vsl show ID --vtk DIR` read back by VTK itself (Debian's python3-vtk9).
+if(TARGET vsl)
+    # Debian's python3 (the package's module is for it), not another python3 earlier on PATH.
+    find_program(VSL_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+    add_test(NAME analysis:vtk_readback
+             COMMAND ${VSL_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/analysis/vtk_readback.py
+                     --vsl $<TARGET_FILE:vsl>)
+    set_tests_properties(analysis:vtk_readback PROPERTIES LABELS analysis TIMEOUT 600)
+endif()
+
 # libFuzzer targets of the spec and reference-CSV parsers (label "fuzz").
 add_subdirectory(fuzz)
 

@@ -16,7 +16,7 @@ constexpr const char* usage_text = R"(vsl — virtual soil laboratory
 
 usage:
   vsl run SPEC.json [--db PATH]        run one job here (progress on stderr), store it, print its id
-  vsl show ID [--db PATH] [--csv SERIES [--columns a,b]]
+  vsl show ID [--db PATH] [--csv SERIES [--columns a,b]] [--vtk DIR]
                                        a job's state and summary, or one series as CSV
   vsl validate SPEC.json               check a spec: every problem, or the canonical spec
   vsl campaign CAMPAIGN.json [--db PATH] [--workers K] [--json FILE] [--svg FILE]
@@ -66,7 +66,8 @@ int cli_main(int argc, char** argv) {
     const std::string cmd = argv[1];
     try {
         if (cmd == "run") return cmd_run(parse_args(argc, argv, 2, {"db"}, {}));
-        if (cmd == "show") return cmd_show(parse_args(argc, argv, 2, {"db", "csv", "columns"}, {}));
+        if (cmd == "show")
+            return cmd_show(parse_args(argc, argv, 2, {"db", "csv", "columns", "vtk"}, {}));
         if (cmd == "validate") return cmd_validate(parse_args(argc, argv, 2, {}, {}));
         if (cmd == "campaign")
             return cmd_campaign(parse_args(argc, argv, 2, {"db", "workers", "json", "svg"}, {}));

@@ -1,11 +1,13 @@
 // `vsl validate`, `vsl run` and `vsl show`: one job's spec, one job run here, one stored job.
 #include "analysis/reference_csv.hpp"
 #include "analysis/text_plot.hpp"
+#include "analysis/vtk.hpp"
 #include "apps/vsl/commands.hpp"
 #include "apps/vsl/progress.hpp"
 #include "jobs/spec.hpp"
 #include "service/http/api.hpp"
 #include "service/queue/execution.hpp"
+#include "service/queue/snapshots.hpp"
 #include "service/queue/submit.hpp"
 #include "service/queue/worker.hpp"
 
@@ -13,6 +15,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <unistd.h>
 
 namespace vsl::cli {
@@ -93,6 +96,44 @@ int cmd_run(const Args& a) {
     }
 }
 
+namespace {
+
+/// `vsl show ID --vtk DIR`: the job's sample as DIR/job-ID-particles.vtu and -contacts.vtu.
+int write_vtk(db::Store& store, const db::JobRow& job, const std::string& dir) {
+    std::string why;
+    std::optional<JobSnapshot> snap;
+    try {
+        snap = job_snapshot(store, job, why);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vsl: job %lld: its stored state cannot be read: %s\n",
+                     static_cast<long long>(job.id), e.what());
+        return 1;
+    }
+    if (!snap) {
+        std::fprintf(stderr, "vsl: %s\n", why.c_str());
+        return 1;
+    }
+    fs::create_directories(dir);
+    const std::string stem = (fs::path(dir) / ("job-" + std::to_string(job.id))).string();
+    for (const auto& [part, text] : {std::pair{"particles", particles_vtu(snap->snapshot)},
+                                     std::pair{"contacts", contacts_vtu(snap->snapshot)}}) {
+        const std::string path = stem + "-" + part + ".vtu";
+        std::ofstream out(path, std::ios::binary);
+        out << text;
+        if (!out) {
+            std::fprintf(stderr, "vsl: cannot write %s\n", path.c_str());
+            return 1;
+        }
+        std::printf("%s\n", path.c_str());
+    }
+    std::fprintf(stderr, "vsl: job %lld: %zu spheres, %zu contacts, from the %s\n",
+                 static_cast<long long>(job.id), snap->snapshot.position.size(),
+                 snap->snapshot.contacts.size(), snap->source.c_str());
+    return 0;
+}
+
+} // namespace
+
 int cmd_show(const Args& a) {
     if (a.positional.size() != 1) throw UsageError("show needs one job ID");
     std::int64_t id = 0;
@@ -113,6 +154,7 @@ int cmd_show(const Args& a) {
                      db_path.c_str());
         return 1;
     }
+    if (a.options.count("vtk")) return write_vtk(store, *job, a.options.at("vtk"));
     if (a.options.count("csv")) {
         const std::string name = a.options.at("csv");
         std::vector<std::string> cols;

@@ -97,6 +97,7 @@ Api::Api(ApiOptions options)
     add("GET", "/api/jobs/{id}", &Handlers::get_job);
     add("DELETE", "/api/jobs/{id}", &Handlers::cancel_job);
     add("GET", "/api/jobs/{id}/series", &Handlers::job_series);
+    add("GET", "/api/jobs/{id}/snapshot", &Handlers::job_snapshot);
     add("POST", "/api/campaigns", &Handlers::submit_campaign);
     add("GET", "/api/campaigns", &Handlers::list_campaigns);
     add("GET", "/api/campaigns/{id}", &Handlers::get_campaign);

@@ -1,8 +1,8 @@
 #pragma once
 // Inside the REST API (api.hpp): the route handlers, one group a file (api.cpp: health, kinds,
-// the OpenAPI document, the page; api_jobs.cpp: jobs and samples; api_campaigns.cpp;
-// api_references.cpp: reference data and comparisons), and the request helpers they share
-// (api_helpers.cpp). Only those files include it.
+// the OpenAPI document, the page; api_jobs.cpp: jobs and samples; api_snapshot.cpp: a job's sample
+// in 3D; api_campaigns.cpp; api_references.cpp: reference data and comparisons), and the request
+// helpers they share (api_helpers.cpp). Only those files include it.
 #include "db/store.hpp"
 #include "service/http/api.hpp"
 
@@ -59,6 +59,9 @@ struct Api::Handlers {
     Response cancel_job(const Request& r) const;
     Response job_series(const Request& r) const;
     Response get_sample(const Request& r) const;
+
+    // api_snapshot.cpp
+    Response job_snapshot(const Request& r) const;
 
     // api_campaigns.cpp
     Response submit_campaign(const Request& r) const;

@@ -3,6 +3,7 @@
 
 #include "analysis/compare.hpp"
 #include "analysis/reference_csv.hpp"
+#include "analysis/reference_units.hpp"
 #include "db/error.hpp"
 
 #include <algorithm>
@@ -21,6 +22,8 @@ Response Api::Handlers::post_reference(const Request& r) const {
     if (name->size() > 200) throw ApiError::bad_field("name", "is longer than 200 characters");
     std::vector<Problem> problems;
     ReferenceCsv csv = parse_reference_csv(r.body, problems);
+    std::vector<UnitConversion> converted;
+    if (problems.empty()) converted = to_series_units(csv, problems);
     if (!problems.empty())
         throw ApiError(400, "invalid_csv",
                        "the CSV has " +
@@ -43,7 +46,12 @@ Response Api::Handlers::post_reference(const Request& r) const {
         if (!e.is_constraint()) throw;
         throw ApiError::conflict("a reference named '" + *name + "' exists already");
     }
-    Response res = json_response(201, reference_info_json(store->get_reference(id)->info));
+    json info = reference_info_json(store->get_reference(id)->info);
+    info["converted"] = json::array();
+    for (const auto& c : converted)
+        info["converted"].push_back(
+            {{"column", c.column}, {"from", c.from}, {"to", c.to}, {"factor", c.factor}});
+    Response res = json_response(201, info);
     res.headers["Location"] = "/api/references/" + std::to_string(id);
     return res;
 }

@@ -170,6 +170,22 @@ constexpr const char* openapi_text = R"json(
         }
       }
     },
+    "/api/jobs/{id}/snapshot": {
+      "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}}],
+      "get": {
+        "summary": "The job's sample in 3D: spheres and contact forces from its checkpoint, else the sample it made or started from",
+        "parameters": [
+          {"name": "format", "in": "query", "schema": {"type": "string", "enum": ["json", "vtu"], "default": "json"}, "description": "vtu: a VTK XML unstructured grid (ParaView, OVITO)"},
+          {"name": "part", "in": "query", "schema": {"type": "string", "enum": ["particles", "contacts"], "default": "particles"}, "description": "with format=vtu: the spheres, or the contacts as lines with their forces"}
+        ],
+        "responses": {
+          "200": {"description": "OK", "content": {"application/json": {}, "application/xml": {}}},
+          "400": {"$ref": "#/components/responses/Error"},
+          "404": {"$ref": "#/components/responses/Error"},
+          "422": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    },
     "/api/samples/{id}": {
       "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}}],
       "get": {
