@@ -55,4 +55,7 @@ export const api = {
     campaigns: () => request('GET', '/api/campaigns'),
     campaign: (id) => request('GET', `/api/campaigns/${id}`),
     cancelCampaign: (id) => request('DELETE', `/api/campaigns/${id}`),
+    submitCampaign: (spec) => request('POST', '/api/campaigns', { body: spec }),
+    checkCampaign: (spec) => request('POST', '/api/campaigns?dry_run=true', { body: spec }),
+    snapshot: (id) => request('GET', `/api/jobs/${id}/snapshot`),
 };

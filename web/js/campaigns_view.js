@@ -4,6 +4,7 @@
 import { api, ApiError } from './api.js';
 import { ChartView, colour } from './chart_view.js';
 import { download, el, fmt } from './dom.js';
+import { CampaignForm } from './campaign_form.js';
 import { lineOver } from './liquefaction.js';
 
 const POLL_MS = 2000;
@@ -26,25 +27,37 @@ function dataTable(columns, rows) {
 }
 
 export class CampaignsView {
-    /// `onPlotJobs(ids)` opens jobs in the curve viewer.
-    constructor(root, { onPlotJobs }) {
+    /// `onPlotJobs(ids)` opens jobs in the curve viewer, `onLiquefaction(ids)` on its
+    /// liquefaction curve.
+    constructor(root, { onPlotJobs, onLiquefaction }) {
         this.root = root;
         this.onPlotJobs = onPlotJobs;
+        this.onLiquefaction = onLiquefaction;
         this.current = null;
         this.timer = null;
         root.replaceChildren(
-            el('div', { id: 'campaign-list', class: 'card' }),
+            el('div', { id: 'campaign-form-box', class: 'card' }),
+            el('div', { id: 'campaign-list', class: 'card scroll-x' }),
             el('div', { id: 'campaign-detail', class: 'card', hidden: true },
                 el('h3', { id: 'campaign-title' }),
                 el('p', { id: 'campaign-summary' }),
                 el('div', { class: 'campaign-actions' },
                     el('button', { class: 'small', id: 'campaign-cancel', onclick: () => this.cancel() }, 'cancel campaign'),
-                    el('button', { class: 'small', id: 'campaign-plot', onclick: () => this.onPlotJobs(this.current?.jobs.map((j) => j.id) || []) }, 'plot its jobs'),
+                    el('button', { class: 'small', id: 'campaign-plot', onclick: () => this.plotTests() }, 'plot its tests'),
                     el('button', { class: 'small', id: 'campaign-png', onclick: () => download(`campaign-${this.current.id}-liquefaction.png`, this.chart.png()) }, 'Export PNG')),
                 el('div', { class: 'campaign-body' },
                     el('div', { id: 'campaign-tables' }),
                     el('div', { class: 'chart-box small', id: 'campaign-chart-box' }, el('canvas', { id: 'campaign-chart' })))));
         this.chart = new ChartView(root.querySelector('#campaign-chart'));
+        this.form = new CampaignForm(root.querySelector('#campaign-form-box'), { onQueued: (id) => { this.current = { id }; this.refresh(); } });
+    }
+
+    /// Its tests only (a generation job has no test curve); a liquefaction curve's open on it.
+    plotTests() {
+        const c = this.current;
+        const ids = (c?.jobs || []).filter((j) => j.kind !== 'generate').map((j) => j.id);
+        if (c?.kind === 'liquefaction_curve') this.onLiquefaction(ids);
+        else this.onPlotJobs(ids);
     }
 
     async refresh() {
@@ -62,12 +75,12 @@ export class CampaignsView {
         }
         list.replaceChildren(campaigns.length
             ? el('table', { class: 'campaigns' },
-                el('thead', {}, el('tr', {}, ['id', 'kind', 'name', 'state', 'jobs', ''].map((h) => el('th', {}, h)))),
+                el('thead', {}, el('tr', {}, ['id', 'kind', 'name', 'state', 'jobs', ''].map((h) => el('th', { scope: 'col' }, h)))),
                 el('tbody', {}, campaigns.map((c) => el('tr', { dataset: { campaign: c.id } },
                     el('td', {}, String(c.id)), el('td', {}, c.kind), el('td', {}, c.name || ''),
                     el('td', {}, el('span', { class: 'state ' + c.state }, c.state)), el('td', {}, countsText(c.counts)),
                     el('td', {}, el('button', { class: 'small', onclick: () => this.open(c.id) }, 'open'))))))
-            : el('p', { class: 'note' }, 'No campaigns yet (POST /api/campaigns starts one).'));
+            : el('p', { class: 'note' }, 'No campaigns yet: start one above (or POST /api/campaigns).'));
         if (this.current) await this.open(this.current.id);
         const active = campaigns.some((c) => c.state === 'queued' || c.state === 'running');
         if (active) this.timer = setTimeout(() => this.refresh(), POLL_MS);
@@ -120,11 +133,13 @@ export class CampaignsView {
             datasets.push({ key: 'regression', label: `regression: slope ${fmt(r.slope)}`, points: lineOver(r, Math.min(...xs), Math.max(...xs)), colour: colour(0), style: 'regression' });
             subtitle = `slope ${fmt(r.slope)} per decade of N (r² = ${fmt(r.r2, 3)})`;
         }
-        this.chart.draw({ title: 'liquefaction curve', subtitle, xLabel: 'cycles to liquefaction N (log)', yLabel: 'q_cyc / (2 p0)', xLog: true, datasets });
+        this.chart.draw({ title: 'liquefaction curve', subtitle, xLabel: 'cycles to liquefaction N (log)', yLabel: 'CSR = q_cyc / (2 p0) [-]', xLog: true, datasets });
     }
 
     async cancel() {
-        await api.cancelCampaign(this.current.id);
+        const c = this.current;
+        if (!window.confirm(`Cancel campaign ${c.id} (${c.name || c.kind})? Its queued and running jobs stop.`)) return;
+        await api.cancelCampaign(c.id);
         await this.refresh();
     }
 }

@@ -1,6 +1,8 @@
 // One Chart.js chart of x-y curves (Chart is the UMD global of web/vendor/chart.umd.min.js).
 // What it holds is also written on its canvas (data-points: points per dataset, by key) so
-// that a test, or a curious reader, can check the chart against the API without reading pixels.
+// that a test, or a curious reader, can check the chart against the API without reading pixels,
+// and as the canvas' text alternative (role img, aria-label) for those who cannot see it.
+import { fmt } from './dom.js';
 
 const PALETTE = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#8c564b', '#e377c2', '#7f7f7f', '#bcbd22'];
 
@@ -24,8 +26,9 @@ const whiteBackground = {
 function datasetOptions(d) {
     const base = { label: d.label, data: d.points, borderColor: d.colour, backgroundColor: d.colour, parsing: false };
     if (d.style === 'markers') return { ...base, showLine: false, pointRadius: 4, pointStyle: d.pointStyle || 'circle' };
-    if (d.style === 'regression') return { ...base, showLine: true, pointRadius: 0, pointStyle: 'line', borderWidth: 2, borderDash: [8, 4] };
-    return { ...base, showLine: true, pointRadius: 1.5, borderWidth: 1.8, borderDash: d.dash || [] };
+    if (d.style === 'regression') return { ...base, showLine: true, pointRadius: 0, pointStyle: 'line', borderWidth: 2, borderDash: d.dash || [8, 4] };
+    // two curves of one job (du and p' per cycle) differ by their marker, which the legend shows
+    return { ...base, showLine: true, pointRadius: d.pointStyle ? 2.5 : 1.5, pointStyle: d.pointStyle || 'circle', borderWidth: 1.8, borderDash: d.dash || [] };
 }
 
 /// The nearest of 1, 2, 5 x 10^k below (or above) v > 0: a log axis labels its ends, so they
@@ -36,10 +39,17 @@ function niceLog(v, up) {
     return up ? steps.find((s) => s >= v * (1 - 1e-12)) : steps.reverse().find((s) => s <= v * (1 + 1e-12));
 }
 
+/// A log axis labels 1, 2 and 5 x 10^k only: every minor tick labelled crowds (e-log p').
+function logTick(v) {
+    const m = v / 10 ** Math.floor(Math.log10(v) + 1e-12);
+    return [1, 2, 5].some((k) => Math.abs(m - k) < 1e-6) ? fmt(v) : '';
+}
+
 /// Axis bounds that Chart.js would get wrong: a y that does not vary (e of an undrained test)
 /// gets a visible range instead of ticks in the 12th digit, and a log x axis round ends with
-/// room around its extreme points (a run-out at max_cycles would sit on the border).
-function axisBounds(datasets, xLog) {
+/// room around its extreme points (a run-out at max_cycles would sit on the border). Typed
+/// limits (zoom) win over both.
+function axisBounds(datasets, xLog, limits = {}) {
     const xs = datasets.flatMap((d) => d.points.map((p) => p.x));
     const ys = datasets.flatMap((d) => d.points.map((p) => p.y));
     const bounds = { x: {}, y: {} };
@@ -51,7 +61,47 @@ function axisBounds(datasets, xLog) {
         }
     }
     if (xLog && xs.length) bounds.x = { min: niceLog(Math.min(...xs) / 1.2, false), max: niceLog(Math.max(...xs) * 1.2, true) };
+    if (limits.xmin !== undefined) bounds.x.min = limits.xmin;
+    if (limits.xmax !== undefined) bounds.x.max = limits.xmax;
+    if (limits.ymin !== undefined) bounds.y.min = limits.ymin;
+    if (limits.ymax !== undefined) bounds.y.max = limits.ymax;
     return bounds;
+}
+
+/// The chart in words: what a screen reader says for the canvas.
+function describe(title, xLabel, yLabel, datasets) {
+    const range = (vs) => (vs.length ? `${fmt(Math.min(...vs))} to ${fmt(Math.max(...vs))}` : 'none');
+    const parts = datasets.map((d) => `${d.label}: ${d.points.length} points, x ${range(d.points.map((p) => p.x))}, y ${range(d.points.map((p) => p.y))}`);
+    return `${title || 'chart'}: ${yLabel} against ${xLabel}. ${parts.length ? parts.join('; ') : 'No curves.'}`;
+}
+
+/// The Chart.js configuration of a drawing; `scale` renders it at that many device pixels per
+/// CSS pixel (300 dpi exports).
+function config(spec, scale) {
+    const { title, subtitle, xLabel, yLabel, xLog = false, datasets, limits } = spec;
+    const bounds = axisBounds(datasets, xLog, limits);
+    return {
+        type: 'scatter',
+        data: { datasets: datasets.map(datasetOptions) },
+        plugins: [whiteBackground],
+        options: {
+            animation: false,
+            responsive: !scale,
+            maintainAspectRatio: false,
+            devicePixelRatio: scale || undefined,
+            interaction: { mode: 'nearest', intersect: false },
+            plugins: {
+                title: { display: Boolean(title), text: title, font: { size: 15 }, color: '#1d2939' },
+                subtitle: { display: Boolean(subtitle), text: subtitle || '' },
+                legend: { position: 'bottom', labels: { usePointStyle: true } },
+            },
+            scales: {
+                // bounds 'data': the axis spans the data (a q from -0.14 kPa no longer runs to -200)
+                x: { type: xLog ? 'logarithmic' : 'linear', bounds: 'data', title: { display: true, text: xLabel }, ticks: xLog ? { callback: logTick, autoSkip: true } : {}, ...bounds.x },
+                y: { type: 'linear', bounds: 'data', title: { display: true, text: yLabel }, grace: '4%', ...bounds.y },
+            },
+        },
+    };
 }
 
 export class ChartView {
@@ -59,40 +109,31 @@ export class ChartView {
         this.canvas = canvas;
         this.datasets = [];
         this.chart = null;
+        this.spec = null;
+        canvas.setAttribute('role', 'img');
         window.vslCharts = window.vslCharts || {};
         window.vslCharts[canvas.id] = this;
     }
 
-    /// Replaces the chart: axes, titles and datasets [{label, points: [{x, y}], colour, style}].
-    draw({ title, subtitle, xLabel, yLabel, xLog = false, datasets }) {
+    /// Replaces the chart: axes, titles, limits and datasets [{label, points: [{x, y}], colour, style}].
+    draw(spec) {
+        const { title, xLabel, yLabel, datasets } = spec;
+        this.spec = spec;
         this.datasets = datasets;
         this.xLabel = xLabel;
         this.yLabel = yLabel;
         if (this.chart) this.chart.destroy();
-        const bounds = axisBounds(datasets, xLog);
-        this.chart = new Chart(this.canvas, {
-            type: 'scatter',
-            data: { datasets: datasets.map(datasetOptions) },
-            plugins: [whiteBackground],
-            options: {
-                animation: false,
-                responsive: true,
-                maintainAspectRatio: false,
-                interaction: { mode: 'nearest', intersect: false },
-                plugins: {
-                    title: { display: Boolean(title), text: title, font: { size: 15 } },
-                    subtitle: { display: Boolean(subtitle), text: subtitle || '' },
-                    legend: { position: 'bottom', labels: { usePointStyle: true } },
-                },
-                scales: {
-                    x: { type: xLog ? 'logarithmic' : 'linear', title: { display: true, text: xLabel }, ...bounds.x },
-                    y: { type: 'linear', title: { display: true, text: yLabel }, grace: '5%', ...bounds.y },
-                },
-            },
-        });
+        this.chart = new Chart(this.canvas, config(spec));
         const counts = Object.fromEntries(datasets.map((d) => [d.key || d.label, d.points.length]));
         this.canvas.dataset.points = JSON.stringify(counts);
         this.canvas.dataset.totalPoints = String(datasets.reduce((n, d) => n + d.points.length, 0));
+        const text = describe(title, xLabel, yLabel, datasets);
+        this.canvas.setAttribute('aria-label', text);
+        this.canvas.textContent = text;
+    }
+
+    setLimits(limits) {
+        if (this.spec) this.draw({ ...this.spec, limits });
     }
 
     clear() {
@@ -101,6 +142,24 @@ export class ChartView {
 
     png() {
         return this.chart.toBase64Image('image/png', 1);
+    }
+
+    /// The same chart drawn again at `scale` device pixels per CSS pixel, on a canvas of its own:
+    /// a PNG at 300 dpi is this at 300 / 96.
+    async renderScaled(scale) {
+        const { width, height } = this.chart;
+        const holder = document.createElement('div');
+        holder.style.cssText = `position:fixed;left:-10000px;top:0;width:${width}px;height:${height}px`;
+        const canvas = document.createElement('canvas');
+        canvas.style.width = width + 'px';
+        canvas.style.height = height + 'px';
+        canvas.width = Math.round(width * scale);
+        canvas.height = Math.round(height * scale);
+        holder.append(canvas);
+        document.body.append(holder);
+        const c = new Chart(canvas, config(this.spec, scale));
+        c.draw();
+        return { canvas, width, height, done: () => { c.destroy(); holder.remove(); } };
     }
 
     /// The plotted data, one row per point: dataset label, x, y.

@@ -4,8 +4,9 @@
 import { api, ApiError } from './api.js';
 import { ChartView, colour } from './chart_view.js';
 import { download, el, fmt } from './dom.js';
-import { fitLogLine, jobLiquefactionPoint, lineOver } from './liquefaction.js';
-import { PLOTS, columnsOf, plotById, seriesOf } from './plots.js';
+import { fitLogLine, jobLiquefactionPoint, lineOver, slopeThrough } from './liquefaction.js';
+import { PAPER_SLOPES, PLOTS, columnsOf, plotById, seriesOf } from './plots.js';
+import { displayFactor } from './units.js';
 
 // Reference CSVs of liquefaction curves may name their columns either way.
 const REF_N_COLUMNS = ['N_liq', 'N'];
@@ -13,10 +14,11 @@ const REF_CSR_COLUMNS = ['CSR', 'q_cyc_2p0'];
 // A running job's series grow every few seconds: until it ends the viewer looks again this often.
 const UNFINISHED_POLL_MS = 2000;
 
-function rowsToPoints(xs, ys, xLog) {
+/// Points of two columns, each scaled to the unit shown (strains in %).
+function rowsToPoints(xs, ys, xLog, fx = 1, fy = 1) {
     const pts = [];
     for (let i = 0; i < xs.length; ++i) {
-        const x = xs[i], y = ys[i];
+        const x = xs[i] * fx, y = ys[i] * fy;
         if (x === null || y === null || !Number.isFinite(x) || !Number.isFinite(y)) continue;
         if (xLog && x <= 0) continue;
         pts.push({ x, y });
@@ -36,6 +38,7 @@ export class CurveViewer {
         this.refData = new Map(); // reference id -> {name, columns, data}
         this.references = [];
         this.drawing = 0;
+        this.limits = {}; // axis limits typed by the user (zoom), by plot
         this.build();
         this.chart = new ChartView(this.root.querySelector('#curve-chart'));
     }
@@ -65,19 +68,54 @@ export class CurveViewer {
                     el('div', { id: 'viewer-notes', class: 'note' }))),
             el('div', { class: 'chart-actions' },
                 el('button', { id: 'export-csv', onclick: () => this.exportCsv() }, 'Export CSV'),
-                el('button', { id: 'export-png', onclick: () => this.exportPng() }, 'Export PNG')));
+                el('button', { id: 'export-png', onclick: () => this.exportPng() }, 'Export PNG'),
+                el('label', { id: 'paper-slopes-box' }, el('input', { type: 'checkbox', id: 'paper-slopes', checked: true, onchange: () => this.redraw() }),
+                    " the paper's regression slopes (−0.0365 model, −0.0299 experiments)")),
+            this.limitsForm());
         this.markPlot();
     }
 
+    /// Axis limits (zoom): empty fields leave that end to the data.
+    limitsForm() {
+        const box = (id, label) => el('label', {}, label + ' ', el('input', { id, type: 'text', inputmode: 'decimal', size: 6, onchange: () => this.applyLimits() }));
+        return el('form', { class: 'limits', onsubmit: (e) => { e.preventDefault(); this.applyLimits(); } },
+            el('span', { class: 'note' }, 'zoom: '), box('lim-xmin', 'x from'), box('lim-xmax', 'to'), box('lim-ymin', 'y from'), box('lim-ymax', 'to'),
+            el('button', { type: 'button', class: 'small', id: 'lim-reset', onclick: () => this.resetLimits() }, 'reset'));
+    }
+
+    applyLimits() {
+        const v = (id) => { const t = this.root.querySelector('#' + id).value.trim(); const n = Number(t); return t !== '' && Number.isFinite(n) ? n : undefined; };
+        this.limits[this.plot.id] = { xmin: v('lim-xmin'), xmax: v('lim-xmax'), ymin: v('lim-ymin'), ymax: v('lim-ymax') };
+        this.chart.setLimits(this.limits[this.plot.id]);
+    }
+
+    resetLimits() {
+        for (const id of ['lim-xmin', 'lim-xmax', 'lim-ymin', 'lim-ymax']) this.root.querySelector('#' + id).value = '';
+        delete this.limits[this.plot.id];
+        this.chart.setLimits({});
+    }
+
     markPlot() {
-        for (const b of this.root.querySelectorAll('[data-plot]')) b.classList.toggle('active', b.dataset.plot === this.plot.id);
+        for (const b of this.root.querySelectorAll('[data-plot]')) {
+            b.classList.toggle('active', b.dataset.plot === this.plot.id);
+            b.setAttribute('aria-pressed', String(b.dataset.plot === this.plot.id));
+        }
+        this.root.querySelector('#paper-slopes-box').hidden = !this.plot.liquefaction;
+    }
+
+    /// Shows exactly these jobs (a campaign's tests) on its liquefaction curve.
+    openLiquefaction(ids) {
+        this.jobIds = [...ids];
+        this.setPlot('liquefaction');
     }
 
     setPlot(id) {
         this.plot = plotById(id);
         this.against = '';
+        const lim = this.limits[id] || {};
+        for (const k of ['xmin', 'xmax', 'ymin', 'ymax']) this.root.querySelector('#lim-' + k).value = lim[k] ?? '';
         this.markPlot();
-        this.redraw();
+        return this.redraw();
     }
 
     addJob(id) {
@@ -180,7 +218,7 @@ export class CurveViewer {
         if (ticket !== this.drawing) return;
         this.renderLists();
         const view = this.plot.liquefaction ? this.liquefactionView(jobs, refs, notes) : this.curveView(jobs, refs, notes);
-        this.chart.draw(view);
+        this.chart.draw({ ...view, limits: this.limits[this.plot.id] });
         this.root.querySelector('#viewer-notes').replaceChildren(...notes.map((n) => el('div', {}, n)));
         clearTimeout(this.pending);
         if (jobs.some((j) => j.detail.state === 'queued' || j.detail.state === 'running'))
@@ -199,9 +237,9 @@ export class CurveViewer {
             if (!s.columns.includes(p.x.col)) { notes.push(`job ${j.id}: no column ${p.x.col}`); continue; }
             for (const y of p.y) {
                 if (!s.columns.includes(y.col)) { notes.push(`job ${j.id}: no column ${y.col}`); continue; }
-                const points = rowsToPoints(col(p.x.col), col(y.col), p.x.log);
+                const points = rowsToPoints(col(p.x.col), col(y.col), p.x.log, displayFactor(p.x.col), displayFactor(y.col));
                 const label = `job ${j.id}${y.name ? ' ' + y.name : ''}${j.detail.spec?.name ? ' · ' + j.detail.spec.name : ''}`;
-                datasets.push({ key: `job:${j.id}${y.name ? ':' + y.col : ''}`, label, points, colour: j.colour, dash: y.dash });
+                datasets.push({ key: `job:${j.id}${y.name ? ':' + y.col : ''}`, label, points, colour: j.colour, dash: y.dash, pointStyle: y.pointStyle });
             }
             if (s.columns.includes(p.y[0].col)) compared.push({ type: 'job', id: j.id, colour: j.colour });
         }
@@ -210,7 +248,7 @@ export class CurveViewer {
             if (!cols.includes(p.x.col)) { notes.push(`reference ${r.data.name}: no column ${p.x.col}`); continue; }
             for (const y of p.y) {
                 if (!cols.includes(y.col)) continue;
-                const points = rowsToPoints(r.data.data[cols.indexOf(p.x.col)], r.data.data[cols.indexOf(y.col)], p.x.log);
+                const points = rowsToPoints(r.data.data[cols.indexOf(p.x.col)], r.data.data[cols.indexOf(y.col)], p.x.log, displayFactor(p.x.col), displayFactor(y.col));
                 datasets.push({ key: `ref:${r.id}${y.name ? ':' + y.col : ''}`, label: `${r.data.name}${y.name ? ' ' + y.name : ''} (reference)`, points, colour: r.colour, style: 'markers', pointStyle: 'rectRot' });
             }
             if (cols.includes(p.y[0].col)) compared.push({ type: 'ref', id: r.id, colour: r.colour, name: r.data.name });
@@ -238,6 +276,11 @@ export class CurveViewer {
             const xs = liquefied.map((p) => p.x);
             datasets.push({ key: 'regression', label: `regression: slope ${fmt(fit.slope)} per decade of N`, points: lineOver(fit, Math.min(...xs), Math.max(...xs)), colour: colour(0), style: 'regression' });
             subtitle = `CSR = ${fmt(fit.intercept)} ${fit.slope < 0 ? '−' : '+'} ${fmt(Math.abs(fit.slope))}·log10 N   (r² = ${fmt(fit.r2, 3)}, ${fit.n} runs)`;
+        }
+        if (liquefied.length && this.root.querySelector('#paper-slopes').checked) {
+            const xs = liquefied.map((p) => p.x);
+            const [lo, hi] = [Math.min(...xs) / 1.5, Math.max(...xs) * 1.5];
+            PAPER_SLOPES.forEach((ps, k) => datasets.push({ key: ps.key, label: ps.label + ' (through these runs)', points: lineOver(slopeThrough(liquefied, ps.slope), lo, hi), colour: ['#555555', '#b35806'][k], style: 'regression', dash: k ? [2, 3] : [10, 4] }));
         }
         for (const r of refs) {
             const cols = r.data.columns;

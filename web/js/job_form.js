@@ -19,16 +19,23 @@ function generationPrefix(kind) {
 /// One labelled input; its placeholder is the spec's default, which an empty field gets. `keep`
 /// names its value across kinds: the path it has in a test's spec (a generation job has the
 /// same generation fields one level up).
-function fieldRow(path, f, value, keep = path) {
+export function fieldRow(path, f, value, keep = path) {
+    const id = 'f-' + path.replace(/\W/g, '-');
+    const help = f.help ? el('div', { class: 'help note', id: id + '-help', hidden: true }, f.help) : null;
     return el('div', { class: 'field', dataset: { path } },
-        el('label', { for: 'f-' + path }, f.label),
+        el('label', { for: id }, f.label,
+            help ? el('button', {
+                type: 'button', class: 'help-btn', 'aria-label': 'what is ' + f.label, 'aria-expanded': 'false', 'aria-controls': id + '-help',
+                onclick: (e) => { help.hidden = !help.hidden; e.currentTarget.setAttribute('aria-expanded', String(!help.hidden)); },
+            }, '?') : ''),
         el('input', {
-            id: 'f-' + path, name: path, type: 'text', inputmode: f.list ? 'text' : 'decimal',
+            id, name: path, type: 'text', inputmode: f.list ? 'text' : 'decimal',
             value: value ?? '', placeholder: f.required ? 'required' : f.value ?? '', autocomplete: 'off',
-            dataset: { list: f.list ? '1' : '', keep },
+            title: f.help, dataset: { list: f.list ? '1' : '', keep, percent: f.percent ? '1' : '' },
         }),
         el('span', { class: 'unit' }, f.unit === '-' ? '' : f.unit),
-        el('div', { class: 'problem', 'aria-live': 'polite' }));
+        help,
+        el('div', { class: 'problem', id: id + '-problem', 'aria-live': 'polite' }));
 }
 
 function fieldset(legend, rows, extra = {}) {
@@ -37,16 +44,18 @@ function fieldset(legend, rows, extra = {}) {
 
 /// The value a text field stands for: a number when it reads as one, a list for list fields,
 /// else the text itself (so that the service names what is wrong with it).
-function fieldValue(input) {
+export function fieldValue(input) {
     const text = input.value.trim();
+    // a strain typed in % is sent as the fraction the spec holds
+    const scale = (v) => (input.dataset.percent ? v / 100 : v);
     if (input.dataset.list) {
         const items = text.split(/[\s,;]+/).filter(Boolean);
         const nums = items.map(Number);
-        return nums.every(Number.isFinite) ? nums : text;
+        return nums.every(Number.isFinite) ? nums.map(scale) : text;
     }
     if (input.name === 'name') return text;
     const n = Number(text);
-    return text !== '' && Number.isFinite(n) ? n : text;
+    return text !== '' && Number.isFinite(n) ? scale(n) : text;
 }
 
 function setPath(obj, path, value) {
@@ -102,7 +111,8 @@ export class JobForm {
         }
         parts.push(
             fieldset(kind === 'generate' ? 'sample generation (section 4.1)' : 'new sample (section 4.1)',
-                GENERATION_FIELDS.map((f) => genRow('', f, f.value)),
+                [el('p', { class: 'note' }, "The paper's section 4.1: a random cloud is compressed to the target porosity with a temporary adhesion, the adhesion is taken away, and the packing is consolidated to p0."),
+                    ...GENERATION_FIELDS.map((f) => genRow('', f, f.value))],
                 { class: 'generation' }),
             fieldset('contact law (Table 1)',
                 TABLE1_CONTACT.map((f) => genRow('contact.', f, f.value)),
@@ -167,7 +177,12 @@ export class JobForm {
     }
 
     clearProblems() {
-        for (const f of this.root.querySelectorAll('.field.invalid')) f.classList.remove('invalid');
+        for (const f of this.root.querySelectorAll('.field.invalid')) {
+            f.classList.remove('invalid');
+            const input = f.querySelector('input');
+            input?.removeAttribute('aria-invalid');
+            input?.removeAttribute('aria-describedby');
+        }
         for (const p of this.root.querySelectorAll('.problem')) p.replaceChildren();
     }
 
@@ -189,8 +204,15 @@ export class JobForm {
             const row = this.rowFor(p.field || '');
             const text = row && row.dataset.path === p.field ? p.message : `${p.field || 'spec'}: ${p.message}`;
             const target = row ? row.querySelector('.problem') : general;
-            target.append(el('div', {}, text));
-            if (row) row.classList.add('invalid');
+            // a strain field's message speaks of the fraction the service received
+            const percent = row?.querySelector('input')?.dataset.percent;
+            target.append(el('div', {}, text + (percent ? ' (as a fraction; the field is in %)' : '')));
+            if (row) {
+                row.classList.add('invalid');
+                const input = row.querySelector('input');
+                input.setAttribute('aria-invalid', 'true');
+                input.setAttribute('aria-describedby', target.id);
+            }
         }
     }
 

@@ -1,5 +1,6 @@
 // The job list: state, progress and ETA of the latest jobs, polled while any is queued or
-// running; cancel, result links, and "plot" (to the curve viewer) per job.
+// running; each finished job's key result (q_peak, N_liq), its start and duration; cancel (after
+// a confirmation), result links, and "plot" (curve viewer), "figures" and "3D" per job.
 import { api } from './api.js';
 import { duration, el, fmt } from './dom.js';
 
@@ -7,15 +8,37 @@ const ACTIVE_POLL_MS = 1000; // workers write progress at most once a second
 const IDLE_POLL_MS = 5000;
 const PAGE = 50;
 
+/// The one number a researcher looks for first in a job's summary.
+export function keyResult(kind, s) {
+    if (!s) return '';
+    if (kind === 'cyclic_undrained') {
+        if (s.liquefied) return `N_liq ${fmt(s.N_liq)}`;
+        if (s.liquefied === false) return `no liquefaction in ${fmt(s.cycles_run)} cycles`;
+        return '';
+    }
+    if (kind === 'generate') return s.n0 !== undefined ? `n0 ${fmt(s.n0, 3)}, z ${fmt(s.z0, 3)}` : '';
+    return s.q_peak_kPa !== undefined ? `q_peak ${fmt(s.q_peak_kPa)} kPa` : '';
+}
+
+function clock(ms) {
+    if (!ms) return '–';
+    const d = new Date(ms);
+    return d.toLocaleTimeString([], { hour: '2-digit', minute: '2-digit', second: '2-digit' });
+}
+
 export class JobList {
-    /// `onPlot(id)` opens a job in the curve viewer.
-    constructor(root, { onPlot }) {
+    /// `onPlot(id)`, `onFigures(id)`, `onSample(id)` open a job in the other tabs.
+    constructor(root, { onPlot, onFigures, onSample }) {
         this.root = root;
         this.onPlot = onPlot;
+        this.onFigures = onFigures;
+        this.onSample = onSample;
         this.timer = null;
+        this.summaries = new Map(); // id -> summary of a done job (it no longer changes)
         this.root.replaceChildren(
             el('table', { class: 'jobs' },
-                el('thead', {}, el('tr', {}, ['job', 'kind', 'name', 'state', 'progress', 'ETA', 'stage', ''].map((h) => el('th', {}, h)))),
+                el('caption', { class: 'visually-hidden' }, 'the latest jobs'),
+                el('thead', {}, el('tr', {}, ['job', 'kind', 'name', 'state', 'progress', 'ETA', 'stage', 'result', 'started', 'took', ''].map((h) => el('th', { scope: 'col' }, h)))),
                 el('tbody', { id: 'job-rows' })),
             el('p', { class: 'note', id: 'jobs-total' }));
     }
@@ -31,6 +54,8 @@ export class JobList {
         clearTimeout(this.timer);
         try {
             const page = await api.listJobs(`?order=desc&limit=${PAGE}`);
+            for (const j of page.jobs)
+                if (j.state === 'done' && !this.summaries.has(j.id)) this.summaries.set(j.id, (await api.job(j.id)).summary);
             this.show(page);
             const active = page.jobs.some((j) => j.state === 'queued' || j.state === 'running');
             this.schedule(active ? ACTIVE_POLL_MS : IDLE_POLL_MS);
@@ -52,31 +77,40 @@ export class JobList {
         const running = j.state === 'running' || j.state === 'queued';
         const actions = [];
         if (running && !j.cancel_requested)
-            actions.push(el('button', { class: 'small', 'data-action': 'cancel', onclick: () => this.cancel(j.id) }, 'cancel'));
+            actions.push(el('button', { class: 'small', 'data-action': 'cancel', onclick: () => this.cancel(j) }, 'cancel'));
         // a running job's curves so far are plotted live (the viewer polls until it is done)
         if (j.kind !== 'generate' && (j.state === 'done' || j.state === 'running'))
             actions.push(el('button', { class: 'small primary', 'data-action': 'plot', onclick: () => this.onPlot(j.id) }, j.state === 'done' ? 'plot' : 'watch'));
+        if (j.kind !== 'generate' && j.state === 'done')
+            actions.push(el('button', { class: 'small', 'data-action': 'figures', onclick: () => this.onFigures(j.id) }, 'figures'));
+        if (j.state === 'done' || j.has_checkpoint)
+            actions.push(el('button', { class: 'small', 'data-action': 'sample', onclick: () => this.onSample(j.id) }, '3D'));
         if (j.state === 'done') {
             // a generation job has no test series to plot; its CSV is the generation's
             const series = j.kind === 'generate' ? 'generation' : 'main';
             actions.push(el('a', { href: `/api/jobs/${j.id}/series?name=${series}&format=csv`, download: `job-${j.id}-${series}.csv` }, 'CSV'));
         }
         actions.push(el('a', { href: `/api/jobs/${j.id}`, target: '_blank' }, 'JSON'));
+        const took = j.started_ms ? ((j.finished_ms || Date.now()) - j.started_ms) / 1000 : null;
         return el('tr', { dataset: { job: j.id, state: j.state } },
-            el('td', {}, String(j.id)),
-            el('td', {}, j.kind, j.campaign_id ? el('span', { class: 'note' }, ` (campaign ${j.campaign_id})`) : ''),
-            el('td', {}, j.name || ''),
-            el('td', {}, el('span', { class: 'state ' + j.state }, j.cancel_requested && running ? 'cancelling' : j.state),
+            el('td', { 'data-label': 'job' }, String(j.id)),
+            el('td', { 'data-label': 'kind' }, j.kind, j.campaign_id ? el('span', { class: 'note' }, ` (campaign ${j.campaign_id})`) : ''),
+            el('td', { 'data-label': 'name', class: 'job-name' }, j.name || ''),
+            el('td', { 'data-label': 'state' }, el('span', { class: 'state ' + j.state }, j.cancel_requested && running ? 'cancelling' : j.state),
                 j.error ? el('div', { class: 'job-error' }, j.error) : ''),
-            el('td', {}, el('div', { class: 'bar', title: fmt(100 * j.progress, 3) + ' %' },
+            el('td', { 'data-label': 'progress', class: 'nowrap' }, el('div', { class: 'bar', role: 'progressbar', 'aria-label': `job ${j.id} progress`, 'aria-valuenow': String(pct), 'aria-valuemin': '0', 'aria-valuemax': '100', title: fmt(100 * j.progress, 3) + ' %' },
                 el('div', { class: 'fill ' + j.state, style: `width:${pct}%` })), el('span', { class: 'pct' }, pct + ' %')),
-            el('td', {}, j.state === 'running' ? duration(j.eta_s) : ''),
-            el('td', {}, running ? j.stage || '' : ''), // a finished job keeps its last stage
+            el('td', { 'data-label': 'ETA', class: 'nowrap eta' }, j.state === 'running' ? (j.eta_s === null || j.eta_s === undefined ? 'estimating…' : duration(j.eta_s)) : ''),
+            el('td', { 'data-label': 'stage', class: 'stage' }, running ? j.stage || '' : ''), // a finished job keeps its last stage
+            el('td', { 'data-label': 'result', class: 'result' }, keyResult(j.kind, this.summaries.get(j.id))),
+            el('td', { 'data-label': 'started', class: 'nowrap' }, clock(j.started_ms)),
+            el('td', { 'data-label': 'took', class: 'nowrap' }, took === null ? '–' : duration(took)),
             el('td', { class: 'actions' }, actions));
     }
 
-    async cancel(id) {
-        await api.cancelJob(id);
+    async cancel(j) {
+        if (!window.confirm(`Cancel job ${j.id}${j.name ? ` (${j.name})` : ''}? Its work so far is dropped.`)) return;
+        await api.cancelJob(j.id);
         this.refresh();
     }
 }

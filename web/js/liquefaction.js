@@ -25,16 +25,26 @@ export function lineOver(fit, xmin, xmax) {
     return [xmin, xmax].map((x) => ({ x, y: fit.intercept + fit.slope * Math.log10(x) }));
 }
 
-/// One cyclic job's point: CSR from its spec's q_cyc and p0 (the spec's p0_kPa, else the start
-/// of its series), N from its summary; null for a job that is not a finished cyclic test.
+/// One cyclic job's point: CSR from its summary (the ratio the test ran at, whether its spec gave
+/// q_cyc_kPa or cyclic_stress_ratio), else from its spec; N from its summary; null for a job
+/// that is not a finished cyclic test.
 export function jobLiquefactionPoint(detail, firstP) {
     if (detail.kind !== 'cyclic_undrained' || detail.state !== 'done' || !detail.summary) return null;
-    const spec = detail.spec;
-    const p0 = spec.p0_kPa ?? spec.sample?.generate?.p0_kPa ?? firstP;
-    if (!(p0 > 0)) return null;
-    const csr = spec.q_cyc_kPa / (2 * p0);
-    const s = detail.summary;
+    const s = detail.summary, spec = detail.spec;
+    let csr = s.cyclic_stress_ratio ?? spec.cyclic_stress_ratio;
+    if (!Number.isFinite(csr)) {
+        const p0 = spec.p0_kPa ?? spec.sample?.generate?.p0_kPa ?? firstP;
+        csr = p0 > 0 ? (s.q_cyc_kPa ?? spec.q_cyc_kPa) / (2 * p0) : NaN;
+    }
+    if (!Number.isFinite(csr)) return null;
     if (s.liquefied && s.N_liq > 0) return { x: s.N_liq, y: csr, liquefied: true };
     const n = s.cycles_run ?? spec.max_cycles;
     return n > 0 ? { x: n, y: csr, liquefied: false } : null;
+}
+
+/// A line of the given slope through the centre (mean log10 N, mean CSR) of `points`.
+export function slopeThrough(points, slope) {
+    const xs = points.map((p) => Math.log10(p.x)), ys = points.map((p) => p.y);
+    const mx = xs.reduce((a, b) => a + b, 0) / xs.length, my = ys.reduce((a, b) => a + b, 0) / ys.length;
+    return { slope, intercept: my - slope * mx };
 }

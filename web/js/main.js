@@ -1,14 +1,17 @@
-// The page: four tabs (run, curves, references, campaigns) over the REST API of `vsl serve`.
+// The page: six tabs (run, curves, figures, sample, references, campaigns) over the REST API of
+// `vsl serve`.
 // Whatever goes wrong that no view explains beside a field lands in the error banner.
 import { api } from './api.js';
 import { CampaignsView } from './campaigns_view.js';
 import { CurveViewer } from './curve_viewer.js';
+import { FiguresView } from './figures_view.js';
 import { clearError, showError } from './dom.js';
 import { JobForm } from './job_form.js';
 import { JobList } from './job_list.js';
 import { ReferencesView } from './references_view.js';
+import { SampleView } from './sample_view.js';
 
-const TABS = ['run', 'curves', 'references', 'campaigns'];
+const TABS = ['run', 'curves', 'figures', 'sample', 'references', 'campaigns'];
 
 window.addEventListener('error', (e) => showError(e.message));
 window.addEventListener('unhandledrejection', (e) => showError(e.reason?.message || String(e.reason)));
@@ -19,15 +22,22 @@ function showTab(name) {
     if (!TABS.includes(name)) name = 'run';
     for (const t of TABS) {
         document.getElementById('tab-' + t).hidden = t !== name;
-        document.querySelector(`nav [data-tab="${t}"]`).classList.toggle('active', t === name);
+        const b = document.querySelector(`nav [data-tab="${t}"]`);
+        b.classList.toggle('active', t === name);
+        b.setAttribute('aria-selected', String(t === name));
+        b.tabIndex = t === name ? 0 : -1;
     }
     if (location.hash !== '#' + name) history.replaceState(null, '', '#' + name);
     onTab[name]?.();
 }
 
 const viewer = new CurveViewer(document.getElementById('tab-curves'));
+const figures = new FiguresView(document.getElementById('tab-figures'));
+const sample = new SampleView(document.getElementById('tab-sample'));
 const jobList = new JobList(document.getElementById('job-list'), {
     onPlot: (id) => { showTab('curves'); viewer.addJob(id); },
+    onFigures: (id) => { showTab('figures'); figures.show([id]); },
+    onSample: (id) => { showTab('sample'); sample.load(id); },
 });
 new JobForm(document.getElementById('job-form-box'), { onQueued: () => jobList.refresh() });
 const references = new ReferencesView(document.getElementById('tab-references'), {
@@ -35,6 +45,7 @@ const references = new ReferencesView(document.getElementById('tab-references'),
 });
 const campaigns = new CampaignsView(document.getElementById('tab-campaigns'), {
     onPlotJobs: (ids) => { showTab('curves'); ids.forEach((id) => viewer.addJob(id)); },
+    onLiquefaction: (ids) => { showTab('curves'); viewer.openLiquefaction(ids); },
 });
 const onTab = {
     curves: () => viewer.refreshReferences().then(() => viewer.redraw()),
@@ -43,6 +54,13 @@ const onTab = {
 };
 
 for (const b of document.querySelectorAll('nav [data-tab]')) b.addEventListener('click', () => showTab(b.dataset.tab));
+// the tab list's keys (WAI-ARIA tabs pattern): arrows move between the tabs
+document.querySelector('nav').addEventListener('keydown', (e) => {
+    if (e.key !== 'ArrowRight' && e.key !== 'ArrowLeft') return;
+    const i = TABS.indexOf(location.hash.slice(1)), next = TABS[(i + (e.key === 'ArrowRight' ? 1 : TABS.length - 1)) % TABS.length];
+    showTab(next);
+    document.querySelector(`nav [data-tab="${next}"]`).focus();
+});
 document.getElementById('error-close').addEventListener('click', clearError);
 window.addEventListener('hashchange', () => showTab(location.hash.slice(1)));
 
