@@ -66,7 +66,7 @@ else()
     add_test(NAME web:e2e
              COMMAND sh -c "echo 'web:e2e: node is missing: bash scripts/setup.sh installs it'; exit 1")
 endif()
-set_tests_properties(web:e2e PROPERTIES LABELS web TIMEOUT 300)
+set_tests_properties(web:e2e PROPERTIES LABELS web TIMEOUT 600)
 
 # The project's regression suite (regress/suite): every scene against its committed baseline.
 add_test(NAME regress:suite COMMAND vsl regress ${PROJECT_SOURCE_DIR}/regress/suite)

@@ -1,23 +1,33 @@
 // End-to-end test of the web page: starts `vsl serve` on a fresh database, drives Debian's
 // chromium (headless, through playwright-core) to submit a small drained test with the form
-// (first an invalid one, whose problem must show beside its field), waits for it in the job
-// list, opens it in the curve viewer, checks that the chart holds every row of the job's series,
-// overlays an uploaded reference with its error metrics, and saves a screenshot.
-// Fails on any page error, console error, error banner or empty chart.
+// (first an invalid one, whose problem must show beside its field, marked aria-invalid), and a
+// small liquefaction campaign with the campaign form; waits for the test in the job list, opens
+// it in the curve viewer, checks that the chart holds every row of the job's series, overlays
+// uploaded references (one in %, converted) with their error metrics, exports its figure set
+// (SVG, 300-dpi PNG), checks the campaign's liquefaction curve against the API, draws a sample
+// in 3D (WebGL pixels), and checks every tab at phone and desktop width (no overflow, axe-core).
+// Fails on any page error, console error, error banner or empty chart. The checks of issue 23
+// are in e2e_checks.mjs.
 //
 //   node tests/web/e2e.mjs [--vsl build/vsl] [--web web] [--out build]
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { check, getJson, log, startService, waitForJob } from './e2e_lib.mjs';
+import {
+    checkCampaignCurve, checkFigureSet, checkLayoutAndAxe, checkPercentReference, checkSample3D, startCampaign, waitForCampaign,
+} from './e2e_checks.mjs';
 
 const CHROMIUM = '/usr/bin/chromium';
-// Without these the closed network's refusals stall chromium's own background connections.
-const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-    '--disable-background-networking', '--disable-component-update', '--disable-sync'];
-const WHOLE_TEST_S = 240;
-const JOB_DONE_S = 170;
+// Without these the closed network's refusals stall chromium's own background connections;
+// SwiftShader gives the 3D view a WebGL context without a GPU.
+const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--enable-unsafe-swiftshader', '--use-angle=swiftshader',
+    '--disable-quic', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+// Bounds that stop a hung run (guards, not checks): the whole test, a job, the campaign.
+const WHOLE_TEST_S = 560;
+const JOB_DONE_S = 240;
+const CAMPAIGN_DONE_S = 420;
 // 300 spheres to 2 % axial strain: the demo's drained test, smaller (well under a minute here).
 const FORM_VALUES = {
     'name': 'e2e drained',
@@ -27,7 +37,7 @@ const FORM_VALUES = {
     'sample.generate.p0_kPa': '300',
     'sample.generate.numerics.inertial_number': '0.01',
     'sample.generate.numerics.density_scale': '100',
-    'axial_strain_max': '0.02',
+    'axial_strain_max': '2', // %
     'numerics.inertial_number': '0.005',
     'numerics.records': '60',
 };
@@ -43,13 +53,6 @@ function fail(message) {
     console.error('web e2e: FAIL: ' + message);
     process.exit(1);
 }
-
-function check(condition, message) {
-    if (!condition) throw new Error(message);
-}
-
-const log = (m) => console.log(`web e2e [${((Date.now() - t0) / 1000).toFixed(1)} s] ${m}`);
-const t0 = Date.now();
 
 if (!fs.existsSync(CHROMIUM)) fail(`${CHROMIUM} is missing: bash scripts/setup.sh installs Debian's chromium`);
 if (!fs.existsSync(vslBin)) fail(`${vslBin} is missing: bash scripts/build.sh builds it`);
@@ -70,46 +73,16 @@ function cleanup() {
     if (server && server.exitCode === null) server.kill('SIGTERM');
 }
 
-/// Starts the service on a free port; answers its base URL.
-async function startService() {
-    const portFile = path.join(tmp, 'port');
-    const serveLog = fs.openSync(path.join(tmp, 'serve.log'), 'w');
-    server = spawn(vslBin, ['serve', '--db', path.join(tmp, 'e2e.db'), '--port', '0', '--port-file', portFile,
-        '--workers', '1', '--web', webDir], { stdio: ['ignore', serveLog, serveLog] });
-    for (let i = 0; i < 300; ++i) {
-        if (server.exitCode !== null) break;
-        const text = fs.existsSync(portFile) ? fs.readFileSync(portFile, 'utf8').trim() : '';
-        if (text) return `http://127.0.0.1:${text}`;
-        await new Promise((r) => setTimeout(r, 100));
-    }
-    throw new Error('the service did not start');
-}
-
-async function waitForJob(page, base, id) {
-    const deadline = Date.now() + JOB_DONE_S * 1000;
-    let lastProgress = '';
-    while (Date.now() < deadline) {
-        const row = page.locator(`tr[data-job="${id}"]`);
-        const state = await row.getAttribute('data-state');
-        const progress = await row.locator('.pct').textContent();
-        if (progress !== lastProgress) { log(`job ${id}: ${state} ${progress}`); lastProgress = progress; }
-        if (state === 'done') return;
-        if (state === 'failed' || state === 'cancelled') {
-            const job = await (await fetch(`${base}/api/jobs/${id}`)).json();
-            throw new Error(`job ${id} ended ${state}: ${job.error}`);
-        }
-        await page.waitForTimeout(500);
-    }
-    throw new Error(`job ${id} was not done after ${JOB_DONE_S} s`);
-}
-
 async function run() {
-    const base = await startService();
+    let base;
+    ({ base, server } = await startService(vslBin, webDir, tmp, 2));
     log(`service at ${base}`);
     context = await chromium.launchPersistentContext(path.join(tmp, 'profile'), {
         executablePath: CHROMIUM, headless: true, args: CHROMIUM_ARGS, viewport: { width: 1500, height: 950 },
+        acceptDownloads: true,
     });
     page = context.pages()[0] || await context.newPage();
+    page.on('dialog', (d) => d.accept()); // the confirmations of cancel and delete
     const errors = [];
     let expect400 = false; // the invalid submission's 400 is logged by chromium as a console error
     page.on('pageerror', (e) => errors.push('page error: ' + e.message));
@@ -132,42 +105,59 @@ async function run() {
     // An invalid value: the service's problem must show beside its field as soon as the field
     // loses focus (a dry run), before anything is submitted; the same on submission.
     expect400 = true; // chromium logs each 400 of a check as a console error
+    const spheres = 'input[name="sample.generate.spheres"]';
     const problem = page.locator('.field[data-path="sample.generate.spheres"] .problem');
-    await page.fill('input[name="sample.generate.spheres"]', '-5');
-    await page.press('input[name="sample.generate.spheres"]', 'Tab');
+    await page.fill(spheres, '-5');
+    await page.press(spheres, 'Tab');
     await problem.filter({ hasText: /\S/ }).waitFor({ timeout: 10000 });
     log(`invalid spheres, on leaving the field: "${(await problem.textContent()).trim()}"`);
     check(/must be/.test(await problem.textContent()), 'the spheres problem does not say what is allowed');
-    const queued = await (await fetch(`${base}/api/jobs`)).json();
+    check(await page.getAttribute(spheres, 'aria-invalid') === 'true', 'the invalid field is not aria-invalid');
+    const describedBy = await page.getAttribute(spheres, 'aria-describedby');
+    check(describedBy && /must be/.test(await page.textContent('#' + describedBy)), 'the invalid field is not described by its problem');
+    const queued = await getJson(base, '/api/jobs');
     check(queued.total === 0, `checking a field queued ${queued.total} job(s)`);
     await page.click('#submit-job');
     await page.locator('#submit-status', { hasText: /problem/ }).waitFor({ timeout: 10000 });
     check(/must be/.test(await problem.textContent()), 'the submission did not show the spheres problem');
 
-    for (const [name, value] of Object.entries(FORM_VALUES)) await page.fill(`input[name="${name}"]`, value);
+    const campaignId = await startCampaign(page);
+    // watched from now on, while the drained test runs beside it (two workers)
+    const campaignDone = waitForCampaign(base, campaignId, CAMPAIGN_DONE_S);
+    campaignDone.catch(() => {}); // awaited below; a failure is reported there
+    await page.click('nav [data-tab="run"]');
+
+    for (const [name, value] of Object.entries(FORM_VALUES)) await page.fill(`#job-form input[name="${name}"]`, value);
     await page.click('#check-job');
     await page.locator('#submit-status', { hasText: 'the spec is valid' }).waitFor({ timeout: 10000 });
-    check(await page.locator('.field.invalid').count() === 0, 'fields still marked invalid after a valid check');
+    check(await page.locator('#job-form .field.invalid').count() === 0, 'fields still marked invalid after a valid check');
+    check(await page.locator('#job-form [aria-invalid]').count() === 0, 'fields still aria-invalid after a valid check');
     expect400 = false;
     await page.click('#submit-job');
     await page.locator('#submit-status', { hasText: /job \d+ queued/ }).waitFor({ timeout: 10000 });
     const id = Number((await page.textContent('#submit-status')).match(/job (\d+) queued/)[1]);
-    check(await page.locator('.field.invalid').count() === 0, 'fields still marked invalid after a valid submission');
-    log(`job ${id} queued through the form`);
-    await waitForJob(page, base, id);
+    const spec = (await getJson(base, `/api/jobs/${id}`)).spec;
+    check(spec.axial_strain_max === 0.02, `the form's 2 % reached the service as ${spec.axial_strain_max}`);
+    log(`job ${id} queued through the form (2 % sent as ${spec.axial_strain_max})`);
+    await waitForJob(page, base, id, JOB_DONE_S);
     await checkClean('job list');
-    const nameCell = page.locator(`tr[data-job="${id}"] td:nth-child(3)`);
-    check((await nameCell.textContent()) === FORM_VALUES.name, `the job list names the job "${await nameCell.textContent()}"`);
+    const cell = (n) => page.locator(`tr[data-job="${id}"] td:nth-child(${n})`);
+    check((await cell(3).textContent()) === FORM_VALUES.name, `the job list names the job "${await cell(3).textContent()}"`);
+    const summary = (await getJson(base, `/api/jobs/${id}`)).summary;
+    await page.locator(`tr[data-job="${id}"] td.result`, { hasText: /q_peak/ }).waitFor({ timeout: 10000 });
+    const result = await page.locator(`tr[data-job="${id}"] td.result`).textContent();
+    check(Math.abs(Number(result.match(/q_peak ([\d.]+)/)[1]) - summary.q_peak_kPa) <= 1e-3 * summary.q_peak_kPa, `the job list's result "${result}", the summary's q_peak ${summary.q_peak_kPa}`);
+    check(/\d/.test(await cell(9).textContent()) && /\d+ s|min/.test(await cell(10).textContent()), 'the job list shows no start or duration');
     fs.mkdirSync(outDir, { recursive: true });
     await page.evaluate(() => window.scrollTo(0, 0)); // the job list sticks to the viewport
     await page.screenshot({ path: path.join(outDir, 'web-e2e-run.png'), fullPage: true });
 
-    // The comparison view: the chart must hold every row of the job's series.
+    // The comparison view: the chart must hold every row of the job's series, strains in %.
     await page.click(`tr[data-job="${id}"] [data-action="plot"]`);
     const canvas = page.locator('#curve-chart');
     await page.waitForFunction((key) => JSON.parse(document.getElementById('curve-chart').dataset.points || '{}')[key] > 0,
         `job:${id}`, { timeout: 15000 });
-    const series = await (await fetch(`${base}/api/jobs/${id}/series?columns=eps1,q_kPa`)).json();
+    const series = await getJson(base, `/api/jobs/${id}/series?columns=eps1,q_kPa`);
     const plotted = JSON.parse(await canvas.getAttribute('data-points'))[`job:${id}`];
     log(`chart holds ${plotted} points of job ${id}; its series has ${series.rows} rows`);
     check(series.rows > 0, `job ${id} has an empty series`);
@@ -175,32 +165,44 @@ async function run() {
     const exported = await page.evaluate(() => ({
         csvRows: window.vslCharts['curve-chart'].csv().trim().split('\n').length - 1,
         png: window.vslCharts['curve-chart'].png().slice(0, 22),
+        xmax: window.vslCharts['curve-chart'].chart.scales.x.max,
+        ymin: window.vslCharts['curve-chart'].chart.scales.y.min,
     }));
     check(exported.csvRows === series.rows, `the CSV export has ${exported.csvRows} rows`);
     check(exported.png === 'data:image/png;base64,', 'the PNG export is not a PNG');
+    const eps1Max = Math.max(...series.data[0]);
+    check(Math.abs(exported.xmax - 100 * eps1Max) <= 0.05 * 100 * eps1Max, `the ε1 axis ends at ${exported.xmax}, not at ${100 * eps1Max} %`);
+    const qMax = Math.max(...series.data[1]);
+    check(exported.ymin >= -0.1 * qMax, `the q axis starts at ${exported.ymin} kPa for a q of at most ${qMax}`);
+    check(/points/.test(await canvas.getAttribute('aria-label')), 'the chart has no text alternative');
 
-    // A reference uploaded from the page (the job's curve, 10 % softer), overlaid with metrics.
+    // A reference uploaded from the page (the job's curve, 10 % softer), overlaid with metrics;
+    // the same in % gives the same error.
     const [eps1, q] = series.data;
-    const csv = '# e2e reference\neps1 [-],q_kPa [kPa]\n' + eps1.map((e, i) => `${e},${0.9 * q[i]}`).join('\n') + '\n';
-    await page.click('nav [data-tab="references"]');
-    await page.fill('#ref-name', 'softer lab curve');
-    await page.fill('#ref-text', csv);
-    await page.click('#ref-upload');
-    await page.locator('#ref-status', { hasText: /stored as reference/ }).waitFor({ timeout: 10000 });
+    const rmsApi = await checkPercentReference(page, base, id, eps1, q);
     await page.click('nav [data-tab="curves"]');
     await page.locator('#viewer-refs input[type=checkbox]').first().check();
     const jobMetrics = page.locator(`#metrics tr[data-curve="job:${id}"] td:nth-child(2)`);
     await jobMetrics.waitFor({ timeout: 10000 });
     const rms = Number(await jobMetrics.textContent());
-    log(`RMS of job ${id} against the reference: ${rms} kPa`);
-    check(rms > 0, 'no error metric beside the compared curve');
+    log(`RMS of job ${id} against the % reference on the page: ${rms} kPa`);
+    check(rms > 0 && Math.abs(rms - rmsApi) <= 1e-3 * rmsApi, `the page's RMS ${rms}, the API's ${rmsApi}`);
     const points = JSON.parse(await canvas.getAttribute('data-points'));
     check(points[`job:${id}`] === series.rows && Object.values(points).every((n) => n > 0), `chart datasets ${JSON.stringify(points)}`);
     await checkClean('curve viewer');
+    await page.screenshot({ path: path.join(outDir, 'web-e2e.png'), fullPage: true });
 
-    const shot = path.join(outDir, 'web-e2e.png');
-    await page.screenshot({ path: shot, fullPage: true });
-    log(`screenshot ${shot}`);
+    await checkFigureSet(page, id, outDir);
+    await checkClean('figures');
+
+    const campaign = await campaignDone;
+    await checkCampaignCurve(page, base, campaignId);
+    await checkClean('campaign curve');
+    await checkSample3D(page, base, campaign.jobs.find((j) => j.kind === 'cyclic_undrained').id);
+    await checkClean('3D view');
+
+    await checkLayoutAndAxe(page, outDir);
+    await checkClean('layout and accessibility');
 }
 
 try {

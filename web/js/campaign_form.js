@@ -49,10 +49,10 @@ export class CampaignForm {
         const kindSelect = el('select', { id: 'c-kind', onchange: (e) => this.render(e.target.value) },
             [['liquefaction_curve', 'liquefaction curve'], ['sweep', 'sweep']].map(([v, t]) => el('option', { value: v, selected: v === kind }, t)));
         const body = kind === 'sweep'
-            ? [fieldRow('name', { label: 'name', unit: '' }, ''),
+            ? [fieldRow('name', { label: 'name', unit: '' }, '', 'name', 'c-'),
                 this.area('base', 'base job spec (JSON)', JSON.stringify({ kind: 'drained', sample: { job: 1 }, axial_strain_max: 0.02 }, null, 1)),
                 this.area('rows', 'rows of overrides (JSON list)', JSON.stringify([{ 'contact.mu_max': 0.5 }, { 'contact.mu_max': 0.8 }]))]
-            : LIQ_FIELDS.map((f) => fieldRow(f.path, f, f.value));
+            : LIQ_FIELDS.map((f) => fieldRow(f.path, f, f.value, f.path, 'c-'));
         this.root.replaceChildren(el('form', {
             id: 'campaign-form', novalidate: true,
             onsubmit: (e) => { e.preventDefault(); this.submit(); },

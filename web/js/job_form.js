@@ -19,8 +19,8 @@ function generationPrefix(kind) {
 /// One labelled input; its placeholder is the spec's default, which an empty field gets. `keep`
 /// names its value across kinds: the path it has in a test's spec (a generation job has the
 /// same generation fields one level up).
-export function fieldRow(path, f, value, keep = path) {
-    const id = 'f-' + path.replace(/\W/g, '-');
+export function fieldRow(path, f, value, keep = path, prefix = 'f-') {
+    const id = prefix + path.replace(/\W/g, '-');
     const help = f.help ? el('div', { class: 'help note', id: id + '-help', hidden: true }, f.help) : null;
     return el('div', { class: 'field', dataset: { path } },
         el('label', { for: id }, f.label,

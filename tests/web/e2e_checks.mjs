@@ -1,0 +1,187 @@
+// The checks of issue 23 in the web page's end-to-end test (e2e.mjs): a liquefaction campaign
+// from the page and its curve, a reference in % converted, a figure set exported, the sample in
+// 3D, phone-width layout and an axe-core scan of every tab. Each throws on what it finds wrong.
+import AxeBuilder from '@axe-core/playwright';
+import fs from 'node:fs';
+import path from 'node:path';
+import { check, downloadOf, getJson, log, pngInfo } from './e2e_lib.mjs';
+
+// A loose sample (Table 1's loose setup) of 200 spheres, at amplitudes large enough to liquefy
+// in a few cycles: a curve of three points within the test's time.
+export const CAMPAIGN_VALUES = {
+    'name': 'e2e liquefaction', 'sample.generate.spheres': '200', 'seeds': '1', 'amplitudes': '0.3, 0.35, 0.4',
+    'max_cycles': '40', 'test.numerics.inertial_number': '0.01',
+};
+export const TABS = ['run', 'curves', 'figures', 'sample', 'references', 'campaigns'];
+
+export async function startCampaign(page) {
+    await page.click('nav [data-tab="campaigns"]');
+    await page.click('#c-preset'); // the paper's preset, then made small
+    for (const [name, value] of Object.entries(CAMPAIGN_VALUES)) await page.fill(`#campaign-form [name="${name}"]`, value);
+    await page.click('#c-check');
+    await page.locator('#c-status', { hasText: /valid: 4 jobs/ }).waitFor({ timeout: 10000 });
+    await page.click('#c-submit');
+    await page.locator('#c-status', { hasText: /campaign \d+ queued/ }).waitFor({ timeout: 10000 });
+    const id = Number((await page.textContent('#c-status')).match(/campaign (\d+) queued/)[1]);
+    log(`campaign ${id} queued from the page`);
+    return id;
+}
+
+/// Waits for the campaign's jobs, checking that no job's progress goes backwards and that a
+/// cyclic test's stage says its cycle out of max_cycles.
+export async function waitForCampaign(base, id, bound_s) {
+    const best = new Map();
+    let cycleStage = '';
+    const deadline = Date.now() + bound_s * 1000;
+    while (Date.now() < deadline) {
+        const c = await getJson(base, `/api/campaigns/${id}`);
+        for (const j of c.jobs) {
+            const before = best.get(j.id) ?? 0;
+            check(j.progress >= before - 1e-12, `job ${j.id}: progress went back from ${before} to ${j.progress}`);
+            best.set(j.id, Math.max(before, j.progress));
+            if (j.state === 'running' && /cycle \d+ of 40/.test(j.stage)) cycleStage = j.stage;
+            if (j.state === 'failed') throw new Error(`campaign job ${j.id} failed`);
+        }
+        if (c.state === 'done') {
+            check(cycleStage !== '', 'no cyclic test said "cycle k of 40" while it ran');
+            log(`campaign ${id} done; a stage seen: "${cycleStage}"`);
+            return c;
+        }
+        await new Promise((r) => setTimeout(r, 400));
+    }
+    throw new Error(`campaign ${id} not done after ${bound_s} s`);
+}
+
+/// The campaign's curve in the curve viewer: every liquefied test, the API's slope, the paper's.
+export async function checkCampaignCurve(page, base, id) {
+    const c = await getJson(base, `/api/campaigns/${id}`);
+    const liq = c.liquefaction;
+    const liquefied = liq.runs.filter((r) => r.liquefied).length;
+    check(liquefied >= 2 && liq.regression, `the campaign has ${liquefied} liquefied runs and no regression`);
+    await page.click('nav [data-tab="campaigns"]');
+    await page.click(`tr[data-campaign="${id}"] button`);
+    await page.locator('#campaign-plot').waitFor({ state: 'visible' });
+    await page.click('#campaign-plot');
+    await page.waitForFunction(() => JSON.parse(document.getElementById('curve-chart').dataset.points || '{}').liquefied > 0, null, { timeout: 15000 });
+    const points = JSON.parse(await page.getAttribute('#curve-chart', 'data-points'));
+    log(`liquefaction curve: ${JSON.stringify(points)}; the API: ${liquefied} liquefied, slope ${liq.regression.slope}`);
+    check(points.liquefied === liquefied, `the curve shows ${points.liquefied} liquefied tests, the campaign has ${liquefied}`);
+    check(!('runouts' in points) || points.runouts === liq.runs.length - liquefied, 'run-outs do not match');
+    const listed = await page.locator('#viewer-jobs li').count();
+    check(listed === liq.runs.length, `the viewer lists ${listed} jobs, the campaign has ${liq.runs.length} tests`);
+    const slope = Number(await page.textContent('#liq-slope'));
+    check(Math.abs(slope - liq.regression.slope) <= 1e-3 * Math.abs(liq.regression.slope), `the page's slope ${slope}, the API's ${liq.regression.slope}`);
+    check(points['paper-model'] === 2 && points['paper-experiments'] === 2, "the paper's regression lines are not overlaid");
+    return liq;
+}
+
+/// A reference in % and the same curve in fractions: the same RMS error against the job.
+export async function checkPercentReference(page, base, jobId, eps1, q) {
+    const upload = async (name, header, scale) => {
+        await page.click('nav [data-tab="references"]');
+        await page.fill('#ref-name', name);
+        await page.fill('#ref-text', `${header}\n` + eps1.map((e, i) => `${e * scale},${0.9 * q[i]}`).join('\n') + '\n');
+        await page.click('#ref-upload');
+        await page.locator('#ref-status', { hasText: /stored as reference/ }).waitFor({ timeout: 10000 });
+        return page.textContent('#ref-status');
+    };
+    const pct = await upload('lab curve in %', 'eps1 [%],q_kPa [kPa]', 100);
+    check(/converted eps1 from % to fractions/.test(pct), `the upload does not say it converted %: "${pct}"`);
+    await upload('lab curve in fractions', 'eps1 [-],q_kPa [kPa]', 1);
+    const refs = (await getJson(base, '/api/references')).references;
+    const byName = (n) => refs.find((r) => r.name === n).id;
+    const rms = async (ref) => (await getJson(base, `/api/compare?x=eps1&y=q_kPa&jobs=${jobId}&refs=${ref}`)).curves[0].rms;
+    const [a, b] = [await rms(byName('lab curve in %')), await rms(byName('lab curve in fractions'))];
+    log(`RMS of job ${jobId}: against the % reference ${a}, against the fraction one ${b}`);
+    check(Math.abs(a - b) <= 1e-6 * Math.max(1, b), `RMS ${a} against the % reference, ${b} against fractions`);
+    check(refs.find((r) => r.name === 'lab curve in %').units.eps1 === '-', 'the % reference is not stored in fractions');
+    // a file no plot can show is accepted with a warning
+    await page.fill('#ref-name', 'unplottable');
+    await page.fill('#ref-text', 'time [s],force [N]\n0,1\n1,2\n');
+    await page.click('#ref-upload');
+    await page.locator('#ref-warning', { hasText: /No plot can show/ }).waitFor({ timeout: 10000 });
+    return a;
+}
+
+/// The job's figure set (drained: two panels), exported as SVG and as a 300-dpi PNG.
+export async function checkFigureSet(page, jobId, outDir) {
+    await page.click('nav [data-tab="run"]');
+    await page.click(`tr[data-job="${jobId}"] [data-action="figures"]`);
+    await page.waitForFunction(() => document.querySelectorAll('#fig-panels canvas[data-total-points]').length === 2, null, { timeout: 15000 });
+    const svg = await downloadOf(page, '#fig-svg');
+    const text = svg.bytes.toString('utf8');
+    const curves = (text.match(/<polyline data-curve=/g) || []).length;
+    check(text.includes('<svg xmlns="http://www.w3.org/2000/svg"') && curves === 2, `the SVG export has ${curves} curves`);
+    check(/ε1 \[%\]/.test(text) && /εv \[%\]/.test(text), 'the SVG axes do not show strains in %');
+    const png = await downloadOf(page, '#fig-png');
+    const info = pngInfo(png.bytes);
+    const cssWidth = await page.evaluate(() => [...document.querySelectorAll('#fig-panels canvas')].reduce((w, c) => Math.max(w, window.vslCharts[c.id].chart.width), 0));
+    log(`figure set: SVG ${text.length} bytes, ${curves} curves; PNG ${info.width}x${info.height}, pHYs ${info.ppm}`);
+    check(info.ppm && info.ppm[0] === 11811 && info.ppm[2] === 1, `the PNG does not say 300 dpi (pHYs ${info.ppm})`);
+    check(Math.abs(info.width - 2 * Math.round(cssWidth * 300 / 96)) <= 2, `the PNG is ${info.width} px wide, not 2 panels at 300 dpi`);
+    fs.writeFileSync(path.join(outDir, 'web-e2e-figure.svg'), svg.bytes);
+    fs.writeFileSync(path.join(outDir, 'web-e2e-figure.png'), png.bytes);
+}
+
+/// The sample of `jobId` in 3D: spheres and the force network drawn (pixels), the VTK file.
+export async function checkSample3D(page, base, jobId) {
+    await page.click('nav [data-tab="sample"]');
+    await page.fill('#sample-job', String(jobId));
+    await page.click('#sample-load');
+    await page.waitForFunction(() => Number(document.getElementById('sample-canvas').dataset.forceLines) > 0, null, { timeout: 30000 });
+    const snap = await getJson(base, `/api/jobs/${jobId}/snapshot`);
+    const spheres = Number(await page.getAttribute('#sample-canvas', 'data-spheres'));
+    check(spheres === snap.spheres, `the view draws ${spheres} spheres, the snapshot has ${snap.spheres}`);
+    const compressive = snap.contacts.normal_force_N.filter((f) => f > 0).length;
+    const lines = Number(await page.getAttribute('#sample-canvas', 'data-force-lines'));
+    check(lines === compressive, `the force network draws ${lines} contacts, ${compressive} are compressive`);
+    // the canvas' pixels: not blank, and some of the force network's dark red
+    const px = await page.evaluate(() => {
+        const c = document.getElementById('sample-canvas');
+        const img = new Image();
+        return new Promise((resolve) => {
+            img.onload = () => {
+                const t = document.createElement('canvas');
+                t.width = c.width; t.height = c.height;
+                const g = t.getContext('2d');
+                g.drawImage(img, 0, 0);
+                const d = g.getImageData(0, 0, t.width, t.height).data;
+                let coloured = 0, red = 0;
+                for (let i = 0; i < d.length; i += 4) {
+                    if (d[i] < 240 || d[i + 1] < 240 || d[i + 2] < 240) ++coloured;
+                    if (d[i] > 90 && d[i] > 2 * d[i + 1] && d[i] > 2 * d[i + 2]) ++red;
+                }
+                resolve({ coloured: coloured / (d.length / 4), red: red / (d.length / 4) });
+            };
+            img.src = c.toDataURL('image/png');
+        });
+    });
+    log(`3D view: ${spheres} spheres, ${lines} force lines; ${(100 * px.coloured).toFixed(1)} % of pixels drawn, ${(100 * px.red).toFixed(2)} % force red`);
+    check(px.coloured > 0.05, `the WebGL canvas is blank (${px.coloured} of its pixels drawn)`);
+    check(px.red > 0.001, 'no force network in the picture');
+    const vtu = await (await fetch(`${base}/api/jobs/${jobId}/snapshot?format=vtu&part=particles`)).text();
+    check(vtu.includes(`NumberOfPoints="${snap.spheres}"`), 'the .vtu download does not hold the sample\'s spheres');
+}
+
+/// Every tab at 390 px and 1400 px: no horizontal overflow at phone width, screenshots, and an
+/// axe-core scan with no serious or critical violation.
+export async function checkLayoutAndAxe(page, outDir) {
+    const found = [];
+    for (const [w, h, tag] of [[1400, 900, 'desktop'], [390, 844, 'phone']]) {
+        await page.setViewportSize({ width: w, height: h });
+        for (const tab of TABS) {
+            await page.click(`nav [data-tab="${tab}"]`);
+            await page.waitForTimeout(300); // the tab's refresh (a render, not a check)
+            const selected = await page.getAttribute(`nav [data-tab="${tab}"]`, 'aria-selected');
+            check(selected === 'true', `tab ${tab}: aria-selected is ${selected}`);
+            const overflow = await page.evaluate(() => document.documentElement.scrollWidth - document.documentElement.clientWidth);
+            check(overflow <= 0, `${tag} ${tab}: the page is ${overflow} px wider than the ${w} px window`);
+            await page.screenshot({ path: path.join(outDir, `web-${tag}-${tab}.png`), fullPage: true });
+            const axe = await new AxeBuilder({ page }).analyze();
+            for (const v of axe.violations.filter((x) => x.impact === 'serious' || x.impact === 'critical'))
+                found.push(`${tag} ${tab}: ${v.id} (${v.impact}): ${v.nodes.slice(0, 3).map((n) => n.target.join(' ')).join('; ')}`);
+            log(`${tag} ${tab}: no overflow; axe: ${axe.violations.length} violation(s), ${axe.passes.length} rules passed`);
+        }
+    }
+    check(found.length === 0, 'axe-core: ' + found.join(' | '));
+}
