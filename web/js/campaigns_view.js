@@ -37,7 +37,7 @@ export class CampaignsView {
         this.timer = null;
         root.replaceChildren(
             el('div', { id: 'campaign-form-box', class: 'card' }),
-            el('div', { id: 'campaign-list', class: 'card scroll-x' }),
+            el('div', { id: 'campaign-list', class: 'card scroll-x', tabindex: 0, role: 'region', 'aria-label': 'campaigns' }),
             el('div', { id: 'campaign-detail', class: 'card', hidden: true },
                 el('h3', { id: 'campaign-title' }),
                 el('p', { id: 'campaign-summary' }),

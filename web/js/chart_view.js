@@ -111,6 +111,7 @@ export class ChartView {
         this.chart = null;
         this.spec = null;
         canvas.setAttribute('role', 'img');
+        canvas.setAttribute('aria-label', 'chart: nothing drawn yet');
         window.vslCharts = window.vslCharts || {};
         window.vslCharts[canvas.id] = this;
     }

@@ -36,7 +36,7 @@ export class ReferencesView {
                     el('span', { class: 'note', id: 'ref-status', 'aria-live': 'polite' })),
                 el('div', { class: 'warning', id: 'ref-warning', role: 'status', hidden: true }),
                 el('p', { class: 'note' }, 'Columns named like the series overlay the matching plots: eps1, q_kPa, eps_v, p_kPa, e; per cycle: cycle, du_max_kPa, p_min_kPa; a liquefaction curve: N_liq and CSR. Units in brackets: strains in % or - (fractions), stresses in Pa, kPa or MPa; they are stored as fractions and kPa. Lines starting with # are comments.')),
-            el('div', { class: 'card scroll-x' }, el('table', { class: 'refs' },
+            el('div', { class: 'card scroll-x', tabindex: 0, role: 'region', 'aria-label': 'stored references' }, el('table', { class: 'refs' },
                 el('caption', { class: 'visually-hidden' }, 'stored references'),
                 el('thead', {}, el('tr', {}, ['id', 'name', 'columns [stored unit]', 'rows', ''].map((h) => el('th', { scope: 'col' }, h)))),
                 el('tbody', { id: 'ref-rows' }))));
