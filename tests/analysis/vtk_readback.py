@@ -87,9 +87,9 @@ def main():
         for k in range(m):
             b = pts[2 * k + 1] - pts[2 * k]
             d = math.sqrt(float((b * b).sum()))
-            along = float((force[k] * b).sum()) / d  # force on j, along i -> j: compression < 0
-            if abs(-along - fn[k]) > 1e-9 * max(1.0, abs(fn[k])):
-                fail(f"contact {k}: normal_force_N {fn[k]} but its force along the branch is {-along}")
+            along = float((force[k] * b).sum()) / d  # the force on j pushes it away from i
+            if abs(along - fn[k]) > 1e-9 * max(1.0, abs(fn[k])):
+                fail(f"contact {k}: normal_force_N {fn[k]} but its force along the branch is {along}")
             p_sum += fn[k] * d
         p_kpa = p_sum / (3 * volume) / 1e3
         print(f"mean stress of the contact forces: {p_kpa:.2f} kPa (consolidated to {P0_KPA})")
