@@ -105,8 +105,8 @@ async function run() {
     // An invalid value: the service's problem must show beside its field as soon as the field
     // loses focus (a dry run), before anything is submitted; the same on submission.
     expect400 = true; // chromium logs each 400 of a check as a console error
-    const spheres = 'input[name="sample.generate.spheres"]';
-    const problem = page.locator('.field[data-path="sample.generate.spheres"] .problem');
+    const spheres = '#job-form input[name="sample.generate.spheres"]';
+    const problem = page.locator('#job-form .field[data-path="sample.generate.spheres"] .problem');
     await page.fill(spheres, '-5');
     await page.press(spheres, 'Tab');
     await problem.filter({ hasText: /\S/ }).waitFor({ timeout: 10000 });

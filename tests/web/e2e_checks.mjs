@@ -6,10 +6,10 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { check, downloadOf, getJson, log, pngInfo } from './e2e_lib.mjs';
 
-// A loose sample (Table 1's loose setup) of 200 spheres, at amplitudes large enough to liquefy
-// in a few cycles: a curve of three points within the test's time.
+// A loose sample (Table 1's loose setup) of 300 spheres (fewer make a cell too small for the
+// test), at amplitudes that liquefy in some 5 to 30 cycles: a curve of three points in seconds.
 export const CAMPAIGN_VALUES = {
-    'name': 'e2e liquefaction', 'sample.generate.spheres': '200', 'seeds': '1', 'amplitudes': '0.3, 0.35, 0.4',
+    'name': 'e2e liquefaction', 'sample.generate.spheres': '300', 'seeds': '1', 'amplitudes': '0.06, 0.08, 0.1',
     'max_cycles': '40', 'test.numerics.inertial_number': '0.01',
 };
 export const TABS = ['run', 'curves', 'figures', 'sample', 'references', 'campaigns'];
@@ -43,7 +43,9 @@ export async function waitForCampaign(base, id, bound_s) {
             if (j.state === 'failed') throw new Error(`campaign job ${j.id} failed`);
         }
         if (c.state === 'done') {
-            check(cycleStage !== '', 'no cyclic test said "cycle k of 40" while it ran');
+            // a finished job keeps the stage it last reported: a short test may end unseen
+            cycleStage ||= c.jobs.map((j) => j.stage).find((st) => /cycle \d+ of 40/.test(st)) || '';
+            check(cycleStage !== '', `no cyclic test said "cycle k of 40" (stages: ${c.jobs.map((j) => j.stage).join(', ')})`);
             log(`campaign ${id} done; a stage seen: "${cycleStage}"`);
             return c;
         }
@@ -118,7 +120,7 @@ export async function checkFigureSet(page, jobId, outDir) {
     const cssWidth = await page.evaluate(() => [...document.querySelectorAll('#fig-panels canvas')].reduce((w, c) => Math.max(w, window.vslCharts[c.id].chart.width), 0));
     log(`figure set: SVG ${text.length} bytes, ${curves} curves; PNG ${info.width}x${info.height}, pHYs ${info.ppm}`);
     check(info.ppm && info.ppm[0] === 11811 && info.ppm[2] === 1, `the PNG does not say 300 dpi (pHYs ${info.ppm})`);
-    check(Math.abs(info.width - 2 * Math.round(cssWidth * 300 / 96)) <= 2, `the PNG is ${info.width} px wide, not 2 panels at 300 dpi`);
+    check(Math.abs(info.width - 2 * Math.floor(cssWidth) * 300 / 96) <= 4, `the PNG is ${info.width} px wide, not 2 panels of ${cssWidth} CSS px at 300 dpi`);
     fs.writeFileSync(path.join(outDir, 'web-e2e-figure.svg'), svg.bytes);
     fs.writeFileSync(path.join(outDir, 'web-e2e-figure.png'), png.bytes);
 }
@@ -180,7 +182,7 @@ export async function checkLayoutAndAxe(page, outDir) {
             const axe = await new AxeBuilder({ page }).analyze();
             for (const v of axe.violations.filter((x) => x.impact === 'serious' || x.impact === 'critical'))
                 found.push(`${tag} ${tab}: ${v.id} (${v.impact}): ${v.nodes.slice(0, 3).map((n) => n.target.join(' ')).join('; ')}`);
-            log(`${tag} ${tab}: no overflow; axe: ${axe.violations.length} violation(s), ${axe.passes.length} rules passed`);
+            log(`${tag} ${tab}: no overflow; axe: ${axe.passes.length} rules passed, violations: ${axe.violations.map((v) => `${v.id} (${v.impact})`).join(', ') || 'none'}`);
         }
     }
     check(found.length === 0, 'axe-core: ' + found.join(' | '));

@@ -154,8 +154,9 @@ export class ChartView {
         const canvas = document.createElement('canvas');
         canvas.style.width = width + 'px';
         canvas.style.height = height + 'px';
-        canvas.width = Math.round(width * scale);
-        canvas.height = Math.round(height * scale);
+        // CSS pixels: Chart.js multiplies them by its devicePixelRatio option
+        canvas.width = width;
+        canvas.height = height;
         holder.append(canvas);
         document.body.append(holder);
         const c = new Chart(canvas, config(this.spec, scale));
