@@ -58,7 +58,7 @@ export class CampaignForm {
             onsubmit: (e) => { e.preventDefault(); this.submit(); },
             onchange: (e) => { if (e.target.matches('input[type=text], textarea')) this.check(); },
         },
-        el('h3', {}, 'new campaign'),
+        el('h2', {}, 'new campaign'),
         el('div', { class: 'form-head' }, el('label', {}, 'kind ', kindSelect),
             kind === 'liquefaction_curve' ? el('button', { type: 'button', class: 'small', id: 'c-preset', onclick: () => this.preset() }, "the paper's preset (Fig. 15)") : ''),
         el('div', { class: 'problem general', id: 'c-problems', 'aria-live': 'polite' }),

@@ -39,7 +39,7 @@ export class CampaignsView {
             el('div', { id: 'campaign-form-box', class: 'card' }),
             el('div', { id: 'campaign-list', class: 'card scroll-x', tabindex: 0, role: 'region', 'aria-label': 'campaigns' }),
             el('div', { id: 'campaign-detail', class: 'card', hidden: true },
-                el('h3', { id: 'campaign-title' }),
+                el('h2', { id: 'campaign-title' }),
                 el('p', { id: 'campaign-summary' }),
                 el('div', { class: 'campaign-actions' },
                     el('button', { class: 'small', id: 'campaign-cancel', onclick: () => this.cancel() }, 'cancel campaign'),
@@ -75,7 +75,7 @@ export class CampaignsView {
         }
         list.replaceChildren(campaigns.length
             ? el('table', { class: 'campaigns' },
-                el('thead', {}, el('tr', {}, ['id', 'kind', 'name', 'state', 'jobs', ''].map((h) => el('th', { scope: 'col' }, h)))),
+                el('thead', {}, el('tr', {}, ['id', 'kind', 'name', 'state', 'jobs', ''].map((h) => el('th', { scope: 'col' }, h || el('span', { class: 'visually-hidden' }, 'actions'))))),
                 el('tbody', {}, campaigns.map((c) => el('tr', { dataset: { campaign: c.id } },
                     el('td', {}, String(c.id)), el('td', {}, c.kind), el('td', {}, c.name || ''),
                     el('td', {}, el('span', { class: 'state ' + c.state }, c.state)), el('td', {}, countsText(c.counts)),
@@ -96,12 +96,12 @@ export class CampaignsView {
         this.root.querySelector('#campaign-cancel').hidden = !(c.state === 'queued' || c.state === 'running');
         const parts = [];
         if (c.jobs?.length)
-            parts.push(el('h4', {}, 'jobs'), dataTable(['job', 'state', 'progress'],
+            parts.push(el('h3', {}, 'jobs'), dataTable(['job', 'state', 'progress'],
                 c.jobs.map((j) => [j.id, j.state, `${Math.round(100 * (j.state === 'done' ? 1 : j.progress || 0))} %`])));
-        if (c.table?.columns?.length) parts.push(el('h4', {}, 'table'), dataTable(c.table.columns, c.table.rows));
+        if (c.table?.columns?.length) parts.push(el('h3', {}, 'table'), dataTable(c.table.columns, c.table.rows));
         const liq = c.liquefaction;
         if (liq) {
-            parts.push(el('h4', {}, 'per amplitude'), dataTable(['amplitude q_cyc/(2p0)', 'runs', 'liquefied', 'mean N', 'min N', 'max N'],
+            parts.push(el('h3', {}, 'per amplitude'), dataTable(['amplitude q_cyc/(2p0)', 'runs', 'liquefied', 'mean N', 'min N', 'max N'],
                 (liq.per_amplitude || []).map((a) => [a.amplitude, a.runs, a.liquefied, a.mean_N, a.min_N, a.max_N])));
             if (liq.regression) {
                 const r = liq.regression;

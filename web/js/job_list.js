@@ -38,7 +38,7 @@ export class JobList {
         this.root.replaceChildren(
             el('table', { class: 'jobs' },
                 el('caption', { class: 'visually-hidden' }, 'the latest jobs'),
-                el('thead', {}, el('tr', {}, ['job', 'kind', 'name', 'state', 'progress', 'ETA', 'stage', 'result', 'started', 'took', ''].map((h) => el('th', { scope: 'col' }, h)))),
+                el('thead', {}, el('tr', {}, ['job', 'kind', 'name', 'state', 'progress', 'ETA', 'stage', 'result', 'started', 'took', ''].map((h) => el('th', { scope: 'col' }, h || el('span', { class: 'visually-hidden' }, 'actions'))))),
                 el('tbody', { id: 'job-rows' })),
             el('p', { class: 'note', id: 'jobs-total' }));
     }

@@ -21,7 +21,7 @@ export class ReferencesView {
         this.onChange = onChange;
         root.replaceChildren(
             el('form', { id: 'ref-form', class: 'card', onsubmit: (e) => { e.preventDefault(); this.upload(); } },
-                el('h3', {}, 'upload a curve (CSV)'),
+                el('h2', {}, 'upload a curve (CSV)'),
                 el('div', { class: 'field', dataset: { path: 'name' } },
                     el('label', { for: 'ref-name' }, 'name'), el('input', { id: 'ref-name', type: 'text', autocomplete: 'off' }),
                     el('div', { class: 'problem' })),
@@ -38,7 +38,7 @@ export class ReferencesView {
                 el('p', { class: 'note' }, 'Columns named like the series overlay the matching plots: eps1, q_kPa, eps_v, p_kPa, e; per cycle: cycle, du_max_kPa, p_min_kPa; a liquefaction curve: N_liq and CSR. Units in brackets: strains in % or - (fractions), stresses in Pa, kPa or MPa; they are stored as fractions and kPa. Lines starting with # are comments.')),
             el('div', { class: 'card scroll-x', tabindex: 0, role: 'region', 'aria-label': 'stored references' }, el('table', { class: 'refs' },
                 el('caption', { class: 'visually-hidden' }, 'stored references'),
-                el('thead', {}, el('tr', {}, ['id', 'name', 'columns [stored unit]', 'rows', ''].map((h) => el('th', { scope: 'col' }, h)))),
+                el('thead', {}, el('tr', {}, ['id', 'name', 'columns [stored unit]', 'rows', ''].map((h) => el('th', { scope: 'col' }, h || el('span', { class: 'visually-hidden' }, 'actions'))))),
                 el('tbody', { id: 'ref-rows' }))));
     }
 
