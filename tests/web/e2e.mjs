@@ -73,38 +73,11 @@ function cleanup() {
     if (server && server.exitCode === null) server.kill('SIGTERM');
 }
 
-async function run() {
-    let base;
-    ({ base, server } = await startService(vslBin, webDir, tmp, 2));
-    log(`service at ${base}`);
-    context = await chromium.launchPersistentContext(path.join(tmp, 'profile'), {
-        executablePath: CHROMIUM, headless: true, args: CHROMIUM_ARGS, viewport: { width: 1500, height: 950 },
-        acceptDownloads: true,
-    });
-    page = context.pages()[0] || await context.newPage();
-    page.on('dialog', (d) => d.accept()); // the confirmations of cancel and delete
-    const errors = [];
-    let expect400 = false; // the invalid submission's 400 is logged by chromium as a console error
-    page.on('pageerror', (e) => errors.push('page error: ' + e.message));
-    page.on('console', (m) => {
-        if (m.type() !== 'error') return;
-        if (expect400 && /status of 400/.test(m.text())) return;
-        errors.push('console error: ' + m.text());
-    });
-    page.on('requestfailed', (r) => errors.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));
-    const checkClean = async (when) => {
-        check(errors.length === 0, `${when}: ${errors.join('; ')}`);
-        const banner = page.locator('#error-banner');
-        check(await banner.isHidden(), `${when}: the page shows an error: ${await banner.textContent()}`);
-    };
-
-    await page.goto(base + '/#run');
-    await page.waitForSelector('#job-form input[name="sample.generate.spheres"]');
-    await checkClean('page load');
-
-    // An invalid value: the service's problem must show beside its field as soon as the field
-    // loses focus (a dry run), before anything is submitted; the same on submission.
-    expect400 = true; // chromium logs each 400 of a check as a console error
+/// An invalid value: the service's problem shows beside its field, marked and described.
+async function checkInvalidField(page, base, allow400) {
+    // as soon as the field loses focus (a dry run), before anything is submitted; the same on
+    // submission
+    allow400(); // chromium logs each 400 of a check as a console error
     const spheres = '#job-form input[name="sample.generate.spheres"]';
     const problem = page.locator('#job-form .field[data-path="sample.generate.spheres"] .problem');
     await page.fill(spheres, '-5');
@@ -120,38 +93,10 @@ async function run() {
     await page.click('#submit-job');
     await page.locator('#submit-status', { hasText: /problem/ }).waitFor({ timeout: 10000 });
     check(/must be/.test(await problem.textContent()), 'the submission did not show the spheres problem');
+}
 
-    const campaignId = await startCampaign(page);
-    // watched from now on, while the drained test runs beside it (two workers)
-    const campaignDone = waitForCampaign(base, campaignId, CAMPAIGN_DONE_S);
-    campaignDone.catch(() => {}); // awaited below; a failure is reported there
-    await page.click('nav [data-tab="run"]');
-
-    for (const [name, value] of Object.entries(FORM_VALUES)) await page.fill(`#job-form input[name="${name}"]`, value);
-    await page.click('#check-job');
-    await page.locator('#submit-status', { hasText: 'the spec is valid' }).waitFor({ timeout: 10000 });
-    check(await page.locator('#job-form .field.invalid').count() === 0, 'fields still marked invalid after a valid check');
-    check(await page.locator('#job-form [aria-invalid]').count() === 0, 'fields still aria-invalid after a valid check');
-    expect400 = false;
-    await page.click('#submit-job');
-    await page.locator('#submit-status', { hasText: /job \d+ queued/ }).waitFor({ timeout: 10000 });
-    const id = Number((await page.textContent('#submit-status')).match(/job (\d+) queued/)[1]);
-    const spec = (await getJson(base, `/api/jobs/${id}`)).spec;
-    check(spec.axial_strain_max === 0.02, `the form's 2 % reached the service as ${spec.axial_strain_max}`);
-    log(`job ${id} queued through the form (2 % sent as ${spec.axial_strain_max})`);
-    await waitForJob(page, base, id, JOB_DONE_S);
-    await checkClean('job list');
-    const cell = (n) => page.locator(`tr[data-job="${id}"] td:nth-child(${n})`);
-    check((await cell(3).textContent()) === FORM_VALUES.name, `the job list names the job "${await cell(3).textContent()}"`);
-    const summary = (await getJson(base, `/api/jobs/${id}`)).summary;
-    await page.locator(`tr[data-job="${id}"] td.result`, { hasText: /q_peak/ }).waitFor({ timeout: 10000 });
-    const result = await page.locator(`tr[data-job="${id}"] td.result`).textContent();
-    check(Math.abs(Number(result.match(/q_peak ([\d.]+)/)[1]) - summary.q_peak_kPa) <= 1e-3 * summary.q_peak_kPa, `the job list's result "${result}", the summary's q_peak ${summary.q_peak_kPa}`);
-    check(/\d/.test(await cell(9).textContent()) && /\d+ s|min/.test(await cell(10).textContent()), 'the job list shows no start or duration');
-    fs.mkdirSync(outDir, { recursive: true });
-    await page.evaluate(() => window.scrollTo(0, 0)); // the job list sticks to the viewport
-    await page.screenshot({ path: path.join(outDir, 'web-e2e-run.png'), fullPage: true });
-
+/// The curve viewer: every row of the job's series, strains in %, exports, references.
+async function checkCurves(page, base, id, checkClean) {
     // The comparison view: the chart must hold every row of the job's series, strains in %.
     await page.click(`tr[data-job="${id}"] [data-action="plot"]`);
     const canvas = page.locator('#curve-chart');
@@ -191,6 +136,72 @@ async function run() {
     check(points[`job:${id}`] === series.rows && Object.values(points).every((n) => n > 0), `chart datasets ${JSON.stringify(points)}`);
     await checkClean('curve viewer');
     await page.screenshot({ path: path.join(outDir, 'web-e2e.png'), fullPage: true });
+
+}
+
+async function run() {
+    let base;
+    ({ base, server } = await startService(vslBin, webDir, tmp, 2));
+    log(`service at ${base}`);
+    context = await chromium.launchPersistentContext(path.join(tmp, 'profile'), {
+        executablePath: CHROMIUM, headless: true, args: CHROMIUM_ARGS, viewport: { width: 1500, height: 950 },
+        acceptDownloads: true,
+    });
+    page = context.pages()[0] || await context.newPage();
+    page.on('dialog', (d) => d.accept()); // the confirmations of cancel and delete
+    const errors = [];
+    let expect400 = false; // the invalid submission's 400 is logged by chromium as a console error
+    page.on('pageerror', (e) => errors.push('page error: ' + e.message));
+    page.on('console', (m) => {
+        if (m.type() !== 'error') return;
+        if (expect400 && /status of 400/.test(m.text())) return;
+        errors.push('console error: ' + m.text());
+    });
+    page.on('requestfailed', (r) => errors.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));
+    const checkClean = async (when) => {
+        check(errors.length === 0, `${when}: ${errors.join('; ')}`);
+        const banner = page.locator('#error-banner');
+        check(await banner.isHidden(), `${when}: the page shows an error: ${await banner.textContent()}`);
+    };
+
+    await page.goto(base + '/#run');
+    await page.waitForSelector('#job-form input[name="sample.generate.spheres"]');
+    await checkClean('page load');
+
+    await checkInvalidField(page, base, () => { expect400 = true; });
+
+    const campaignId = await startCampaign(page);
+    // watched from now on, while the drained test runs beside it (two workers)
+    const campaignDone = waitForCampaign(base, campaignId, CAMPAIGN_DONE_S);
+    campaignDone.catch(() => {}); // awaited below; a failure is reported there
+    await page.click('nav [data-tab="run"]');
+
+    for (const [name, value] of Object.entries(FORM_VALUES)) await page.fill(`#job-form input[name="${name}"]`, value);
+    await page.click('#check-job');
+    await page.locator('#submit-status', { hasText: 'the spec is valid' }).waitFor({ timeout: 10000 });
+    check(await page.locator('#job-form .field.invalid').count() === 0, 'fields still marked invalid after a valid check');
+    check(await page.locator('#job-form [aria-invalid]').count() === 0, 'fields still aria-invalid after a valid check');
+    expect400 = false;
+    await page.click('#submit-job');
+    await page.locator('#submit-status', { hasText: /job \d+ queued/ }).waitFor({ timeout: 10000 });
+    const id = Number((await page.textContent('#submit-status')).match(/job (\d+) queued/)[1]);
+    const spec = (await getJson(base, `/api/jobs/${id}`)).spec;
+    check(spec.axial_strain_max === 0.02, `the form's 2 % reached the service as ${spec.axial_strain_max}`);
+    log(`job ${id} queued through the form (2 % sent as ${spec.axial_strain_max})`);
+    await waitForJob(page, base, id, JOB_DONE_S);
+    await checkClean('job list');
+    const cell = (n) => page.locator(`tr[data-job="${id}"] td:nth-child(${n})`);
+    check((await cell(3).textContent()) === FORM_VALUES.name, `the job list names the job "${await cell(3).textContent()}"`);
+    const summary = (await getJson(base, `/api/jobs/${id}`)).summary;
+    await page.locator(`tr[data-job="${id}"] td.result`, { hasText: /q_peak/ }).waitFor({ timeout: 10000 });
+    const result = await page.locator(`tr[data-job="${id}"] td.result`).textContent();
+    check(Math.abs(Number(result.match(/q_peak ([\d.]+)/)[1]) - summary.q_peak_kPa) <= 1e-3 * summary.q_peak_kPa, `the job list's result "${result}", the summary's q_peak ${summary.q_peak_kPa}`);
+    check(/\d/.test(await cell(9).textContent()) && /\d+ s|min/.test(await cell(10).textContent()), 'the job list shows no start or duration');
+    fs.mkdirSync(outDir, { recursive: true });
+    await page.evaluate(() => window.scrollTo(0, 0)); // the job list sticks to the viewport
+    await page.screenshot({ path: path.join(outDir, 'web-e2e-run.png'), fullPage: true });
+
+    await checkCurves(page, base, id, checkClean);
 
     await checkFigureSet(page, id, outDir);
     await checkClean('figures');
