@@ -121,6 +121,12 @@ export async function checkFigureSet(page, jobId, outDir) {
     log(`figure set: SVG ${text.length} bytes, ${curves} curves; PNG ${info.width}x${info.height}, pHYs ${info.ppm}`);
     check(info.ppm && info.ppm[0] === 11811 && info.ppm[2] === 1, `the PNG does not say 300 dpi (pHYs ${info.ppm})`);
     check(Math.abs(info.width - 2 * Math.floor(cssWidth) * 300 / 96) <= 4, `the PNG is ${info.width} px wide, not 2 panels of ${cssWidth} CSS px at 300 dpi`);
+    // a panel's axis limits (zoom): ε1 up to 1 %
+    const xmax = '.limits[data-panel="0"] input[data-end="xmax"]';
+    await page.fill(xmax, '1');
+    await page.press(xmax, 'Tab');
+    const zoomed = await page.evaluate(() => window.vslCharts['fig-chart-0'].chart.scales.x.max);
+    check(zoomed === 1, `the first panel's x axis ends at ${zoomed} after a limit of 1 %`);
     fs.writeFileSync(path.join(outDir, 'web-e2e-figure.svg'), svg.bytes);
     fs.writeFileSync(path.join(outDir, 'web-e2e-figure.png'), png.bytes);
 }

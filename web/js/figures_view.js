@@ -69,7 +69,8 @@ export class FiguresView {
 
     draw(plots, details, series) {
         const box = this.root.querySelector('#fig-panels');
-        box.replaceChildren(...plots.map((p, k) => el('div', { class: 'fig-panel' }, el('canvas', { id: `fig-chart-${k}` }))));
+        box.replaceChildren(...plots.map((p, k) => el('div', { class: 'fig-cell' },
+            el('div', { class: 'fig-panel' }, el('canvas', { id: `fig-chart-${k}` })), this.limitsForm(k, p.title))));
         this.views = plots.map((p, k) => {
             const view = new ChartView(box.querySelector(`#fig-chart-${k}`));
             const datasets = [];
@@ -91,6 +92,23 @@ export class FiguresView {
             view.draw({ title: p.title, xLabel: p.x.label, yLabel: p.yLabel || p.y[0].label, xLog: Boolean(p.x.log), datasets });
             return view;
         });
+    }
+
+    /// Axis limits of panel k (zoom, e.g. into a cyclic test's loops); empty: the data's range.
+    limitsForm(k, title) {
+        const input = (end) => el('input', { type: 'text', inputmode: 'decimal', size: 5, 'aria-label': `${title}: ${end}`, dataset: { end } });
+        const form = el('form', { class: 'limits', dataset: { panel: k }, onchange: () => this.applyLimits(form, k), onsubmit: (e) => { e.preventDefault(); this.applyLimits(form, k); } },
+            'x ', input('xmin'), '–', input('xmax'), ' y ', input('ymin'), '–', input('ymax'));
+        return form;
+    }
+
+    applyLimits(form, k) {
+        const limits = {};
+        for (const i of form.querySelectorAll('input')) {
+            const t = i.value.trim(), n = Number(t);
+            if (t !== '' && Number.isFinite(n)) limits[i.dataset.end] = n;
+        }
+        this.views[k].setLimits(limits);
     }
 
     exportSvg() {
