@@ -194,6 +194,9 @@ class Runner {
         const double g = generation_progress(c_);
         if (c_.is_generation()) return st.phase == gen_done ? 1.0 : g;
         if (st.phase < test_acquire) return gen_weight * g;
+        // nothing done yet: an embedded sample's generation comes next and starts at 0 (the
+        // reported progress never goes back, so a 0.3 here would stand all through it)
+        if (st.phase == test_acquire) return 0.0;
         if (st.phase == test_done) return 1.0;
         return gen_weight + (1 - gen_weight) * std::clamp(st.vars.test.progress, 0.0, 1.0);
     }
