@@ -58,14 +58,31 @@ function axisBounds(datasets, xLog, limits = {}) {
         if (hi - lo <= 1e-9 * Math.max(Math.abs(mid), 1e-12)) {
             const pad = Math.abs(mid) > 0 ? 0.01 * Math.abs(mid) : 1;
             bounds.y = { suggestedMin: mid - pad, suggestedMax: mid + pad };
+        } else {
+            bounds.y = niceLinear(lo, hi);
         }
     }
     if (xLog && xs.length) bounds.x = { min: niceLog(Math.min(...xs) / 1.2, false), max: niceLog(Math.max(...xs) * 1.2, true) };
     if (limits.xmin !== undefined) bounds.x.min = limits.xmin;
     if (limits.xmax !== undefined) bounds.x.max = limits.xmax;
+    if (limits.ymin !== undefined || limits.ymax !== undefined) delete bounds.y.ticks; // a zoom picks its own step
     if (limits.ymin !== undefined) bounds.y.min = limits.ymin;
     if (limits.ymax !== undefined) bounds.y.max = limits.ymax;
     return bounds;
+}
+
+/// Round y ends and step for data in [lo, hi]: ends on multiples of a 1-2-2.5-5 step, and a
+/// start that is 0 when the data dip below it by less than 2 % of their range (q(0) = -0.14 kPa
+/// drew the q axis from -200 kPa).
+function niceLinear(lo, hi) {
+    const range = hi - lo;
+    if (!(range > 0)) return {};
+    const raw = range / 6, mag = 10 ** Math.floor(Math.log10(raw));
+    const step = [1, 2, 2.5, 5, 10].map((m) => m * mag).find((v) => v >= raw * (1 - 1e-9));
+    let min = Math.floor(lo / step + 1e-9) * step, max = Math.ceil(hi / step - 1e-9) * step;
+    if (lo < 0 && lo > -0.02 * range) min = 0;
+    if (hi > 0 && hi - max > 0 && hi - max < 0.02 * range) max = hi;
+    return { min, max, ticks: { stepSize: step } };
 }
 
 /// The chart in words: what a screen reader says for the canvas.
@@ -96,9 +113,9 @@ function config(spec, scale) {
                 legend: { position: 'bottom', labels: { usePointStyle: true } },
             },
             scales: {
-                // bounds 'data': the axis spans the data (a q from -0.14 kPa no longer runs to -200)
+                // bounds 'data': x spans the data; y gets round ends of its own (niceLinear)
                 x: { type: xLog ? 'logarithmic' : 'linear', bounds: 'data', title: { display: true, text: xLabel }, ticks: xLog ? { callback: logTick, autoSkip: true } : {}, ...bounds.x },
-                y: { type: 'linear', bounds: 'data', title: { display: true, text: yLabel }, grace: '4%', ...bounds.y },
+                y: { type: 'linear', title: { display: true, text: yLabel }, ...bounds.y },
             },
         },
     };
