@@ -4,7 +4,7 @@
 // stand beside it, as on the job form.
 import { api, ApiError } from './api.js';
 import { el } from './dom.js';
-import { fieldRow, fieldValue } from './job_form.js';
+import { fieldRow, fieldValue, setPath } from './job_form.js';
 
 const LIQ_FIELDS = [
     { path: 'name', label: 'name', unit: '', value: '' },
@@ -27,13 +27,6 @@ const PAPER_PRESET = {
     'sample.generate.target_porosity': 0.46, 'sample.generate.adhesion_kPa': 3000, 'sample.generate.p0_kPa': 300,
     'amplitudes': '0.15, 0.2, 0.25, 0.3', 'seeds': '1, 2', 'max_cycles': 100, 'name': "Fig. 15: loose Hostun RF",
 };
-
-function setPath(obj, path, value) {
-    const keys = path.split('.');
-    let o = obj;
-    for (const k of keys.slice(0, -1)) o = o[k] ??= {};
-    o[keys.at(-1)] = value;
-}
 
 export class CampaignForm {
     /// `onQueued(id)` after a campaign was accepted.

@@ -58,7 +58,7 @@ export function fieldValue(input) {
     return text !== '' && Number.isFinite(n) ? scale(n) : text;
 }
 
-function setPath(obj, path, value) {
+export function setPath(obj, path, value) {
     const keys = path.split('.');
     let o = obj;
     for (const k of keys.slice(0, -1)) o = o[k] ??= {};
