@@ -63,6 +63,11 @@ function axisBounds(datasets, xLog, limits = {}) {
         }
     }
     if (xLog && xs.length) bounds.x = { min: niceLog(Math.min(...xs) / 1.2, false), max: niceLog(Math.max(...xs) * 1.2, true) };
+    // one end typed: the other stays at the data's (Chart.js would fit it to the points left)
+    if ((limits.xmin !== undefined || limits.xmax !== undefined) && xs.length && !xLog) {
+        bounds.x.min ??= Math.min(...xs);
+        bounds.x.max ??= Math.max(...xs);
+    }
     if (limits.xmin !== undefined) bounds.x.min = limits.xmin;
     if (limits.xmax !== undefined) bounds.x.max = limits.xmax;
     if (limits.ymin !== undefined || limits.ymax !== undefined) delete bounds.y.ticks; // a zoom picks its own step
