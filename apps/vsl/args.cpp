@@ -1,5 +1,7 @@
 #include "apps/vsl/args.hpp"
 
+#include "jobs/json_text.hpp"
+
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -85,8 +87,8 @@ void print_problems(const std::string& what, const std::vector<Problem>& problem
 std::optional<json> read_spec_file(const std::string& path) {
     const std::string text = read_file(path);
     try {
-        return json::parse(text);
-    } catch (const json::parse_error& e) {
+        return jobs::parse_json_text(text);
+    } catch (const jobs::JsonTextError& e) {
         print_problems(path, {{"", std::string("not JSON: ") + e.what()}});
         return std::nullopt;
     }

@@ -1,6 +1,9 @@
 #include "service/http/api_handlers.hpp"
 
+#include "jobs/json_text.hpp"
+
 #include <algorithm>
+#include <cstdio>
 
 namespace vsl::service::api_detail {
 
@@ -81,8 +84,8 @@ bool wants_csv(const Request& r) {
 
 json body_json(const Request& r) {
     try {
-        return json::parse(r.body);
-    } catch (const json::parse_error& e) {
+        return jobs::parse_json_text(r.body);
+    } catch (const jobs::JsonTextError& e) {
         throw ApiError(400, "invalid_json", "the body is not JSON: " + std::string(e.what()),
                        {{"", e.what()}});
     }
@@ -112,6 +115,61 @@ void check_body_size(const Request& r, std::size_t limit) {
         throw ApiError(413, "payload_too_large",
                        "the body has " + std::to_string(r.body.size()) + " bytes; the limit is " +
                            std::to_string(limit));
+}
+
+namespace {
+
+/// FNV-1a of the request's method, path, query and body: stable across builds and processes.
+std::string request_fingerprint(const Request& r) {
+    std::uint64_t h = 1469598103934665603ULL;
+    const auto mix = [&h](std::string_view s) {
+        for (const unsigned char c : s) h = (h ^ c) * 1099511628211ULL;
+        h = (h ^ 0xff) * 1099511628211ULL; // a separator no byte of a field equals
+    };
+    mix(r.method);
+    mix(r.path);
+    for (const auto& [k, v] : r.query) {
+        mix(k);
+        mix(v);
+    }
+    mix(r.body);
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+    return text;
+}
+
+} // namespace
+
+Response idempotent(db::Store& store, const Request& r, const std::string& route,
+                    const std::function<Response()>& make) {
+    const auto key = r.header("Idempotency-Key");
+    if (!key) return make();
+    const bool printable = std::all_of(key->begin(), key->end(),
+                                       [](unsigned char c) { return c >= 0x21 && c < 0x7f; });
+    if (key->empty() || key->size() > 200 || !printable)
+        throw ApiError::bad_field("Idempotency-Key",
+                                  "must be 1 to 200 printable ASCII characters without spaces");
+    const std::string fingerprint = request_fingerprint(r);
+    auto tx = store.transaction(); // one writer at a time: two retries at once make one job
+    if (auto first = store.find_answer(route, *key)) {
+        if (first->request != fingerprint)
+            throw ApiError(422, "idempotency_key_reused",
+                           "the Idempotency-Key was used before for another request; use a new "
+                           "key for each new request",
+                           {{"Idempotency-Key", "was used for another request"}});
+        Response res = text_response(first->status, "application/json", first->response);
+        if (first->location) res.headers["Location"] = *first->location;
+        res.headers["Idempotent-Replayed"] = "true";
+        return res;
+    }
+    Response res = make();
+    if (res.status >= 200 && res.status < 300) {
+        std::optional<std::string> location;
+        if (auto it = res.headers.find("Location"); it != res.headers.end()) location = it->second;
+        store.put_answer(route, *key, {fingerprint, res.status, res.body, location});
+    }
+    tx.commit();
+    return res;
 }
 
 /// Columns `wanted` must all be in `have`; ApiError naming `field` otherwise.
