@@ -132,6 +132,11 @@ ReferenceCsv parse_reference_csv(std::string_view text, std::vector<Problem>& pr
                 pl.add("header", where + ": a quote is not closed");
                 break;
             }
+            if (fields.size() > max_csv_columns) {
+                pl.add("header", std::to_string(fields.size()) + " columns; at most " +
+                                     std::to_string(max_csv_columns));
+                break;
+            }
             std::set<std::string> seen;
             for (std::size_t c = 0; c < fields.size(); ++c) {
                 std::string_view f = trim(fields[c]);
@@ -148,7 +153,10 @@ ReferenceCsv parse_reference_csv(std::string_view text, std::vector<Problem>& pr
                     f = trim(f.substr(0, open));
                 }
                 std::string name(f);
-                if (name.empty()) {
+                if (name.size() > max_csv_name_bytes || unit.size() > max_csv_name_bytes) {
+                    pl.add("header", "column " + std::to_string(c + 1) + ": a name or unit over " +
+                                         std::to_string(max_csv_name_bytes) + " bytes");
+                } else if (name.empty()) {
                     pl.add("header", "column " + std::to_string(c + 1) + " has no name");
                 } else if (!printable(name) || !printable(unit)) {
                     pl.add("header", "column " + std::to_string(c + 1) +
@@ -166,6 +174,10 @@ ReferenceCsv parse_reference_csv(std::string_view text, std::vector<Problem>& pr
         if (!split_fields(line, sep, fields)) {
             pl.add(where, "a quote is not closed");
             continue;
+        }
+        if (!out.data.empty() && out.data[0].size() >= max_csv_rows) {
+            pl.add(where, "more than " + std::to_string(max_csv_rows) + " data rows");
+            break;
         }
         if (fields.size() != out.columns.size()) {
             pl.add(where, std::to_string(fields.size()) + " fields, the header has " +

@@ -18,6 +18,11 @@
 namespace vsl::analysis {
 
 inline constexpr std::size_t max_csv_problems = 20;
+/// A laboratory curve has a handful of columns and at most some thousand rows; the limits keep
+/// one upload (and every list that shows its columns) small.
+inline constexpr std::size_t max_csv_columns = 64;
+inline constexpr std::size_t max_csv_rows = 1'000'000;
+inline constexpr std::size_t max_csv_name_bytes = 100; ///< a column's name or unit
 
 struct ReferenceCsv {
     std::vector<std::string> columns; ///< names, distinct, non-empty

@@ -39,9 +39,14 @@ void check_job(const json& spec, std::vector<Problem>& problems, std::set<std::s
 
 /// A list of distinct values read by `read_one` (which reports its own problems).
 template <class T, class ReadOne>
-std::vector<T> read_list(SpecReader& r, const std::string& key, std::size_t max, ReadOne read_one) {
+std::vector<T> read_list(SpecReader& r, const std::string& key, std::size_t max, ReadOne read_one,
+                         const json& item_schema) {
     std::vector<T> out;
-    const json& v = r.raw(key);
+    const json& v = r.raw(key, {{"type", "array"},
+                                {"minItems", 1},
+                                {"maxItems", max},
+                                {"uniqueItems", true},
+                                {"items", item_schema}});
     if (!v.is_array() || v.empty() || v.size() > max) {
         r.problem(key, "must be a list of 1 to " + std::to_string(max) + " values");
         return out;
@@ -61,7 +66,10 @@ std::vector<T> read_list(SpecReader& r, const std::string& key, std::size_t max,
 // ---- liquefaction curve ------------------------------------------------------------------
 
 void plan_liquefaction(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& problems) {
-    const json& sample = r.raw("sample");
+    const json& sample =
+        r.raw("sample",
+              {{"type", "object"},
+               {"description", "{\"generate\": {...}} (a new sample per seed) or {\"id\": N}"}});
     const bool generated = sample.is_object() && sample.contains("generate");
     const bool stored = sample.is_object() && sample.contains("id");
     if (!sample.is_object() || sample.size() != 1 || (!generated && !stored)) {
@@ -69,7 +77,8 @@ void plan_liquefaction(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& 
                             "{\"id\": N} (one stored sample)");
         return;
     }
-    const json& test_in = r.raw("test");
+    const json& test_in =
+        r.raw("test", {{"type", "object"}, {"description", "cyclic_undrained fields"}});
     json test = test_in.is_null() ? json::object() : test_in;
     if (!test.is_object()) {
         r.problem("test", "must be an object of cyclic_undrained fields");
@@ -87,7 +96,8 @@ void plan_liquefaction(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& 
                 return std::nullopt;
             }
             return a.get<double>();
-        });
+        },
+        {{"type", "number"}, {"minimum", 0}, {"exclusiveMinimum", true}, {"maximum", 5}});
     const long long max_cycles = r.integer("max_cycles", 100, 1, 1000000);
     std::vector<long long> seeds;
     if (generated) {
@@ -102,7 +112,8 @@ void plan_liquefaction(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& 
                         return std::nullopt;
                     }
                     return s.get<long long>();
-                });
+                },
+                {{"type", "integer"}, {"minimum", 0}});
         else
             seeds = {own_seed};
     } else if (r.has("seeds")) {
@@ -174,8 +185,11 @@ bool set_path(json& spec, const std::string& path, const json& value) {
 }
 
 void plan_sweep(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& problems) {
-    const json& base = r.raw("base");
-    const json& rows = r.raw("rows");
+    const json& base = r.raw("base", {{"type", "object"}, {"description", "a job spec"}});
+    const json& rows = r.raw("rows", {{"type", "array"},
+                                      {"minItems", 1},
+                                      {"maxItems", max_campaign_jobs},
+                                      {"items", {{"type", "object"}}}});
     if (!base.is_object()) r.problem("base", "must be a job spec (an object)");
     if (!rows.is_array() || rows.empty() || rows.size() > max_campaign_jobs)
         r.problem("rows", "must be a list of 1 to " + std::to_string(max_campaign_jobs) +
@@ -214,9 +228,13 @@ void plan_sweep(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& problem
 // ---- accuracy study ----------------------------------------------------------------------
 
 void plan_accuracy(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& problems) {
-    const json& tests = r.raw("tests");
-    const json& ladders = r.raw("ladders");
-    const json seeds = r.has("seeds") ? r.raw("seeds") : json::array({2, 3});
+    const json& tests = r.raw(
+        "tests",
+        {{"type", "array"}, {"minItems", 1}, {"maxItems", 20}, {"items", {{"type", "object"}}}});
+    const json& ladders = r.raw("ladders", {{"type", "object"}, {"minProperties", 1}});
+    const json seeds_schema = {
+        {"type", "array"}, {"maxItems", 20}, {"items", {{"type", "integer"}, {"minimum", 0}}}};
+    const json seeds = r.has("seeds") ? r.raw("seeds", seeds_schema) : json::array({2, 3});
     if (!tests.is_array() || tests.empty() || tests.size() > 20)
         r.problem("tests", "must be a list of 1 to 20 {\"label\": ..., \"spec\": job spec}");
     if (!ladders.is_object() || ladders.empty())
@@ -458,14 +476,15 @@ CampaignPlan plan_stored_campaign(std::string_view text) {
     return plan;
 }
 
-CampaignPlan plan_campaign(const json& spec, std::vector<Problem>& problems) {
+CampaignPlan plan_campaign(const json& spec, std::vector<Problem>& problems, json* schema) {
     CampaignPlan plan;
     SpecReader r(spec, "", problems);
+    if (schema) r.describe_into(*schema);
     const std::string kind =
         r.choice("kind", "", {"liquefaction_curve", "sweep", "accuracy_study"});
     if (!r.has("kind"))
         r.problem("kind", "is required: liquefaction_curve, sweep or accuracy_study");
-    plan.name = r.optional_string("name").value_or("");
+    plan.name = r.optional_string("name", max_name_bytes).value_or("");
     plan.executor = r.choice("executor", "local", {"local", "slurm"});
     plan.canonical = {{"kind", kind}, {"executor", plan.executor}};
     if (!plan.name.empty()) plan.canonical["name"] = plan.name;

@@ -44,7 +44,9 @@ struct CampaignPlan {
 
 /// Reads and checks a campaign spec, and every job it expands into; problems name the campaign
 /// field (e.g. "amplitudes[2]", "rows[3].contact.mu_max").
-CampaignPlan plan_campaign(const nlohmann::json& spec, std::vector<Problem>& problems);
+/// With `schema`, the fields it reads are written there too (SpecReader::describe_into).
+CampaignPlan plan_campaign(const nlohmann::json& spec, std::vector<Problem>& problems,
+                           nlohmann::json* schema = nullptr);
 /// The plan of a campaign's stored spec text (jobs/spec.hpp's parse_stored_spec for campaigns):
 /// StoredSpecError when it is not JSON or no longer plans.
 CampaignPlan plan_stored_campaign(std::string_view text);

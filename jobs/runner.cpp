@@ -113,6 +113,10 @@ class Runner {
                 throw Cancelled();
             }
             advance();
+            if (c_.st.scene && c_.st.scene->step_count > num.max_steps)
+                throw JobError(stage() + ": the job ran numerics.max_steps (" +
+                               std::to_string(num.max_steps) +
+                               ") steps without finishing; raise the loading rate or max_steps");
             if (c_.st.scene) {
                 try {
                     watchdog(c_.scene());

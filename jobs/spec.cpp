@@ -1,6 +1,9 @@
 #include "jobs/spec.hpp"
 
 #include "common/enum_names.hpp"
+#include "jobs/json_text.hpp"
+
+#include "engine/packing_io.hpp"
 
 #include <cmath>
 
@@ -29,10 +32,20 @@ ContactParams read_contact(SpecReader r) {
     return c;
 }
 
+/// A rate where 0 means "derived from the loading rate": 0 or a magnitude in [min_rate, hi].
+double read_rate(SpecReader& r, const std::string& key, double hi, double sign = 1) {
+    const double x = r.number(key, 0, sign > 0 ? 0 : -hi, sign > 0 ? hi : 0);
+    if (x != 0 && std::abs(x) < min_rate) {
+        r.problem(key, "must be 0 (derived) or of magnitude at least " + std::to_string(min_rate));
+        return 0;
+    }
+    return x;
+}
+
 Numerics read_numerics(SpecReader r) {
     Numerics n;
-    n.inertial_number = r.number("inertial_number", n.inertial_number, 0, 1, true);
-    n.strain_rate = r.number("strain_rate", n.strain_rate, 0, 1e6);
+    n.inertial_number = r.number("inertial_number", n.inertial_number, min_rate, 1);
+    n.strain_rate = read_rate(r, "strain_rate", 1e6);
     n.damping = r.number("damping", n.damping, 0, 1, false, true);
     n.dt_safety = r.number("dt_safety", n.dt_safety, 0, 1, true);
     n.density_scale = r.number("density_scale", n.density_scale, 1, 1e12);
@@ -41,6 +54,7 @@ Numerics read_numerics(SpecReader r) {
     n.records = static_cast<int>(r.integer("records", n.records, 10, 1000000));
     n.checkpoint_every_s = r.number("checkpoint_every_s", n.checkpoint_every_s, 0.01, 1e6);
     n.track_energy = r.boolean("track_energy", n.track_energy);
+    n.max_steps = r.integer("max_steps", n.max_steps, 1, 100'000'000'000LL);
     r.finish();
     return n;
 }
@@ -56,7 +70,12 @@ Equilibrium read_equilibrium(SpecReader r) {
 
 std::vector<GradingPoint> read_psd(SpecReader& r, const std::string& key) {
     std::vector<GradingPoint> psd;
-    const auto& v = r.raw(key);
+    const auto& v = r.raw(
+        key,
+        {{"type", "array"},
+         {"description", "[diameter_mm, mass_passing] pairs"},
+         {"items",
+          {{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2}, {"maxItems", 2}}}});
     if (v.is_null()) return psd;
     if (!v.is_array()) {
         r.problem(key, "must be a list of [diameter_mm, mass_passing] pairs");
@@ -98,6 +117,46 @@ GenerationSpec read_generation(SpecReader r) {
     return g;
 }
 
+/// An imported packing is parsed and checked here, before the job is queued, rather than by the
+/// worker that runs it: a bad one then gets a 400 naming it, not a failed job later.
+void check_packing(SpecReader& r, const std::string& text) {
+    Packing p;
+    try {
+        p = parse_packing(text);
+    } catch (const std::invalid_argument& e) {
+        r.problem("packing", e.what());
+        return;
+    }
+    if (static_cast<long long>(p.radii.size()) > max_spheres) {
+        r.problem("packing", "has " + std::to_string(p.radii.size()) + " spheres; at most " +
+                                 std::to_string(max_spheres) + " are accepted");
+        return;
+    }
+    // The cell's three widths (det H over the area of the opposite face): a sphere as wide as
+    // half of one meets its own image.
+    const Mat3 inv = p.h.inverse();
+    double width = INFINITY;
+    for (int k = 0; k < 3; ++k)
+        width = std::min(width, p.h.determinant() /
+                                    p.h.col((k + 1) % 3).cross(p.h.col((k + 2) % 3)).norm());
+    for (std::size_t i = 0; i < p.radii.size(); ++i) {
+        const Vec3 f = inv * p.positions[i];
+        // Saved samples are wrapped only at neighbour rebuilds, so a centre may lie up to a
+        // skin outside: 0.1 of the cell allows that and refuses what no cell holds.
+        if (!(f.minCoeff() >= -0.1 && f.maxCoeff() <= 1.1)) {
+            r.problem("packing", "sphere " + std::to_string(i + 1) +
+                                     " lies outside the cell (fractional coordinates must be in "
+                                     "[-0.1, 1.1])");
+            return;
+        }
+        if (!(p.radii[i] < 0.5 * width)) {
+            r.problem("packing", "sphere " + std::to_string(i + 1) +
+                                     " has a radius of at least half the cell's width");
+            return;
+        }
+    }
+}
+
 SampleRef read_sample(SpecReader r) {
     SampleRef s;
     const int given =
@@ -114,6 +173,7 @@ SampleRef read_sample(SpecReader r) {
     } else if (r.has("packing")) {
         s.source = SampleSource::packing;
         s.packing = r.optional_string("packing").value_or("");
+        check_packing(r, s.packing);
         s.generate = read_generation(r.object("consolidation"));
     } else {
         s.source = SampleSource::generate;
@@ -151,7 +211,7 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
     case TestKind::q_constant:
         t.axial_strain_max = r.number("axial_strain_max", t.axial_strain_max, 0, 1, true);
         t.q_target = r.required_number("q_kPa", 0, 1e6, true) * kPa;
-        t.stress_rate = r.number("stress_rate_kPa_s", 0, -1e12, 0, false, false) * kPa;
+        t.stress_rate = read_rate(r, "stress_rate_kPa_s", 1e12, -1) * kPa;
         t.collapse_strain_rate_factor =
             r.number("collapse_strain_rate_factor", t.collapse_strain_rate_factor, 1, 1e6, true);
         t.collapse_strain = r.number("collapse_strain", t.collapse_strain, 0, 1, true);
@@ -170,11 +230,18 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
         t.liquefaction_double_amplitude =
             r.number("liquefaction_double_amplitude", 0, 0, 1, false, false);
         t.instability_strain = r.number("instability_strain", t.instability_strain, 0, 1, true);
-        t.q_rate = r.number("q_rate_kPa_s", 0, 0, 1e12) * kPa;
+        t.q_rate = read_rate(r, "q_rate_kPa_s", 1e12) * kPa;
         break;
     case TestKind::proportional: {
         t.b = r.number("b", 0, 0, 1);
-        const auto& v = r.raw("strain_turning_points");
+        const auto& v = r.raw("strain_turning_points", {{"type", "array"},
+                                                        {"minItems", 1},
+                                                        {"items",
+                                                         {{"type", "number"},
+                                                          {"minimum", -1},
+                                                          {"maximum", 1},
+                                                          {"exclusiveMinimum", true},
+                                                          {"exclusiveMaximum", true}}}});
         if (v.is_null()) {
             t.strain_turning_points = {0.06, 0.022, 0.06, 0.022, 0.06};
         } else if (!v.is_array() || v.empty()) {
@@ -196,7 +263,7 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
         t.i2_sigma = r.required_number("I2_kPa", 0, 1e6, true) * kPa;
         t.lode_start_deg = r.number("lode_start_deg", t.lode_start_deg, -3600, 3600);
         t.lode_end_deg = r.number("lode_end_deg", t.lode_end_deg, -3600, 3600);
-        t.lode_rate = r.number("lode_rate_deg_s", 0, 0, 1e12);
+        t.lode_rate = read_rate(r, "lode_rate_deg_s", 1e12);
         if (t.lode_end_deg <= t.lode_start_deg)
             r.problem("lode_end_deg", "must be larger than lode_start_deg");
         break;
@@ -219,8 +286,8 @@ std::string to_string(TestKind k) {
 
 nlohmann::json parse_stored_json(std::string_view text) {
     try {
-        return nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
+        return parse_json_text(text);
+    } catch (const JsonTextError& e) {
         throw StoredSpecError(e.what(), {});
     }
 }
@@ -239,9 +306,11 @@ JobSpec parse_stored_spec(std::string_view text) {
     return spec;
 }
 
-JobSpec parse_spec(const nlohmann::json& j, std::vector<Problem>& problems) {
+JobSpec parse_spec(const nlohmann::json& j, std::vector<Problem>& problems,
+                   nlohmann::json* schema) {
     JobSpec s;
     SpecReader r(j, "", problems);
+    if (schema) r.describe_into(*schema);
     if (!r.has("kind")) {
         r.problem("kind", "is required: one of generate, drained, undrained, q_constant, "
                           "cyclic_undrained, proportional, circular");
@@ -250,17 +319,13 @@ JobSpec parse_spec(const nlohmann::json& j, std::vector<Problem>& problems) {
         return s;
     }
     s.kind = r.choice("kind", "", job_kinds());
-    s.name = r.optional_string("name");
-    r.raw("campaign_id"); // set by the service for campaign members
+    s.name = r.optional_string("name", max_name_bytes);
+    // set by the service for campaign members
+    r.raw("campaign_id", {{"type", "integer"}, {"minimum", 1}});
     if (s.kind == "generate") {
-        // A generation spec is the job itself: its fields sit beside "kind".
-        nlohmann::json body = j;
-        body.erase("kind");
-        body.erase("name");
-        body.erase("campaign_id");
-        std::vector<Problem> sub;
-        s.generation = read_generation(SpecReader(body, "", sub));
-        for (auto& p : sub) problems.push_back(p);
+        // A generation spec is the job itself: its fields sit beside "kind" (which this reader
+        // has read, as name and campaign_id, so that its finish() passes them).
+        s.generation = read_generation(r);
         return s;
     }
     if (s.kind.empty()) {
@@ -292,7 +357,8 @@ nlohmann::json numerics_json(const Numerics& n) {
             {"threads", n.threads},
             {"records", n.records},
             {"checkpoint_every_s", n.checkpoint_every_s},
-            {"track_energy", n.track_energy}};
+            {"track_energy", n.track_energy},
+            {"max_steps", n.max_steps}};
 }
 
 nlohmann::json equilibrium_json(const Equilibrium& e) {

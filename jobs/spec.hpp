@@ -17,13 +17,19 @@
 namespace vsl::jobs {
 
 inline constexpr long long max_spheres = 200000;
+/// A job's name is a label for lists: longer ones are refused, not stored and paged out.
+inline constexpr std::size_t max_name_bytes = 200;
+/// The smallest positive rate a spec may give (1/s, kPa/s, deg/s; 0 there means "derived"):
+/// slower loadings would need more steps than max_steps allows anyway.
+inline constexpr double min_rate = 1e-6;
 
 /// Loading-rate and integrator settings shared by every job kind.
 struct Numerics {
     /// Target inertial number of the loading (sets strain rates); 3e-3: the cheapest rung of the
-    /// accuracy study whose errors stay below the seed scatter in all three tests (docs/accuracy.md).
+    /// accuracy study whose errors stay below the seed scatter in all three tests
+    /// (docs/accuracy.md).
     double inertial_number = 3e-3;
-    double strain_rate = 0;        ///< if > 0, 1/s, used instead of inertial_number
+    double strain_rate = 0; ///< if > 0, 1/s, used instead of inertial_number
     double damping = 0.2;
     double dt_safety = 0.9;
     double density_scale = 1.0;
@@ -33,6 +39,9 @@ struct Numerics {
     double checkpoint_every_s = 30; ///< wall-clock seconds between job checkpoints
     /// Keep the energy budget (work, stored, dissipated) and stop a job whose balance breaks.
     bool track_energy = true;
+    /// Steps of the whole job (all its stages) after which it fails with that reason, so that
+    /// every job ends: about a day of a 1000-sphere test.
+    long long max_steps = 1'000'000'000;
 };
 
 /// Section 4.1's stability criteria for "equilibrium".
@@ -106,8 +115,10 @@ struct JobSpec {
     std::optional<std::string> name;
 };
 
-/// Parses and validates; problems is filled with every issue (empty: valid).
-JobSpec parse_spec(const nlohmann::json& j, std::vector<Problem>& problems);
+/// Parses and validates; problems is filled with every issue (empty: valid). With `schema`, the
+/// fields it reads are written there too (SpecReader::describe_into; jobs/spec_schema.hpp).
+JobSpec parse_spec(const nlohmann::json& j, std::vector<Problem>& problems,
+                   nlohmann::json* schema = nullptr);
 inline std::vector<Problem> validate_spec(const nlohmann::json& j) {
     std::vector<Problem> p;
     parse_spec(j, p);

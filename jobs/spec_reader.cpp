@@ -1,5 +1,6 @@
 #include "jobs/spec_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -34,7 +35,39 @@ const nlohmann::json* SpecReader::value(const std::string& key) {
     return it == j_.end() ? nullptr : &*it;
 }
 
-const nlohmann::json& SpecReader::raw(const std::string& key) {
+void SpecReader::describe_into(nlohmann::json& schema) {
+    schema_ = &schema;
+    if (!schema_->contains("type")) {
+        (*schema_)["type"] = "object";
+        (*schema_)["properties"] = nlohmann::json::object();
+        (*schema_)["additionalProperties"] = false; // finish() refuses unknown fields
+    }
+}
+
+void SpecReader::describe(const std::string& key, nlohmann::json field, bool required) {
+    if (!schema_) return;
+    auto& props = (*schema_)["properties"];
+    if (!props.contains(key)) props[key] = std::move(field);
+    if (required) {
+        auto& list = (*schema_)["required"];
+        if (std::find(list.begin(), list.end(), key) == list.end()) list.push_back(key);
+    }
+}
+
+namespace {
+
+/// A number's bounds as OpenAPI 3.0 (JSON Schema draft 4) writes them.
+nlohmann::json number_schema(const char* type, double lo, double hi, bool open_lo, bool open_hi) {
+    nlohmann::json f = {{"type", type}, {"minimum", lo}, {"maximum", hi}};
+    if (open_lo) f["exclusiveMinimum"] = true;
+    if (open_hi) f["exclusiveMaximum"] = true;
+    return f;
+}
+
+} // namespace
+
+const nlohmann::json& SpecReader::raw(const std::string& key, const nlohmann::json& schema) {
+    describe(key, schema);
     static const nlohmann::json null;
     const auto* v = value(key);
     return v ? *v : null;
@@ -42,6 +75,11 @@ const nlohmann::json& SpecReader::raw(const std::string& key) {
 
 double SpecReader::number(const std::string& key, double def, double lo, double hi, bool open_lo,
                           bool open_hi) {
+    if (schema_) {
+        auto f = number_schema("number", lo, hi, open_lo, open_hi);
+        if (std::isfinite(def) && def >= lo && def <= hi) f["default"] = def;
+        describe(key, std::move(f));
+    }
     const auto* v = value(key);
     if (!v) return def;
     if (!v->is_number()) {
@@ -62,6 +100,7 @@ double SpecReader::number(const std::string& key, double def, double lo, double 
 
 double SpecReader::required_number(const std::string& key, double lo, double hi, bool open_lo,
                                    bool open_hi) {
+    describe(key, number_schema("number", lo, hi, open_lo, open_hi), true);
     if (!has(key)) {
         seen_.insert(key);
         problem(key, "is required: a number in " + range_text(lo, hi, open_lo, open_hi));
@@ -71,6 +110,13 @@ double SpecReader::required_number(const std::string& key, double lo, double hi,
 }
 
 long long SpecReader::integer(const std::string& key, long long def, long long lo, long long hi) {
+    if (schema_) {
+        auto f = number_schema("integer", 0, 0, false, false);
+        f["minimum"] = lo;
+        f["maximum"] = hi;
+        if (def >= lo && def <= hi) f["default"] = def;
+        describe(key, std::move(f));
+    }
     const auto* v = value(key);
     if (!v) return def;
     if (!v->is_number_integer()) {
@@ -88,6 +134,7 @@ long long SpecReader::integer(const std::string& key, long long def, long long l
 }
 
 long long SpecReader::required_integer(const std::string& key, long long lo, long long hi) {
+    describe(key, {{"type", "integer"}, {"minimum", lo}, {"maximum", hi}}, true);
     if (!has(key)) {
         seen_.insert(key);
         problem(key, "is required: an integer in [" + std::to_string(lo) + ", " +
@@ -98,6 +145,7 @@ long long SpecReader::required_integer(const std::string& key, long long lo, lon
 }
 
 bool SpecReader::boolean(const std::string& key, bool def) {
+    describe(key, {{"type", "boolean"}, {"default", def}});
     const auto* v = value(key);
     if (!v) return def;
     if (!v->is_boolean()) {
@@ -109,6 +157,11 @@ bool SpecReader::boolean(const std::string& key, bool def) {
 
 std::string SpecReader::choice(const std::string& key, const std::string& def,
                                const std::vector<std::string>& allowed) {
+    if (schema_) {
+        nlohmann::json f = {{"type", "string"}, {"enum", allowed}};
+        if (!def.empty()) f["default"] = def;
+        describe(key, std::move(f));
+    }
     const auto* v = value(key);
     std::string list;
     for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -124,19 +177,37 @@ std::string SpecReader::choice(const std::string& key, const std::string& def,
     return def;
 }
 
-std::optional<std::string> SpecReader::optional_string(const std::string& key) {
+std::optional<std::string> SpecReader::optional_string(const std::string& key,
+                                                       std::size_t max_bytes) {
+    if (schema_) {
+        nlohmann::json f = {{"type", "string"}};
+        if (max_bytes != SIZE_MAX) f["maxLength"] = max_bytes; // bytes bound characters too
+        describe(key, std::move(f));
+    }
     const auto* v = value(key);
     if (!v) return std::nullopt;
     if (!v->is_string()) {
         problem(key, "must be a string");
         return std::nullopt;
     }
-    return v->get<std::string>();
+    const auto& s = v->get_ref<const std::string&>();
+    if (s.size() > max_bytes) {
+        problem(key,
+                "has " + std::to_string(s.size()) + " bytes; at most " + std::to_string(max_bytes));
+        return std::nullopt;
+    }
+    return s;
 }
 
 SpecReader SpecReader::object(const std::string& key) {
     const auto* v = value(key);
-    return SpecReader(v ? *v : nlohmann::json::object(), field(key), *problems_);
+    SpecReader sub(v ? *v : nlohmann::json::object(), field(key), *problems_);
+    if (schema_) {
+        auto& props = (*schema_)["properties"];
+        if (!props.contains(key)) props[key] = nlohmann::json::object();
+        sub.describe_into(props[key]);
+    }
+    return sub;
 }
 
 void SpecReader::finish() {

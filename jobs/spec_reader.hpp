@@ -1,8 +1,12 @@
 #pragma once
 // Reads a JSON job spec field by field, collecting every problem at once (unknown fields, wrong
-// types, values out of range), each naming the field's path and the allowed range.
+// types, values out of range), each naming the field's path and the allowed range. The reads are
+// the spec's one table of fields: a reader given a schema (describe_into) also writes each field
+// it reads, with its type, range and default, as JSON Schema (the OpenAPI document's, so that
+// the documented and the validated fields cannot drift; jobs/spec_schema.cpp).
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <optional>
 #include <set>
 #include <string>
@@ -30,11 +34,17 @@ class SpecReader {
     bool boolean(const std::string& key, bool def);
     std::string choice(const std::string& key, const std::string& def,
                        const std::vector<std::string>& allowed);
-    std::optional<std::string> optional_string(const std::string& key);
+    /// A string of at most max_bytes (longer: a problem, std::nullopt).
+    std::optional<std::string> optional_string(const std::string& key,
+                                               std::size_t max_bytes = SIZE_MAX);
     bool has(const std::string& key) const;
     /// A sub-object reader (absent: an empty object).
     SpecReader object(const std::string& key);
-    const nlohmann::json& raw(const std::string& key);
+    /// The value as it is, for the caller to check; `schema` documents what it accepts.
+    const nlohmann::json& raw(const std::string& key,
+                              const nlohmann::json& schema = nlohmann::json::object());
+    /// Records every field read from now on into `schema` (an object schema, filled in).
+    void describe_into(nlohmann::json& schema);
     void problem(const std::string& key, const std::string& message);
     /// Reports every field that no read asked for.
     void finish();
@@ -45,10 +55,13 @@ class SpecReader {
 
   private:
     const nlohmann::json* value(const std::string& key);
+    /// Records `field` (merged with what other reads of it recorded) when describing.
+    void describe(const std::string& key, nlohmann::json field, bool required = false);
     nlohmann::json j_;
     std::string path_;
     std::vector<Problem>* problems_;
     std::set<std::string> seen_;
+    nlohmann::json* schema_ = nullptr;
 };
 
 std::string range_text(double lo, double hi, bool open_lo, bool open_hi);

@@ -1,0 +1,98 @@
+#include "jobs/spec_schema.hpp"
+
+#include "jobs/campaign.hpp"
+#include "jobs/spec.hpp"
+
+namespace vsl::jobs {
+
+namespace {
+
+using nlohmann::json;
+
+// Optional blocks that a reader visits only when they are given, so each example gives them.
+const json contact_with_constant_mu = {{"constant_mu", 0.5}};
+const json generation_example = {{"contact", contact_with_constant_mu}};
+const char* packing_example = "1 0 0 0 1 0 0 0 1\n0.5 0.5 0.5 0.1\n";
+
+/// The sample sources a test can name, each taking its own branch of read_sample.
+std::vector<json> sample_examples() {
+    return {{{"id", 1}},
+            {{"job", 1}},
+            {{"packing", packing_example}, {"consolidation", generation_example}},
+            {{"generate", generation_example}}};
+}
+
+/// The kind-specific fields that exclude one another (cyclic: q_cyc_kPa or the ratio).
+std::vector<json> kind_examples(const std::string& kind) {
+    if (kind == "q_constant") return {{{"q_kPa", 100}}};
+    if (kind == "circular") return {{{"I2_kPa", 100}}};
+    if (kind == "cyclic_undrained") return {{{"q_cyc_kPa", 30}}, {{"cyclic_stress_ratio", 0.1}}};
+    return {json::object()};
+}
+
+/// Pins "kind" to one value, so that the kinds' schemas exclude one another in a oneOf.
+void pin_kind(json& schema, const std::string& kind) {
+    schema["properties"]["kind"] = {{"type", "string"}, {"enum", {kind}}};
+    schema["required"] = json::array({"kind"});
+}
+
+} // namespace
+
+json job_spec_schemas() {
+    json all = json::object();
+    for (const std::string& kind : job_kinds()) {
+        json schema = json::object();
+        std::vector<json> examples;
+        if (kind == "generate") {
+            examples.push_back({{"kind", kind}, {"contact", contact_with_constant_mu}});
+        } else {
+            for (const json& sample : sample_examples())
+                for (json spec : kind_examples(kind)) {
+                    spec.update({{"kind", kind},
+                                 {"sample", sample},
+                                 {"p0_kPa", 300},
+                                 {"contact", contact_with_constant_mu}});
+                    examples.push_back(spec);
+                }
+        }
+        for (const json& spec : examples) {
+            std::vector<Problem> ignored; // the examples only steer the reads
+            parse_spec(spec, ignored, &schema);
+        }
+        pin_kind(schema, kind);
+        all[kind] = std::move(schema);
+    }
+    return all;
+}
+
+json campaign_spec_schemas() {
+    const json generated_sample = {{"generate", json::object()}};
+    const std::vector<std::pair<std::string, json>> examples = {
+        {"liquefaction_curve",
+         {{"sample", generated_sample},
+          {"amplitudes", {0.1}},
+          {"seeds", {1}},
+          {"test", json::object()}}},
+        {"sweep",
+         {{"base", {{"kind", "drained"}, {"sample", generated_sample}}},
+          {"rows", {{{"axial_strain_max", 0.1}}}}}},
+        {"accuracy_study",
+         {{"tests",
+           {{{"label", "d"}, {"spec", {{"kind", "drained"}, {"sample", generated_sample}}}}}},
+          {"ladders", {{"numerics.inertial_number", {0.01, 0.005}}}},
+          {"seeds", {2}}}},
+    };
+    json all = json::object();
+    for (const auto& [kind, body] : examples) {
+        json schema = json::object();
+        json spec = body;
+        spec["kind"] = kind;
+        std::vector<Problem> ignored;
+        plan_campaign(spec, ignored, &schema);
+        pin_kind(schema, kind);
+        all[kind] = std::move(schema);
+    }
+    return all;
+}
+
+} // namespace vsl::jobs
