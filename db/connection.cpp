@@ -5,6 +5,9 @@
 #include <spdlog/spdlog.h>
 #include <sqlite3.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -47,6 +50,12 @@ Connection::Connection(const std::string& path, const ConnectionOptions& options
     : path_(path), cache_(std::make_shared<detail::StatementCache>()) {
     // NOMUTEX: SQLite's own locking is not needed, as a connection is used by one thread.
     const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
+    // SQLite gives its -wal and -shm files the mode of the database file: creating that 0600
+    // here keeps jobs, samples and checkpoints from other local users, as the token file is.
+    if (!path.empty() && path != ":memory:" && path.rfind("file:", 0) != 0) {
+        const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+        if (fd >= 0) ::close(fd);
+    }
     const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
     if (rc != SQLITE_OK) {
         const std::string message =

@@ -144,12 +144,29 @@ BEGIN
 END;
 )sql";
 
+// The first answer to a request that carried an Idempotency-Key, so that a client retrying after
+// a lost answer gets that answer again instead of a second job. `request` fingerprints the body
+// and query: a key reused for another request is refused, not answered with the first.
+constexpr std::string_view idempotency_schema = R"sql(
+CREATE TABLE idempotency_keys (
+    route      TEXT NOT NULL,
+    key        TEXT NOT NULL,
+    request    TEXT NOT NULL,
+    status     INTEGER NOT NULL,
+    response   TEXT NOT NULL,
+    location   TEXT,
+    created_ms INTEGER NOT NULL,
+    PRIMARY KEY (route, key)
+) WITHOUT ROWID;
+)sql";
+
 constexpr Migration all_migrations[] = {
     {1, "jobs, campaigns, checkpoints, summaries, samples", jobs_schema},
     {2, "series and reference data", data_schema},
     {3, "job dependencies", dependency_schema},
     {4, "executor and external id of jobs", executor_schema},
     {5, "checkpoints end with their jobs", checkpoint_lifetime_schema},
+    {6, "answers of idempotent requests", idempotency_schema},
 };
 
 } // namespace

@@ -137,6 +137,14 @@ struct NewReference {
     Columns data{};
 };
 
+/// The first answer to a request with an Idempotency-Key.
+struct StoredAnswer {
+    std::string request; ///< fingerprint of the request's body and query
+    int status = 0;
+    std::string response; ///< the body
+    std::optional<std::string> location{};
+};
+
 struct ReferenceInfo {
     std::int64_t id = 0;
     std::string name{};

@@ -147,6 +147,12 @@ class Store {
     std::vector<ReferenceInfo> list_references();
     bool delete_reference(std::int64_t id);
 
+    // ---- idempotent requests ---------------------------------------------------------------
+    /// The stored first answer of `key` on `route`.
+    std::optional<StoredAnswer> find_answer(const std::string& route, const std::string& key);
+    /// Stores it (in the caller's transaction, with what the request made).
+    void put_answer(const std::string& route, const std::string& key, const StoredAnswer& answer);
+
   private:
     void fail_dependents(std::int64_t id, const std::string& why);
 

@@ -198,3 +198,28 @@ bool Store::delete_reference(std::int64_t id) {
 }
 
 } // namespace vsl::db
+
+namespace vsl::db {
+
+// ---- idempotent requests ------------------------------------------------------------------
+
+std::optional<StoredAnswer> Store::find_answer(const std::string& route, const std::string& key) {
+    auto st = connection_.cached("SELECT request, status, response, location FROM "
+                                 "idempotency_keys WHERE route = ?1 AND key = ?2");
+    st->bind_all(route, key);
+    if (!st->step()) return std::nullopt;
+    return StoredAnswer{st->column<std::string>(0), static_cast<int>(st->column<std::int64_t>(1)),
+                        st->column<std::string>(2), st->column<std::optional<std::string>>(3)};
+}
+
+void Store::put_answer(const std::string& route, const std::string& key,
+                       const StoredAnswer& answer) {
+    auto st = connection_.cached(
+        "INSERT INTO idempotency_keys (route, key, request, status, response, location, "
+        "created_ms) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
+    st->bind_all(route, key, answer.request, static_cast<std::int64_t>(answer.status),
+                 answer.response, answer.location, unix_now_ms())
+        .run();
+}
+
+} // namespace vsl::db
