@@ -18,10 +18,9 @@ if(VSL_NATIVE)
     add_compile_options(-march=native)
 endif()
 
-# cpp-httplib listens with a backlog of 5: a burst of new connections (16 clients, each a
-# connection per request) while the accept thread is descheduled overflows it and some
-# requests are reset unanswered. Set for every target, as the header is included in several.
-add_compile_definitions(CPPHTTPLIB_LISTEN_BACKLOG=512)
+# No CPPHTTPLIB_LISTEN_BACKLOG here: vsl links Debian's compiled libcpp-httplib.so, whose
+# listen() was built with a backlog of 5, so the server listens again with its own
+# (service/http/gated_server.cpp).
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)

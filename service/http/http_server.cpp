@@ -1,5 +1,7 @@
 #include "service/http/http_server.hpp"
 
+#include "service/http/gated_server.hpp"
+
 #include <httplib.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -33,6 +35,7 @@ Request to_request(const httplib::Request& in) {
     for (const auto& [k, v] : in.headers) r.headers.emplace(k, v);
     r.body = in.body;
     r.remote_addr = in.remote_addr;
+    r.local_addr = in.local_addr;
     return r;
 }
 
@@ -47,16 +50,36 @@ void write_response(const Response& from, httplib::Response& to) {
 struct HttpServer::Impl {
     const Api& api;
     ServerOptions options;
-    httplib::Server server;
+    GatedServer server;
     std::shared_ptr<spdlog::logger> log = access_logger();
     int port = -1;
     std::thread thread;
 
-    Impl(const Api& a, ServerOptions o) : api(a), options(std::move(o)) {
-        const int threads = std::max(2, options.threads);
-        server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+    static GateOptions gate_options(const ServerOptions& o) {
+        GateOptions g;
+        g.request_threads = std::max(2, o.threads);
+        g.max_connections = o.max_connections;
+        g.head_timeout = o.head_timeout;
+        g.request_timeout = o.request_timeout;
+        return g;
+    }
+
+    Impl(const Api& a, ServerOptions o)
+        : api(a), options(std::move(o)), server(gate_options(options)) {
         server.set_payload_max_length(options.max_body_bytes);
-        server.set_keep_alive_max_count(100);
+        server.set_read_timeout(
+            std::chrono::duration_cast<std::chrono::seconds>(options.request_timeout));
+        server.set_write_timeout(
+            std::chrono::duration_cast<std::chrono::seconds>(options.request_timeout));
+
+        // A URL carrying the token (printed once at start) trades it for a session cookie, so
+        // that the page works off loopback without holding the token in script.
+        server.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+            auto login = api.session_login(to_request(req));
+            if (!login) return httplib::Server::HandlerResponse::Unhandled;
+            write_response(*login, res);
+            return httplib::Server::HandlerResponse::Handled;
+        });
 
         if (!options.web_dir.empty() && std::filesystem::is_directory(options.web_dir))
             server.set_mount_point("/", options.web_dir);
@@ -114,12 +137,7 @@ HttpServer::~HttpServer() {
 int HttpServer::bind() {
     if (impl_->port >= 0) return impl_->port;
     const auto& o = impl_->options;
-    int port = -1;
-    if (o.port == 0) {
-        port = impl_->server.bind_to_any_port(o.host);
-    } else if (impl_->server.bind_to_port(o.host, o.port)) {
-        port = o.port;
-    }
+    const int port = impl_->server.bind_exclusive(o.host, o.port);
     if (port < 0)
         throw std::runtime_error("cannot listen on " + o.host + ":" + std::to_string(o.port) +
                                  " (in use? choose another with --port)");
@@ -140,12 +158,20 @@ void HttpServer::start() {
 }
 
 void HttpServer::stop() {
-    impl_->server.stop();
+    impl_->server.shut_down();
     if (impl_->thread.joinable()) impl_->thread.join();
 }
 
 int HttpServer::port() const noexcept {
     return impl_->port;
+}
+
+bool HttpServer::bound_to_loopback() const {
+    return impl_->server.bound_to_loopback();
+}
+
+std::size_t HttpServer::open_connections() const noexcept {
+    return impl_->server.open_connections();
 }
 
 } // namespace vsl::service

@@ -1,0 +1,331 @@
+#include "service/http/gated_server.hpp"
+
+#include "service/http/api_error.hpp"
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <climits>
+#include <cstring>
+#include <stdexcept>
+#include <string_view>
+
+namespace vsl::service {
+
+using Clock = std::chrono::steady_clock;
+
+struct GatedServer::Connection {
+    int fd;
+    std::atomic<std::size_t>& open;
+    std::string buf;     ///< bytes read from the socket
+    std::size_t pos = 0; ///< of which the request thread consumed these
+    std::size_t served = 0;
+    Clock::time_point deadline{};
+
+    Connection(int f, std::atomic<std::size_t>& o) : fd(f), open(o) { ++open; }
+    ~Connection() {
+        ::shutdown(fd, SHUT_RDWR);
+        ::close(fd);
+        --open;
+    }
+    Connection(const Connection&) = delete;
+    Connection& operator=(const Connection&) = delete;
+
+    std::string_view pending() const { return std::string_view(buf).substr(pos); }
+    bool head_complete() const {
+        const auto p = pending();
+        return p.find("\r\n\r\n") != std::string_view::npos ||
+               p.find("\n\n") != std::string_view::npos;
+    }
+    void compact() {
+        buf.erase(0, pos);
+        pos = 0;
+    }
+};
+
+namespace {
+
+int remaining_ms(Clock::time_point deadline) {
+    const auto ms =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+    return ms <= 0 ? 0 : static_cast<int>(std::min<long long>(ms, INT_MAX));
+}
+
+/// Waits until `fd` is ready for `events` (or has an error the next call reports).
+bool wait_for(int fd, short events, Clock::time_point deadline) {
+    for (;;) {
+        pollfd p{fd, events, 0};
+        const int n = ::poll(&p, 1, remaining_ms(deadline));
+        if (n > 0) return true;
+        if (n == 0 || errno != EINTR) return false;
+    }
+}
+
+void address_of(int fd, bool peer, std::string& ip, int& port) {
+    sockaddr_storage a{};
+    socklen_t len = sizeof a;
+    auto* sa = reinterpret_cast<sockaddr*>(&a);
+    if ((peer ? ::getpeername(fd, sa, &len) : ::getsockname(fd, sa, &len)) != 0) return;
+    char text[INET6_ADDRSTRLEN] = {};
+    if (a.ss_family == AF_INET) {
+        const auto* v4 = reinterpret_cast<sockaddr_in*>(&a);
+        ::inet_ntop(AF_INET, &v4->sin_addr, text, sizeof text);
+        port = ntohs(v4->sin_port);
+    } else if (a.ss_family == AF_INET6) {
+        const auto* v6 = reinterpret_cast<sockaddr_in6*>(&a);
+        ::inet_ntop(AF_INET6, &v6->sin6_addr, text, sizeof text);
+        port = ntohs(v6->sin6_port);
+    }
+    ip = text;
+}
+
+/// An answer written by the gate itself (no request thread), then the connection is closed.
+void refuse(int fd, int status, const char* reason, const std::string& code,
+            const std::string& message) {
+    const std::string body = error_json(code, message).dump();
+    const std::string text =
+        "HTTP/1.1 " + std::to_string(status) + " " + reason +
+        "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
+        "\r\nConnection: close\r\n\r\n" + body;
+    // best effort: the socket is non-blocking and the answer fits its send buffer
+    [[maybe_unused]] const auto n = ::send(fd, text.data(), text.size(), MSG_NOSIGNAL);
+    // A FIN after the answer, and what the client sent read away: closing a socket with unread
+    // bytes resets the connection, and a reset can drop the answer before the client reads it.
+    ::shutdown(fd, SHUT_WR);
+    char sink[4096];
+    while (::recv(fd, sink, sizeof sink, MSG_DONTWAIT) > 0) {
+    }
+}
+
+/// The accept thread only hands sockets to the gate, so no task queue sits between them.
+class InlineQueue final : public httplib::TaskQueue {
+  public:
+    void enqueue(std::function<void()> fn) override { fn(); }
+    void shutdown() override {}
+};
+
+/// One request's reads and writes: first what the gate read, then the socket, each within
+/// the request's deadline.
+class ConnectionStream final : public httplib::Stream {
+  public:
+    ConnectionStream(GatedServer::Connection& c, Clock::time_point deadline)
+        : c_(c), deadline_(deadline) {}
+
+    bool is_readable() const override {
+        return !c_.pending().empty() || wait_for(c_.fd, POLLIN, deadline_);
+    }
+    bool is_writable() const override { return wait_for(c_.fd, POLLOUT, deadline_); }
+
+    ssize_t read(char* ptr, size_t size) override {
+        if (c_.pos < c_.buf.size()) {
+            const std::size_t n = std::min(size, c_.buf.size() - c_.pos);
+            std::memcpy(ptr, c_.buf.data() + c_.pos, n);
+            c_.pos += n;
+            return static_cast<ssize_t>(n);
+        }
+        for (;;) {
+            const ssize_t n = ::recv(c_.fd, ptr, size, 0);
+            if (n >= 0) return n;
+            if (errno == EINTR) continue;
+            if ((errno != EAGAIN && errno != EWOULDBLOCK) || !wait_for(c_.fd, POLLIN, deadline_))
+                return -1;
+        }
+    }
+
+    ssize_t write(const char* ptr, size_t size) override {
+        std::size_t done = 0;
+        while (done < size) {
+            const ssize_t n = ::send(c_.fd, ptr + done, size - done, MSG_NOSIGNAL);
+            if (n > 0) {
+                done += static_cast<std::size_t>(n);
+            } else if (n < 0 && errno == EINTR) {
+                continue;
+            } else if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK) &&
+                       wait_for(c_.fd, POLLOUT, deadline_)) {
+                continue;
+            } else {
+                return -1;
+            }
+        }
+        return static_cast<ssize_t>(size);
+    }
+
+    void get_remote_ip_and_port(std::string& ip, int& port) const override {
+        address_of(c_.fd, true, ip, port);
+    }
+    void get_local_ip_and_port(std::string& ip, int& port) const override {
+        address_of(c_.fd, false, ip, port);
+    }
+    socket_t socket() const override { return c_.fd; }
+
+  private:
+    GatedServer::Connection& c_;
+    Clock::time_point deadline_;
+};
+
+} // namespace
+
+GatedServer::GatedServer(GateOptions options) : options_(options) {
+    if (::pipe2(wake_, O_CLOEXEC | O_NONBLOCK) != 0)
+        throw std::runtime_error(std::string("cannot make the gate's pipe: ") +
+                                 std::strerror(errno));
+    workers_ = std::make_unique<httplib::ThreadPool>(std::max(1, options_.request_threads));
+    new_task_queue = [] { return new InlineQueue; };
+    // The library's default adds SO_REUSEPORT: a second server on the port would then start
+    // and the kernel would split the connections between the two.
+    set_socket_options([](socket_t s) {
+        int yes = 1;
+        ::setsockopt(s, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    });
+    gate_ = std::thread([this] { gate_loop(); });
+}
+
+GatedServer::~GatedServer() {
+    shut_down();
+    ::close(wake_[0]);
+    ::close(wake_[1]);
+}
+
+int GatedServer::bind_exclusive(const std::string& host, int port) {
+    const int bound = port == 0 ? bind_to_any_port(host) : (bind_to_port(host, port) ? port : -1);
+    if (bound < 0) return -1;
+    ::listen(svr_sock_, options_.backlog); // the library listened with a backlog of 5
+    return bound;
+}
+
+bool GatedServer::bound_to_loopback() const {
+    sockaddr_storage a{};
+    socklen_t len = sizeof a;
+    if (::getsockname(svr_sock_, reinterpret_cast<sockaddr*>(&a), &len) != 0) return false;
+    if (a.ss_family == AF_INET)
+        return (ntohl(reinterpret_cast<sockaddr_in*>(&a)->sin_addr.s_addr) >> 24) == 127;
+    if (a.ss_family != AF_INET6) return false;
+    const in6_addr& v6 = reinterpret_cast<sockaddr_in6*>(&a)->sin6_addr;
+    return IN6_IS_ADDR_LOOPBACK(&v6) || (IN6_IS_ADDR_V4MAPPED(&v6) && v6.s6_addr[12] == 127);
+}
+
+void GatedServer::shut_down() {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (stopping_) return;
+        stopping_ = true;
+    }
+    stop();
+    [[maybe_unused]] const auto n = ::write(wake_[1], "x", 1);
+    if (gate_.joinable()) gate_.join();
+    workers_->shutdown(); // the requests in flight finish
+    inbox_.clear();
+}
+
+bool GatedServer::process_and_close_socket(socket_t sock) {
+    ::fcntl(sock, F_SETFL, ::fcntl(sock, F_GETFL) | O_NONBLOCK);
+    if (open_.load() >= options_.max_connections) {
+        refuse(sock, 503, "Service Unavailable", "unavailable",
+               "the server has " + std::to_string(options_.max_connections) +
+                   " connections open, its limit; retry later");
+        ::close(sock);
+        return true;
+    }
+    auto c = std::make_shared<Connection>(sock, open_);
+    c->deadline = Clock::now() + options_.head_timeout;
+    hand_back(std::move(c));
+    return true;
+}
+
+void GatedServer::hand_back(std::shared_ptr<Connection> c) {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (stopping_) return; // c closes
+        inbox_.push_back(std::move(c));
+    }
+    [[maybe_unused]] const auto n = ::write(wake_[1], "x", 1);
+}
+
+void GatedServer::serve(std::shared_ptr<Connection> c) {
+    ConnectionStream stream(*c, Clock::now() + options_.request_timeout);
+    bool last = ++c->served >= options_.keep_alive_requests;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        last = last || stopping_;
+    }
+    bool closed = false;
+    const bool ok = process_request(stream, last, closed, nullptr);
+    if (!ok || last || closed) return; // c closes
+    c->compact();
+    c->deadline = Clock::now() + options_.head_timeout;
+    hand_back(std::move(c));
+}
+
+void GatedServer::gate_loop() {
+    std::vector<std::shared_ptr<Connection>> waiting;
+    std::vector<pollfd> fds;
+    char chunk[4096];
+    const auto dispatch = [this](std::shared_ptr<Connection>& c) {
+        workers_->enqueue([this, c] { serve(c); });
+        c.reset();
+    };
+    for (;;) {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (stopping_) break;
+            for (auto& c : inbox_) waiting.push_back(std::move(c));
+            inbox_.clear();
+        }
+        const auto now = Clock::now();
+        auto next = now + std::chrono::seconds(1);
+        for (auto& c : waiting) {
+            if (c->head_complete()) { // a returned connection holding the next request
+                dispatch(c);
+            } else if (c->deadline <= now) {
+                if (!c->pending().empty())
+                    refuse(c->fd, 408, "Request Timeout", "request_timeout",
+                           "the request head did not arrive within " +
+                               std::to_string(options_.head_timeout.count()) + " ms");
+                c.reset();
+            } else {
+                next = std::min(next, c->deadline);
+            }
+        }
+        std::erase(waiting, nullptr);
+        fds.assign(1, pollfd{wake_[0], POLLIN, 0});
+        for (const auto& c : waiting) fds.push_back({c->fd, POLLIN, 0});
+        if (::poll(fds.data(), fds.size(), remaining_ms(next) + 1) < 0 && errno != EINTR) break;
+        if (fds[0].revents)
+            while (::read(wake_[0], chunk, sizeof chunk) > 0) {
+            }
+        for (std::size_t k = 1; k < fds.size(); ++k) {
+            if (!fds[k].revents) continue;
+            auto& c = waiting[k - 1];
+            bool gone = false;
+            while (c->pending().size() <= options_.max_head_bytes) {
+                const ssize_t n = ::recv(c->fd, chunk, sizeof chunk, 0);
+                if (n > 0) {
+                    c->buf.append(chunk, static_cast<std::size_t>(n));
+                    continue;
+                }
+                gone = n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR);
+                if (n < 0 && errno == EINTR) continue;
+                break;
+            }
+            if (c->head_complete()) {
+                dispatch(c);
+            } else if (gone) {
+                c.reset();
+            } else if (c->pending().size() > options_.max_head_bytes) {
+                refuse(c->fd, 431, "Request Header Fields Too Large", "header_too_large",
+                       "the request head is over " + std::to_string(options_.max_head_bytes) +
+                           " bytes");
+                c.reset();
+            }
+        }
+        std::erase(waiting, nullptr);
+    }
+}
+
+} // namespace vsl::service
