@@ -3,6 +3,7 @@
 #include "jobs/spec.hpp"
 #include "service/http/api_handlers.hpp"
 #include "service/http/auth.hpp"
+#include "service/http/request_guard.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -79,7 +80,7 @@ Response Api::Handlers::index(const Request&) const {
 }
 
 Api::Api(ApiOptions options)
-    : options_(std::move(options)), stores_(options_.db_path),
+    : options_(std::move(options)), session_(random_hex(32)), stores_(options_.db_path),
       handlers_(std::make_unique<Handlers>(Handlers{options_, stores_})) {
     Handlers& h = *handlers_;
     auto add = [&](std::string method, std::string pattern,
@@ -111,19 +112,44 @@ Api::Api(ApiOptions options)
 
 Api::~Api() = default;
 
+void Api::guard(const Route& route, const Request& r) const {
+    if (!options_.token) check_loopback_host_header(r); // the DNS rebinding of a page
+    if (!route.write) return;
+    check_same_origin(r);
+    if (route.method == "POST")
+        check_content_type(r, route.pattern == "/api/references" ? "text/csv" : "application/json");
+    if (!options_.token) return;
+    const std::string auth = r.header("Authorization").value_or("");
+    const std::string prefix = "Bearer ";
+    if (auth.rfind(prefix, 0) == 0 &&
+        constant_time_equal(auth.substr(prefix.size()), *options_.token))
+        return;
+    const auto cookie = cookie_value(r, session_cookie);
+    if (cookie && constant_time_equal(*cookie, session_)) return;
+    throw ApiError(401, "unauthorized",
+                   "this server is not on a loopback address: write requests need "
+                   "'Authorization: Bearer <token>' (the token is in the file " +
+                       token_path(options_.db_path) +
+                       " on the server), or the page opened from the URL the service printed");
+}
+
 Response Api::handle(const Request& request) const {
-    Response res = router_.dispatch(request, [this](const Route& route, const Request& r) {
-        if (!route.write || !options_.token) return;
-        const std::string auth = r.header("Authorization").value_or("");
-        const std::string prefix = "Bearer ";
-        if (auth.rfind(prefix, 0) != 0 ||
-            !constant_time_equal(auth.substr(prefix.size()), *options_.token))
-            throw ApiError(401, "unauthorized",
-                           "this server is not on a loopback address: write requests need "
-                           "'Authorization: Bearer <token>' (the token is in the file " +
-                               token_path(options_.db_path) + " on the server)");
-    });
+    Response res = router_.dispatch(
+        request, [this](const Route& route, const Request& r) { guard(route, r); });
     if (res.status == 401) res.headers["WWW-Authenticate"] = "Bearer";
+    return res;
+}
+
+std::optional<Response> Api::session_login(const Request& r) const {
+    const auto given = r.query_value("token");
+    if (r.method != "GET" || !given || !options_.token) return std::nullopt;
+    if (!constant_time_equal(*given, *options_.token))
+        return error_response(401, "unauthorized", "the token in the URL is not this service's");
+    Response res = text_response(303, "text/plain; charset=utf-8", "signed in\n");
+    res.headers["Location"] = r.path;
+    res.headers["Set-Cookie"] =
+        std::string(session_cookie) + "=" + session_ + "; HttpOnly; SameSite=Strict; Path=/";
+    res.headers["Cache-Control"] = "no-store";
     return res;
 }
 

@@ -14,6 +14,7 @@
 namespace vsl::service {
 
 inline constexpr const char* service_version = "0.1.0";
+inline constexpr const char* session_cookie = "vsl_session";
 
 struct ApiOptions {
     std::string db_path = "vsl.db";
@@ -41,12 +42,20 @@ class Api {
 
     /// Answers one request; never throws (failures come back in the one error shape).
     Response handle(const Request& request) const;
+    /// A GET carrying ?token=TOKEN (the URL `vsl serve` prints when it needs the token): a 303
+    /// to the same path that sets the session cookie (HttpOnly, SameSite=Strict), or a 401 for
+    /// a wrong token. std::nullopt for any other request.
+    std::optional<Response> session_login(const Request& request) const;
     const Router& router() const noexcept { return router_; }
     const ApiOptions& options() const noexcept { return options_; }
 
   private:
     struct Handlers;
+    /// The auth check, the media type and origin checks of a route.
+    void guard(const Route& route, const Request& r) const;
+
     ApiOptions options_;
+    std::string session_; ///< the session cookie's value (random, of this process)
     mutable StorePool stores_;
     std::unique_ptr<Handlers> handlers_;
     Router router_;

@@ -1,5 +1,10 @@
 #include "service/http/auth.hpp"
 
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -12,15 +17,49 @@
 
 namespace vsl::service {
 
+namespace {
+
+bool loopback(const sockaddr* sa) {
+    if (sa->sa_family == AF_INET)
+        return (ntohl(reinterpret_cast<const sockaddr_in*>(sa)->sin_addr.s_addr) >> 24) == 127;
+    if (sa->sa_family != AF_INET6) return false;
+    const in6_addr& a = reinterpret_cast<const sockaddr_in6*>(sa)->sin6_addr;
+    return IN6_IS_ADDR_LOOPBACK(&a) || (IN6_IS_ADDR_V4MAPPED(&a) && a.s6_addr[12] == 127);
+}
+
+/// Whether every address of `host` is loopback; false when it resolves to none.
+bool resolves_to_loopback(const std::string& host, int flags) {
+    addrinfo hints{};
+    hints.ai_family = AF_UNSPEC;
+    hints.ai_socktype = SOCK_STREAM;
+    hints.ai_flags = flags;
+    addrinfo* list = nullptr;
+    if (::getaddrinfo(host.c_str(), nullptr, &hints, &list) != 0 || !list) return false;
+    bool all = true;
+    for (const addrinfo* a = list; a; a = a->ai_next) all = all && loopback(a->ai_addr);
+    ::freeaddrinfo(list);
+    return all;
+}
+
+std::string unbracket(const std::string& host) {
+    return host.size() > 2 && host.front() == '[' && host.back() == ']'
+               ? host.substr(1, host.size() - 2)
+               : host;
+}
+
+} // namespace
+
 bool is_loopback_host(const std::string& host) {
-    return host == "localhost" || host == "::1" || host == "[::1]" || host.rfind("127.", 0) == 0;
+    return !host.empty() && resolves_to_loopback(unbracket(host), AI_PASSIVE);
+}
+
+bool is_loopback_address(const std::string& text) {
+    return !text.empty() && resolves_to_loopback(unbracket(text), AI_NUMERICHOST);
 }
 
 std::string token_path(const std::string& db_path) {
     return db_path + ".token";
 }
-
-namespace {
 
 std::string random_hex(std::size_t bytes) {
     std::string raw(bytes, '\0');
@@ -37,6 +76,8 @@ std::string random_hex(std::size_t bytes) {
     }
     return hex;
 }
+
+namespace {
 
 std::string read_token(const std::string& path) {
     std::ifstream in(path);

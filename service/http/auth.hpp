@@ -6,8 +6,14 @@
 
 namespace vsl::service {
 
-/// 127.0.0.0/8, ::1 and "localhost".
+/// Every address `host` resolves to (as the server's bind resolves it) is a loopback one:
+/// decided by the addresses, not the text, so "127.evil.example" is not loopback.
 bool is_loopback_host(const std::string& host);
+/// `text` is a numeric IPv4 or IPv6 address in 127.0.0.0/8, ::1 or ::ffff:127.x (no lookup).
+bool is_loopback_address(const std::string& text);
+
+/// 32 random bytes as hex (the token, a session).
+std::string random_hex(std::size_t bytes);
 
 /// The token file of a database: "<db_path>.token".
 std::string token_path(const std::string& db_path);

@@ -23,6 +23,7 @@ struct Request {
     Headers headers{};
     std::string body{};
     std::string remote_addr{};
+    std::string local_addr{}; ///< the server's end of the connection
     /// Filled by the router from "{name}" segments of the route's pattern.
     std::map<std::string, std::string> path_params{};
 
