@@ -19,22 +19,25 @@ Response Api::Handlers::submit_campaign(const Request& r) const {
         if (spec["executor"].is_string()) check_executor(spec["executor"].get<std::string>());
     }
     auto store = stores.acquire();
-    std::vector<Problem> problems;
-    const jobs::CampaignPlan plan = check_campaign(*store, spec, problems);
-    if (!problems.empty()) throw invalid_spec("campaign", problems);
-    if (dry_run)
-        return json_response(200, {{"valid", true},
-                                   {"kind", jobs::to_string(plan.kind)},
-                                   {"jobs", plan.jobs.size()},
-                                   {"spec", plan.canonical}});
-    const QueuedCampaign q = queue_campaign(*store, plan);
-    Response res = json_response(201, {{"id", q.id},
+    const auto submit = [&] {
+        std::vector<Problem> problems;
+        const jobs::CampaignPlan plan = check_campaign(*store, spec, problems);
+        if (!problems.empty()) throw invalid_spec("campaign", problems);
+        if (dry_run)
+            return json_response(200, {{"valid", true},
                                        {"kind", jobs::to_string(plan.kind)},
-                                       {"state", "queued"},
-                                       {"jobs", q.jobs},
+                                       {"jobs", plan.jobs.size()},
                                        {"spec", plan.canonical}});
-    res.headers["Location"] = "/api/campaigns/" + std::to_string(q.id);
-    return res;
+        const QueuedCampaign q = queue_campaign(*store, plan);
+        Response res = json_response(201, {{"id", q.id},
+                                           {"kind", jobs::to_string(plan.kind)},
+                                           {"state", "queued"},
+                                           {"jobs", q.jobs},
+                                           {"spec", plan.canonical}});
+        res.headers["Location"] = "/api/campaigns/" + std::to_string(q.id);
+        return res;
+    };
+    return dry_run ? submit() : idempotent(*store, r, "POST /api/campaigns", submit);
 }
 
 Response Api::Handlers::list_campaigns(const Request& r) const {

@@ -34,6 +34,12 @@ ApiError invalid_spec(const std::string& what, const std::vector<Problem>& probl
 db::CampaignRow require_campaign(db::Store& store, std::int64_t id);
 db::JobRow require_job(db::Store& store, std::int64_t id);
 void check_body_size(const Request& r, std::size_t limit);
+/// Answers a request that carries an Idempotency-Key once: the first time `make` runs (with
+/// its writes and the stored answer in one transaction on `store`), a retry with the same key
+/// gets the first answer again (header Idempotent-Replayed: true), and the key on another
+/// request a 422. Without the header, just `make`.
+Response idempotent(db::Store& store, const Request& r, const std::string& route,
+                    const std::function<Response()>& make);
 /// Columns `wanted` must all be in `have`; ApiError naming `field` otherwise.
 void check_columns(const std::vector<std::string>& have, const std::vector<std::string>& wanted,
                    const std::vector<std::string>& fields, const std::string& what);

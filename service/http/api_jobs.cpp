@@ -22,23 +22,26 @@ Response Api::Handlers::submit_job(const Request& r) const {
     check_executor(executor);
     const json spec = body_json(r);
     auto store = stores.acquire();
-    std::vector<Problem> problems;
-    Submission s = check_submission(*store, spec, problems);
-    s.executor = executor;
-    if (!problems.empty()) throw invalid_spec("job", problems);
-    if (dry_run)
-        return json_response(200, {{"valid", true},
-                                   {"kind", s.spec.kind},
-                                   {"executor", s.executor},
-                                   {"spec", s.canonical}});
-    const std::int64_t id = queue_job(*store, s, priority);
-    Response res = json_response(201, {{"id", id},
-                                       {"state", "queued"},
+    const auto submit = [&] {
+        std::vector<Problem> problems;
+        Submission s = check_submission(*store, spec, problems);
+        s.executor = executor;
+        if (!problems.empty()) throw invalid_spec("job", problems);
+        if (dry_run)
+            return json_response(200, {{"valid", true},
                                        {"kind", s.spec.kind},
                                        {"executor", s.executor},
                                        {"spec", s.canonical}});
-    res.headers["Location"] = "/api/jobs/" + std::to_string(id);
-    return res;
+        const std::int64_t id = queue_job(*store, s, priority);
+        Response res = json_response(201, {{"id", id},
+                                           {"state", "queued"},
+                                           {"kind", s.spec.kind},
+                                           {"executor", s.executor},
+                                           {"spec", s.canonical}});
+        res.headers["Location"] = "/api/jobs/" + std::to_string(id);
+        return res;
+    };
+    return dry_run ? submit() : idempotent(*store, r, "POST /api/jobs", submit);
 }
 
 Response Api::Handlers::list_jobs(const Request& r) const {

@@ -2,6 +2,7 @@
 // test "the OpenAPI document lists every route and only those" in tests/service/test_api.cpp
 // checks that it and the router list the same routes.
 #include "service/http/api.hpp"
+#include "service/http/openapi_contract.hpp"
 
 namespace vsl::service {
 
@@ -249,7 +250,6 @@ constexpr const char* openapi_text = R"json(
     "responses": {
       "Error": {"description": "The one error shape", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Error"}}}}
     },
-    "securitySchemes": {"bearer": {"type": "http", "scheme": "bearer"}},
     "schemas": {
       "Error": {
         "type": "object", "required": ["error"],
@@ -310,7 +310,11 @@ constexpr const char* openapi_text = R"json(
 } // namespace
 
 const nlohmann::json& openapi_document() {
-    static const nlohmann::json doc = nlohmann::json::parse(openapi_text);
+    static const nlohmann::json doc = [] {
+        auto d = nlohmann::json::parse(openapi_text);
+        complete_contract(d);
+        return d;
+    }();
     return doc;
 }
 
