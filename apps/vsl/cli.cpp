@@ -35,14 +35,16 @@ usage:
                                        their baselines: a table of every drift, exit 1 on drift,
                                        2 on a suite error; --update records the baselines
   vsl serve [--db PATH] [--host 127.0.0.1] [--port 8080] [--workers K] [--web DIR]
-            [--progress-ms 1000]
+            [--progress-ms 1000] [--require-token]
             [--executor local|slurm] [--slurm-dir DIR] [--slurm-partition P]
             [--slurm-account A] [--slurm-time T] [--slurm-cpus N] [--slurm-sbatch "OPTS"]
             [--slurm-vsl PATH]
                                        the batch service: REST API + K worker processes, and
                                        with --executor slurm (or any --slurm-*) jobs run as
                                        tasks of Slurm job arrays; a worker writes a running
-                                       job's progress every --progress-ms
+                                       job's progress every --progress-ms; off loopback
+                                       (or with --require-token) writes need the token, and
+                                       the URL it prints once signs the page in
   vsl demo [--db PATH] [--port 8080] [--workers K] [--no-serve]
                                        serve, submit a small drained test through the API,
                                        print its q-eps1 curve, keep serving (Ctrl-C stops)
@@ -82,7 +84,7 @@ int cli_main(int argc, char** argv) {
                            {"db", "host", "port", "workers", "web", "port-file", "progress-ms",
                             "executor", "slurm-dir", "slurm-partition", "slurm-account",
                             "slurm-time", "slurm-cpus", "slurm-sbatch", "slurm-vsl"},
-                           {}));
+                           {"require-token"}));
         if (cmd == "demo")
             return cmd_demo(parse_args(
                 argc, argv, 2, {"db", "host", "port", "workers", "web", "port-file", "progress-ms"},

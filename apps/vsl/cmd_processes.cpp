@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdint>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace vsl::cli {
@@ -15,6 +16,7 @@ namespace vsl::cli {
 using namespace vsl::service; // the worker loop and the Slurm task
 
 int cmd_worker(const Args& a) {
+    ::umask(077); // its checkpoints and results are the owner's only, as the database is
     WorkerOptions o;
     o.db_path = a.get("db", "vsl.db");
     o.name = a.get("name", "");
@@ -31,6 +33,7 @@ int cmd_worker(const Args& a) {
 }
 
 int cmd_task(const Args& a) {
+    ::umask(077); // the job folder's results and checkpoints: the owner's only
     if (a.positional.size() != 1) throw UsageError("task needs one job folder");
     spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e [task " + std::to_string(::getpid()) + "] %l: %v");
     struct sigaction sa {};

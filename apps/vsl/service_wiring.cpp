@@ -7,6 +7,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <sys/stat.h>
+
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -53,6 +56,15 @@ std::string find_web_dir(const Args& a) {
     return {};
 }
 
+/// The database and its WAL files as the token file: the owner's only (an older vsl made them
+/// 0644).
+void restrict_to_owner(const std::string& db_path) {
+    for (const char* suffix : {"", "-wal", "-shm"}) {
+        std::error_code ec;
+        fs::permissions(db_path + suffix, fs::perms::owner_read | fs::perms::owner_write, ec);
+    }
+}
+
 } // namespace
 
 Service::Service(const Args& a, int default_port) {
@@ -63,10 +75,15 @@ Service::Service(const Args& a, int default_port) {
     const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     const int workers = int_option(a, "workers", cores, 0, 256);
     const int port_wanted = int_option(a, "port", default_port, 0, 65535);
+    // What the service and its workers create (checkpoints, job folders, the database's WAL)
+    // is for this user only, as the token is.
+    ::umask(077);
     { db::Store migrate(db_path); } // create / migrate once, up front
+    restrict_to_owner(db_path);
     const std::string token_file = token_path(db_path);
     const std::string t = load_or_create_token(token_file);
-    if (!is_loopback_host(host)) token = t;
+    // --require-token treats a loopback bind as remote (tests of the page off loopback).
+    if (!is_loopback_host(host) || a.has("require-token")) token = t;
 
     ApiOptions ao;
     ao.db_path = db_path;
@@ -92,6 +109,10 @@ Service::Service(const Args& a, int default_port) {
     so.web_dir = find_web_dir(a);
     http = std::make_unique<HttpServer>(*api, so);
     port = http->bind(); // fails before any worker starts when the port is taken
+    if (!token && !http->bound_to_loopback())
+        throw std::runtime_error("'" + host +
+                                 "' resolved to a loopback address but the bound "
+                                 "socket is not one; refusing to serve without the token");
     supervisor->start(); // requeues the jobs of workers that are gone, then starts K
     if (slurm) slurm->start();
     http->start();
@@ -99,10 +120,17 @@ Service::Service(const Args& a, int default_port) {
     spdlog::info("serving http://{}:{} (database {}, {} worker{}{}{}{})", host, port, db_path,
                  workers, workers == 1 ? "" : "s", slurm ? ", Slurm executor" : "",
                  so.web_dir.empty() ? "" : ", web page from ", so.web_dir);
-    if (token)
+    if (token) {
         spdlog::info("bound beyond loopback: write requests need 'Authorization: Bearer "
                      "<token>' with the token in {}",
                      token_file);
+        // Printed once, as notebook servers do: opening it trades the token for a cookie.
+        std::fprintf(stderr, "open the page at http://%s:%d/?token=%s\n",
+                     client_host().find(':') != std::string::npos
+                         ? ("[" + client_host() + "]").c_str()
+                         : client_host().c_str(),
+                     port, t.c_str());
+    }
 }
 
 void Service::stop() {
