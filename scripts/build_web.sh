@@ -18,6 +18,7 @@ install_locked() {
 
 install_locked web
 install_locked tests/web
+install_locked tests/service/openapi # redocly, the OpenAPI document's lint (ctest service:openapi_lint)
 mkdir -p web/vendor
 cp -u web/node_modules/chart.js/dist/chart.umd.min.js web/vendor/chart.umd.min.js
 cp -u web/node_modules/chart.js/LICENSE.md web/vendor/chart.js.LICENSE.md

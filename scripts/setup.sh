@@ -4,6 +4,7 @@ set -euo pipefail
 pkgs=(build-essential cmake pkg-config libeigen3-dev libsqlite3-dev libcpp-httplib-dev
       nlohmann-json3-dev libspdlog-dev catch2 libomp-dev sqlite3
       clang libclang-rt-14-dev curl   # clang + compiler-rt: the libFuzzer tests; curl: scripts
+      python3-jsonschema              # the OpenAPI document against the example specs (tests/)
       chromium fonts-dejavu-core)     # the web page's end-to-end test (headless, tests/web)
 # The web page's npm packages need node and npm; Debian's are enough (node 18), but a node that
 # is already on the PATH (another version, from elsewhere) is used as it is.

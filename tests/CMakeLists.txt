@@ -1,13 +1,16 @@
 # One Catch2 executable per layer folder: tests/<layer>/*.cpp -> vsl_<layer>_tests, linked to the
 # layer's library. Test cases tagged [long] get the ctest label "long" (excluded by default).
 function(vsl_layer_tests layer)
-    file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
+    # one folder down too: tests/service/abuse/ (issue 22's probes against the real server)
+    file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp
+         ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*/*.cpp)
     if(NOT sources)
         return()
     endif()
     add_executable(vsl_${layer}_tests ${CMAKE_CURRENT_SOURCE_DIR}/catch_main.cpp ${sources})
     target_link_libraries(vsl_${layer}_tests PRIVATE ${ARGN} Catch2::Catch2)
-    target_include_directories(vsl_${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_include_directories(vsl_${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                                                         ${CMAKE_CURRENT_SOURCE_DIR}/${layer})
     catch_discover_tests(vsl_${layer}_tests TEST_SPEC "~[long]" TEST_PREFIX "${layer}:")
     catch_discover_tests(vsl_${layer}_tests TEST_SPEC "[long]" TEST_PREFIX "${layer}:"
                          PROPERTIES LABELS long)
@@ -40,6 +43,23 @@ if(TARGET vsl_service)
                          PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
 
+# The served OpenAPI document against the docs' and the suite's example specs (issue 22), with
+# Debian's python3-jsonschema (scripts/setup.sh installs it): /usr/bin/python3, as that is
+# where the Debian package is, whatever python3 comes first on the PATH.
+if(TARGET vsl_service)
+    add_test(NAME service:openapi_schemas
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/service/openapi/check_schemas.py
+                     $<TARGET_FILE:vsl> ${PROJECT_SOURCE_DIR})
+    set_tests_properties(service:openapi_schemas PROPERTIES TIMEOUT 120)
+    # redocly lint (npm @redocly/cli, pinned in tests/service/openapi/, installed by
+    # scripts/build_web.sh); skipped (77) where it is not installed
+    add_test(NAME service:openapi_lint
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/service/openapi/check_schemas.py
+                     $<TARGET_FILE:vsl> ${PROJECT_SOURCE_DIR} --lint
+                     ${CMAKE_CURRENT_SOURCE_DIR}/service/openapi/node_modules/.bin/redocly)
+    set_tests_properties(service:openapi_lint PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
+
 # libFuzzer targets of the spec and reference-CSV parsers (label "fuzz").
 add_subdirectory(fuzz)
 
@@ -57,6 +77,15 @@ else()
              COMMAND sh -c "echo 'web:e2e: node is missing: bash scripts/setup.sh installs it'; exit 1")
 endif()
 set_tests_properties(web:e2e PROPERTIES LABELS web TIMEOUT 300)
+# The same off loopback: `vsl serve --require-token` treats its loopback bind as remote, and the
+# page signs in through the URL the service prints (a session cookie), as in the Docker setup.
+if(VSL_NODE)
+    add_test(NAME web:e2e_remote
+             COMMAND ${VSL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/e2e.mjs --vsl $<TARGET_FILE:vsl>
+                     --web ${PROJECT_SOURCE_DIR}/web --out ${PROJECT_BINARY_DIR}/e2e_remote
+                     --remote 1)
+    set_tests_properties(web:e2e_remote PROPERTIES LABELS web TIMEOUT 300)
+endif()
 
 # The project's regression suite (regress/suite): every scene against its committed baseline.
 add_test(NAME regress:suite COMMAND vsl regress ${PROJECT_SOURCE_DIR}/regress/suite)

@@ -1,6 +1,8 @@
 # libFuzzer targets (clang++ -fsanitize=fuzzer,address), run for a bounded time by ctest: the
-# job-spec parser (jobs/) and the reference-CSV parser (analysis/).
-# They are built with clang beside the main (gcc) build, straight from the sources they test.
+# job-spec parser (jobs/), the reference-CSV parser (analysis/), and the whole request path
+# below the socket (service/http/: Api::handle with its store).
+# They are built with clang beside the main (gcc) build, straight from the sources they test; the
+# request target compiles service/http/ so and links the layers below it from the gcc build.
 set(VSL_FUZZ_SECONDS 20 CACHE STRING "seconds each fuzz test runs under ctest")
 find_program(VSL_CLANGXX NAMES clang++ clang++-16 clang++-15 clang++-14)
 set(fuzz_ok FALSE)
@@ -26,14 +28,24 @@ else()
     endforeach()
     set(fuzz_spec_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_spec.cpp
         ${PROJECT_SOURCE_DIR}/jobs/spec.cpp ${PROJECT_SOURCE_DIR}/jobs/spec_reader.cpp
-        ${PROJECT_SOURCE_DIR}/engine/psd.cpp ${PROJECT_SOURCE_DIR}/engine/contact_params.cpp)
+        ${PROJECT_SOURCE_DIR}/engine/psd.cpp ${PROJECT_SOURCE_DIR}/engine/contact_params.cpp
+        ${PROJECT_SOURCE_DIR}/engine/packing_io.cpp)
     set(fuzz_csv_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_csv.cpp
         ${PROJECT_SOURCE_DIR}/analysis/reference_csv.cpp)
-    foreach(target spec csv)
+    # the request path: service/http/ without the socket edge (http_server, gated_server)
+    file(GLOB http_sources ${PROJECT_SOURCE_DIR}/service/http/*.cpp)
+    list(FILTER http_sources EXCLUDE REGEX "(http_server|gated_server)\\.cpp$")
+    set(fuzz_request_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_request.cpp ${http_sources})
+    set(fuzz_request_libs $<TARGET_FILE:vsl_service> $<TARGET_FILE:vsl_analysis>
+        $<TARGET_FILE:vsl_jobs> $<TARGET_FILE:vsl_db> $<TARGET_FILE:vsl_engine>
+        -lsqlite3 -lspdlog -lfmt -lgomp -lpthread)
+    set(fuzz_request_depends vsl_service vsl_analysis vsl_jobs vsl_db vsl_engine)
+    foreach(target spec csv request)
         set(bin ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${target})
         add_custom_command(OUTPUT ${bin}
-            COMMAND ${VSL_CLANGXX} ${fuzz_flags} ${fuzz_${target}_sources} -o ${bin}
-            DEPENDS ${fuzz_${target}_sources}
+            COMMAND ${VSL_CLANGXX} ${fuzz_flags} -DSPDLOG_SHARED_LIB -DSPDLOG_COMPILED_LIB -DSPDLOG_FMT_EXTERNAL
+                    ${fuzz_${target}_sources} ${fuzz_${target}_libs} -o ${bin}
+            DEPENDS ${fuzz_${target}_sources} ${fuzz_${target}_depends}
                     ${PROJECT_SOURCE_DIR}/analysis/reference_csv.hpp ${PROJECT_SOURCE_DIR}/jobs/spec.hpp
                     ${PROJECT_SOURCE_DIR}/jobs/spec_reader.hpp
             COMMENT "Building libFuzzer target fuzz_${target} with clang"

@@ -24,6 +24,9 @@ Request req(std::string method, std::string path, std::map<std::string, std::str
     r.path = std::move(path);
     r.query = std::move(query);
     r.body = std::move(body);
+    // as a client of the documented API sends them (api.cpp refuses other media types)
+    if (r.method == "POST")
+        r.headers["Content-Type"] = r.path == "/api/references" ? "text/csv" : "application/json";
     return r;
 }
 

@@ -32,6 +32,12 @@ TEST_CASE("loopback hosts", "[service][auth]") {
     CHECK_FALSE(is_loopback_host("0.0.0.0"));
     CHECK_FALSE(is_loopback_host("192.168.1.4"));
     CHECK_FALSE(is_loopback_host("::"));
+    // decided by the resolved address: a name that starts like one is not loopback
+    CHECK_FALSE(is_loopback_host("127.evil.example"));
+    CHECK_FALSE(is_loopback_host(""));
+    CHECK(is_loopback_host("[::1]"));
+    CHECK(is_loopback_address("::ffff:127.0.0.1"));
+    CHECK_FALSE(is_loopback_address("localhost")); // a name, not an address
     CHECK(constant_time_equal("abc", "abc"));
     CHECK_FALSE(constant_time_equal("abc", "abd"));
     CHECK_FALSE(constant_time_equal("abc", "abcd"));

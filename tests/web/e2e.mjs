@@ -38,6 +38,9 @@ const args = Object.fromEntries(process.argv.slice(2).reduce((pairs, a, i, all) 
 const vslBin = path.resolve(args.vsl || path.join(root, 'build/vsl'));
 const webDir = path.resolve(args.web || path.join(root, 'web'));
 const outDir = path.resolve(args.out || path.join(root, 'build'));
+// --remote 1: the service as off loopback (--require-token): the page signs in through the URL
+// the service prints, whose token it trades for a session cookie, and then works unchanged.
+const remote = Boolean(args.remote);
 
 function fail(message) {
     console.error('web e2e: FAIL: ' + message);
@@ -75,7 +78,8 @@ async function startService() {
     const portFile = path.join(tmp, 'port');
     const serveLog = fs.openSync(path.join(tmp, 'serve.log'), 'w');
     server = spawn(vslBin, ['serve', '--db', path.join(tmp, 'e2e.db'), '--port', '0', '--port-file', portFile,
-        '--workers', '1', '--web', webDir], { stdio: ['ignore', serveLog, serveLog] });
+        '--workers', '1', '--web', webDir, ...(remote ? ['--require-token'] : [])],
+        { stdio: ['ignore', serveLog, serveLog] });
     for (let i = 0; i < 300; ++i) {
         if (server.exitCode !== null) break;
         const text = fs.existsSync(portFile) ? fs.readFileSync(portFile, 'utf8').trim() : '';
@@ -125,6 +129,11 @@ async function run() {
         check(await banner.isHidden(), `${when}: the page shows an error: ${await banner.textContent()}`);
     };
 
+    if (remote) {
+        const url = fs.readFileSync(path.join(tmp, 'serve.log'), 'utf8').match(/http:\/\/\S+\/\?token=\w+/);
+        check(url, 'the service printed no URL with its token');
+        await page.goto(url[0].replace(/^http:\/\/[^/]+/, base)); // 303 to / with the cookie
+    }
     await page.goto(base + '/#run');
     await page.waitForSelector('#job-form input[name="sample.generate.spheres"]');
     await checkClean('page load');
