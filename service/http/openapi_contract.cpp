@@ -100,6 +100,7 @@ void complete_contract(json& doc) {
               "A campaign spec; its jobs are job specs (JobSpec).");
     for (auto& [path, item] : doc["paths"].items())
         for (auto& [method, op] : item.items()) {
+            if (method == "parameters") continue; // the path's own, not an operation
             op["operationId"] = operation_id(method, path);
             add_answers(op, method, path);
         }

@@ -7,6 +7,7 @@
 #include <arpa/inet.h>
 #include <csignal>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/types.h>
 
@@ -104,6 +105,11 @@ class RawConnection {
     bool send(const std::string& bytes) {
         return ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) ==
                static_cast<ssize_t>(bytes.size());
+    }
+    /// The server has answered or closed (a read would not block).
+    bool answered_yet() const {
+        pollfd p{fd_, POLLIN, 0};
+        return ::poll(&p, 1, 0) > 0;
     }
     /// Everything until the server closes (or 30 s pass without a byte).
     std::string read_all() {

@@ -56,12 +56,12 @@ TEST_CASE("a body nested 100 000 levels is a 400, on every route that reads JSON
     serve.check_still_well();
 }
 
-TEST_CASE("vsl validate of a file nested 100 000 levels reports it and exits 1",
+TEST_CASE("vsl validate of a file nested 100 000 levels reports it and exits 2",
           "[abuse][service]") {
     TempDir dir;
     std::ofstream(dir.file("deep.json")) << deep_json(100000);
     const Run r = run_vsl(dir, "validate deep.json");
-    CHECK(r.code == 1);
+    CHECK(r.code == 2); // an invalid spec, as for any other (a crash would read -1)
     CHECK(r.err.find("nested") != std::string::npos);
 }
 

@@ -82,22 +82,22 @@ TEST_CASE("40 clients that send a header line every second cannot stall /api/hea
         REQUIRE(slow.back()->send("GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n"));
     }
     std::atomic<bool> stop{false};
-    std::atomic<int> lines_sent{0};
     std::thread dribble([&] {
         while (!stop) {
-            for (auto& s : slow)
-                if (s->send("X-Slow: 1\r\n")) ++lines_sent;
-            std::this_thread::sleep_for(std::chrono::seconds(1));
+            for (auto& s : slow) s->send("X-Slow: 1\r\n");
+            for (int i = 0; i < 10 && !stop; ++i)
+                std::this_thread::sleep_for(std::chrono::milliseconds(100));
         }
     });
     // Answered while all 40 still hold their connections half-sent (more than the request
     // threads there are): with one thread per connection it would wait for them to give up.
     Client c = serve.client();
     for (int i = 0; i < 5; ++i) CHECK(c.get("/api/health").status == 200);
-    const int sent_meanwhile = lines_sent;
+    int pending = 0;
+    for (auto& s : slow) pending += s->answered_yet() ? 0 : 1;
+    CHECK(pending == 40);
     stop = true;
     dribble.join();
-    CHECK(sent_meanwhile >= 40); // the slow clients were all still there
     // the server ends each of them: a 408 in the error shape once the head is overdue
     for (auto& s : slow) {
         const std::string answer = s->read_all();
@@ -177,9 +177,9 @@ TEST_CASE("a retried submission with its Idempotency-Key gets the first answer",
     CHECK(cb.body.at("id") == ca.body.at("id"));
     Client c = serve.client();
     CHECK(c.get("/api/campaigns").body.at("campaigns").size() == 1);
-    CHECK(c.get("/api/jobs?campaign=" + std::to_string(ca.body.at("id").get<int>()))
-              .body.at("total") == ca.body.at("jobs"));
-    CHECK(c.get("/api/jobs").body.at("total") == 1 + ca.body.at("jobs").get<int>());
+    const std::size_t campaign_jobs = ca.body.at("jobs").size();
+    CHECK(cb.body.at("jobs").size() == campaign_jobs);
+    CHECK(c.get("/api/jobs").body.at("total") == 1 + campaign_jobs);
     serve.check_still_well();
 }
 

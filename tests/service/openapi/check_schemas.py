@@ -119,6 +119,8 @@ for what, patch in [("misspelt field", {"axial_strain_mx": 0.05}),
 ids = []
 for path, item in doc["paths"].items():
     for method, op in item.items():
+        if method == "parameters":
+            continue
         ids.append(op.get("operationId"))
         if method in ("post", "delete") and {"bearer": []} not in op.get("security", []):
             fail(f"{method.upper()} {path} has no bearer security")
