@@ -34,6 +34,13 @@ ContactParams read_contact(SpecReader r) {
 
 /// A rate where 0 means "derived from the loading rate": 0 or a magnitude in [min_rate, hi].
 double read_rate(SpecReader& r, const std::string& key, double hi, double sign = 1) {
+    const nlohmann::json magnitude = sign > 0
+                                         ? nlohmann::json{{"minimum", min_rate}, {"maximum", hi}}
+                                         : nlohmann::json{{"minimum", -hi}, {"maximum", -min_rate}};
+    r.describe(key, {{"type", "number"},
+                     {"default", 0},
+                     {"anyOf", {{{"enum", {0}}}, magnitude}},
+                     {"description", "0: derived from the loading rate"}});
     const double x = r.number(key, 0, sign > 0 ? 0 : -hi, sign > 0 ? hi : 0);
     if (x != 0 && std::abs(x) < min_rate) {
         r.problem(key, "must be 0 (derived) or of magnitude at least " + std::to_string(min_rate));

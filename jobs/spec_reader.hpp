@@ -45,6 +45,9 @@ class SpecReader {
                               const nlohmann::json& schema = nlohmann::json::object());
     /// Records every field read from now on into `schema` (an object schema, filled in).
     void describe_into(nlohmann::json& schema);
+    /// Records `field` (merged with what other reads of it recorded) when describing; first
+    /// come, first kept: a rule the plain reads cannot say is described before they read.
+    void describe(const std::string& key, nlohmann::json field, bool required = false);
     void problem(const std::string& key, const std::string& message);
     /// Reports every field that no read asked for.
     void finish();
@@ -55,8 +58,6 @@ class SpecReader {
 
   private:
     const nlohmann::json* value(const std::string& key);
-    /// Records `field` (merged with what other reads of it recorded) when describing.
-    void describe(const std::string& key, nlohmann::json field, bool required = false);
     nlohmann::json j_;
     std::string path_;
     std::vector<Problem>* problems_;
