@@ -28,6 +28,7 @@ else()
     endforeach()
     set(fuzz_spec_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_spec.cpp
         ${PROJECT_SOURCE_DIR}/jobs/spec.cpp ${PROJECT_SOURCE_DIR}/jobs/spec_reader.cpp
+        ${PROJECT_SOURCE_DIR}/jobs/json_text.cpp
         ${PROJECT_SOURCE_DIR}/engine/psd.cpp ${PROJECT_SOURCE_DIR}/engine/contact_params.cpp
         ${PROJECT_SOURCE_DIR}/engine/packing_io.cpp)
     set(fuzz_csv_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_csv.cpp

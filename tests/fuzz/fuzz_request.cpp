@@ -72,8 +72,8 @@ void check(const vsl::service::Response& res) {
 } // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("vsl_fuzz_request_" + std::to_string(::getpid()));
+    const auto dir =
+        std::filesystem::temp_directory_path() / ("vsl_fuzz_request_" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     vsl::service::ApiOptions open;
     open.db_path = (dir / "open.db").string();
