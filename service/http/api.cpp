@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <mutex>
 
 namespace vsl::service {
 
@@ -133,9 +134,22 @@ void Api::guard(const Route& route, const Request& r) const {
                        " on the server), or the page opened from the URL the service printed");
 }
 
+namespace {
+
+/// The request threads' writes, one at a time: SQLite lets one connection write, and the others'
+/// busy handler sleeps (1, 2, 5 ... 100 ms, and again), so 32 threads that meet at the lock wait
+/// far longer than the writes take (up to 1.8 s in bench/service_load.sh). Reads take no lock.
+std::mutex write_routes;
+
+} // namespace
+
 Response Api::handle(const Request& request) const {
-    Response res = router_.dispatch(
-        request, [this](const Route& route, const Request& r) { guard(route, r); });
+    std::unique_lock<std::mutex> writing(write_routes, std::defer_lock);
+    Response res =
+        router_.dispatch(request, [this, &writing](const Route& route, const Request& r) {
+            guard(route, r);
+            if (route.write) writing.lock(); // after the checks: a refused request waits for none
+        });
     if (res.status == 401) res.headers["WWW-Authenticate"] = "Bearer";
     return res;
 }

@@ -175,7 +175,9 @@ GatedServer::GatedServer(GateOptions options) : options_(options) {
     if (::pipe2(wake_, O_CLOEXEC | O_NONBLOCK) != 0)
         throw std::runtime_error(std::string("cannot make the gate's pipe: ") +
                                  std::strerror(errno));
-    workers_ = std::make_unique<httplib::ThreadPool>(std::max(1, options_.request_threads));
+    const int half = std::max(1, options_.request_threads / 2);
+    readers_ = std::make_unique<httplib::ThreadPool>(half);
+    writers_ = std::make_unique<httplib::ThreadPool>(half);
     new_task_queue = [] { return new InlineQueue; };
     // The library's default adds SO_REUSEPORT: a second server on the port would then start
     // and the kernel would split the connections between the two.
@@ -219,7 +221,8 @@ void GatedServer::shut_down() {
     stop();
     [[maybe_unused]] const auto n = ::write(wake_[1], "x", 1);
     if (gate_.joinable()) gate_.join();
-    workers_->shutdown(); // the requests in flight finish
+    readers_->shutdown(); // the requests in flight finish
+    writers_->shutdown();
     inbox_.clear();
 }
 
@@ -267,7 +270,9 @@ void GatedServer::gate_loop() {
     std::vector<pollfd> fds;
     char chunk[4096];
     const auto dispatch = [this](std::shared_ptr<Connection>& c) {
-        workers_->enqueue([this, c] { serve(c); });
+        const auto head = c->pending();
+        const bool read = head.rfind("GET ", 0) == 0 || head.rfind("HEAD ", 0) == 0;
+        (read ? readers_ : writers_)->enqueue([this, c] { serve(c); });
         c.reset();
     };
     for (;;) {

@@ -21,7 +21,7 @@
 namespace vsl::service {
 
 struct GateOptions {
-    int request_threads = 32;
+    int request_threads = 32;          ///< half for reads, half for writes
     std::size_t max_connections = 512; ///< beyond this a new connection gets a 503 and is closed
     std::size_t max_head_bytes = 16 << 10;            ///< request line and headers
     std::chrono::milliseconds head_timeout{5000};     ///< a request head, or an idle keep-alive
@@ -56,7 +56,9 @@ class GatedServer : public httplib::Server {
 
     GateOptions options_;
     std::atomic<std::size_t> open_{0};
-    std::unique_ptr<httplib::ThreadPool> workers_;
+    /// Request threads for reads (GET, HEAD) and for the rest: writes wait for each other
+    /// (SQLite has one writer), and so never hold the threads a read needs.
+    std::unique_ptr<httplib::ThreadPool> readers_, writers_;
     int wake_[2] = {-1, -1}; ///< a pipe that interrupts the gate's poll()
     std::mutex mutex_;
     std::vector<std::shared_ptr<Connection>> inbox_; ///< new and returned, for the gate
