@@ -2,6 +2,8 @@
 # The API is then on http://127.0.0.1:8080; the database lives in the volume vsl-data.
 # Bound to 0.0.0.0 inside the container, write requests need the bearer token:
 #   docker compose -f docker/compose.yaml exec vsl cat /data/vsl.db.token
+# and the page is opened once from the URL the service logs at start (docker compose logs vsl:
+# "open the page at http://127.0.0.1:8080/?token=..."), which signs it in with a session cookie.
 services:
   vsl:
     build:
