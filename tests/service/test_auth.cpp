@@ -1,5 +1,6 @@
-// The bearer token file and the loopback rule.
+// The bearer token file, the loopback rule and the request guard.
 #include "service/http/auth.hpp"
+#include "service/http/request_guard.hpp"
 #include "service_fixtures.hpp"
 
 #include <sys/stat.h>
@@ -42,4 +43,34 @@ TEST_CASE("loopback hosts", "[service][auth]") {
     CHECK_FALSE(constant_time_equal("abc", "abd"));
     CHECK_FALSE(constant_time_equal("abc", "abcd"));
     CHECK_FALSE(constant_time_equal("", "a"));
+}
+
+TEST_CASE("the request guard: media types with parameters, origins, hosts, cookies",
+          "[service][auth]") {
+    Request r;
+    r.headers["Content-Type"] = "Application/JSON; charset=utf-8";
+    CHECK_NOTHROW(check_content_type(r, "application/json"));
+    CHECK_THROWS_AS(check_content_type(r, "text/csv"), ApiError);
+    r.headers.erase("Content-Type");
+    CHECK_THROWS_AS(check_content_type(r, "application/json"), ApiError); // none given
+    r.headers["Host"] = "127.0.0.1:8080";
+    CHECK_NOTHROW(check_same_origin(r)); // no Origin: not a browser's cross-site request
+    r.headers["Origin"] = "http://127.0.0.1:8080";
+    CHECK_NOTHROW(check_same_origin(r));
+    r.headers["Origin"] = "http://127.0.0.1:8081";
+    CHECK_THROWS_AS(check_same_origin(r), ApiError);
+    r.headers.erase("Origin");
+    r.headers["Sec-Fetch-Site"] = "cross-site";
+    CHECK_THROWS_AS(check_same_origin(r), ApiError);
+    CHECK_NOTHROW(check_loopback_host_header(r));
+    r.headers["Host"] = "[::1]:8080";
+    CHECK_NOTHROW(check_loopback_host_header(r));
+    r.headers["Host"] = "localhost";
+    CHECK_NOTHROW(check_loopback_host_header(r));
+    r.headers["Host"] = "127.0.0.1.evil.example:8080";
+    CHECK_THROWS_AS(check_loopback_host_header(r), ApiError);
+    r.headers["Cookie"] = "a=1; vsl_session=abc ;b=2";
+    CHECK(cookie_value(r, "vsl_session") == "abc");
+    CHECK(cookie_value(r, "b") == "2");
+    CHECK_FALSE(cookie_value(r, "vsl"));
 }
