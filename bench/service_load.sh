@@ -22,10 +22,22 @@ rss() { awk '/VmRSS/ {print $2 " kB"}' "/proc/$server/status"; }
 overflows() { nstat -az TcpExtListenOverflows 2>/dev/null | awk '/ListenOverflows/ {print $2}'; }
 before=$(rss)
 ovf0=$(overflows || echo "?")
+# curl times /api/health itself too: the Python prober's times include waits for the GIL that
+# it shares with 104 client threads
+(while :; do
+    curl -s -o /dev/null -w '%{time_total} %{http_code}\n' "http://127.0.0.1:$(cat port)/api/health"
+    sleep 0.05
+done >health.txt) &
+prober=$!
 set +e
 python3 "$here/service_load.py" "$(cat port)" 2000 64 40 spec.json >load.txt
 rc=$?
 set -e
+kill "$prober"
+wait "$prober" 2>/dev/null || true
+curl_health=$(awk '$2 == 200 {print $1}' health.txt | sort -n |
+    awk '{v[NR]=$1} END {printf "n=%d p50 %.1f ms p99 %.1f ms max %.1f ms", NR, 1000*v[int(NR*0.5)+1], 1000*v[int(NR*0.99)+1], 1000*v[NR]}')
+curl_failed=$(awk '$2 != 200' health.txt | wc -l)
 {
     echo "# bench/service_load.sh $(date -u '+%Y-%m-%d %H:%M UTC') on $(hostname)"
     bash "$here/host_info.sh"
@@ -33,5 +45,6 @@ set -e
     echo "# vsl serve --workers 0 (submissions stay queued); RSS before $before, after $(rss)"
     echo "# listen overflows (nstat TcpExtListenOverflows) during the run: $ovf0 -> $(overflows || echo '?')"
     cat load.txt
+    echo "both phases: /api/health timed by curl: $curl_health; failed: $curl_failed"
 } | tee "$out"
 exit $rc
