@@ -48,6 +48,9 @@ const args = Object.fromEntries(process.argv.slice(2).reduce((pairs, a, i, all) 
 const vslBin = path.resolve(args.vsl || path.join(root, 'build/vsl'));
 const webDir = path.resolve(args.web || path.join(root, 'web'));
 const outDir = path.resolve(args.out || path.join(root, 'build'));
+// --remote 1: the service as off loopback (--require-token): the page signs in through the URL
+// the service prints, whose token it trades for a session cookie, and then works unchanged.
+const remote = Boolean(args.remote);
 
 function fail(message) {
     console.error('web e2e: FAIL: ' + message);
@@ -141,7 +144,7 @@ async function checkCurves(page, base, id, checkClean) {
 
 async function run() {
     let base;
-    ({ base, server } = await startService(vslBin, webDir, tmp, 2));
+    ({ base, server } = await startService(vslBin, webDir, tmp, 2, remote ? ['--require-token'] : []));
     log(`service at ${base}`);
     context = await chromium.launchPersistentContext(path.join(tmp, 'profile'), {
         executablePath: CHROMIUM, headless: true, args: CHROMIUM_ARGS, viewport: { width: 1500, height: 950 },
@@ -164,6 +167,11 @@ async function run() {
         check(await banner.isHidden(), `${when}: the page shows an error: ${await banner.textContent()}`);
     };
 
+    if (remote) {
+        const url = fs.readFileSync(path.join(tmp, 'serve.log'), 'utf8').match(/http:\/\/\S+\/\?token=\w+/);
+        check(url, 'the service printed no URL with its token');
+        await page.goto(url[0].replace(/^http:\/\/[^/]+/, base)); // 303 to / with the cookie
+    }
     await page.goto(base + '/#run');
     await page.waitForSelector('#job-form input[name="sample.generate.spheres"]');
     await checkClean('page load');

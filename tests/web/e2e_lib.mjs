@@ -11,12 +11,12 @@ export function check(condition, message) {
     if (!condition) throw new Error(message);
 }
 
-/// Starts `vsl serve` on a free port; answers {base, process}.
-export async function startService(vslBin, webDir, tmp, workers) {
+/// Starts `vsl serve` on a free port (with `extra` arguments); answers {base, process}.
+export async function startService(vslBin, webDir, tmp, workers, extra = []) {
     const portFile = path.join(tmp, 'port');
     const serveLog = fs.openSync(path.join(tmp, 'serve.log'), 'w');
     const server = spawn(vslBin, ['serve', '--db', path.join(tmp, 'e2e.db'), '--port', '0', '--port-file', portFile,
-        '--workers', String(workers), '--web', webDir], { stdio: ['ignore', serveLog, serveLog] });
+        '--workers', String(workers), '--web', webDir, ...extra], { stdio: ['ignore', serveLog, serveLog] });
     for (let i = 0; i < 300; ++i) {
         if (server.exitCode !== null) break;
         const text = fs.existsSync(portFile) ? fs.readFileSync(portFile, 'utf8').trim() : '';
