@@ -30,6 +30,11 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Catch2 2 REQUIRED)
 find_package(Threads REQUIRED)
+# NLopt's derivative-free local methods drive the calibration campaigns (jobs/calibration.cpp).
+# Debian's libnlopt-cxx-dev (the C++ API, nlopt.hpp) installs its package as NLopt under
+# cmake/nlopt_cxx, beside the C library's of the same name: this picks the C++ one.
+find_package(NLopt 2.7 REQUIRED CONFIG PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx
+             NO_DEFAULT_PATH)
 
 enable_testing()
 include(Catch)

@@ -15,7 +15,7 @@ RUN install -D -m 0755 build/vsl /out/usr/local/bin/vsl && mkdir -p /out/opt/vsl
 FROM debian:12-slim
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-        libgomp1 libsqlite3-0 libspdlog1.10 libfmt9 libcpp-httplib0.11 ca-certificates curl \
+        libgomp1 libsqlite3-0 libspdlog1.10 libfmt9 libcpp-httplib0.11 libnlopt-cxx0 ca-certificates curl \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --home-dir /data --create-home vsl
 COPY --from=build /out/ /

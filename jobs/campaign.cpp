@@ -2,6 +2,7 @@
 
 #include "common/enum_names.hpp"
 
+#include "jobs/adaptive_campaign.hpp"
 #include "jobs/spec.hpp"
 
 #include <algorithm>
@@ -446,8 +447,8 @@ json summarise_sweep(const CampaignPlan& plan, const std::vector<CampaignRun>& r
 } // namespace
 
 std::string to_string(CampaignKind k) {
-    static constexpr std::array<std::string_view, 3> names{"liquefaction_curve", "sweep",
-                                                           "accuracy_study"};
+    static constexpr std::array<std::string_view, 5> names{
+        "liquefaction_curve", "sweep", "accuracy_study", "sample_target", "calibration"};
     return std::string(enum_name(k, names));
 }
 
@@ -462,9 +463,11 @@ CampaignPlan plan_campaign(const json& spec, std::vector<Problem>& problems) {
     CampaignPlan plan;
     SpecReader r(spec, "", problems);
     const std::string kind =
-        r.choice("kind", "", {"liquefaction_curve", "sweep", "accuracy_study"});
+        r.choice("kind", "",
+                 {"liquefaction_curve", "sweep", "accuracy_study", "sample_target", "calibration"});
     if (!r.has("kind"))
-        r.problem("kind", "is required: liquefaction_curve, sweep or accuracy_study");
+        r.problem("kind", "is required: liquefaction_curve, sweep, accuracy_study, sample_target "
+                          "or calibration");
     plan.name = r.optional_string("name").value_or("");
     plan.executor = r.choice("executor", "local", {"local", "slurm"});
     plan.canonical = {{"kind", kind}, {"executor", plan.executor}};
@@ -478,6 +481,12 @@ CampaignPlan plan_campaign(const json& spec, std::vector<Problem>& problems) {
     } else if (kind == "accuracy_study") {
         plan.kind = CampaignKind::accuracy_study;
         plan_accuracy(r, plan, problems);
+    } else if (kind == "sample_target") {
+        plan.kind = CampaignKind::sample_target;
+        plan_sample_target(r, plan, problems);
+    } else if (kind == "calibration") {
+        plan.kind = CampaignKind::calibration;
+        plan_calibration(r, plan, problems);
     }
     r.finish();
     if (plan.jobs.size() > max_campaign_jobs)
@@ -492,9 +501,10 @@ json summarise_campaign(const CampaignPlan& plan, const std::vector<CampaignRun>
         throw std::invalid_argument("summarise_campaign: " + std::to_string(runs.size()) +
                                     " runs for " + std::to_string(plan.jobs.size()) +
                                     " planned jobs");
-    if (plan.kind == CampaignKind::accuracy_study)
+    if (plan.kind == CampaignKind::accuracy_study || is_adaptive(plan.kind))
         throw std::invalid_argument("summarise_campaign: an accuracy study is summarised from "
-                                    "its curves (analysis/accuracy.hpp)");
+                                    "its curves (analysis/accuracy.hpp), an adaptive campaign by "
+                                    "its replay (jobs/adaptive_campaign.hpp)");
     return plan.kind == CampaignKind::liquefaction_curve ? summarise_liquefaction(plan, runs)
                                                          : summarise_sweep(plan, runs);
 }

@@ -24,7 +24,9 @@
 
 namespace vsl::jobs {
 
-enum class CampaignKind { liquefaction_curve, sweep, accuracy_study };
+/// sample_target and calibration are adaptive: planned a batch at a time
+/// (jobs/adaptive_campaign.hpp).
+enum class CampaignKind { liquefaction_curve, sweep, accuracy_study, sample_target, calibration };
 
 inline constexpr std::size_t max_campaign_jobs = 10000;
 
@@ -57,7 +59,9 @@ struct CampaignRun {
     std::string state;      ///< queued, running, done, failed, cancelled
     nlohmann::json summary; ///< null until done
     std::optional<std::string> error;
-    double wall_s = 0; ///< from the last claim to the finish (done runs)
+    double wall_s = 0;               ///< from the last claim to the finish (done runs)
+    double ended_s = 0;              ///< from the campaign's creation to the finish (ended runs)
+    std::optional<std::string> name; ///< the stored spec's name (adaptive campaigns check it)
 };
 
 /// The campaign's result so far for a liquefaction curve or a sweep (an accuracy study needs the

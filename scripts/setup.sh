@@ -3,6 +3,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libeigen3-dev libsqlite3-dev libcpp-httplib-dev
       nlohmann-json3-dev libspdlog-dev catch2 libomp-dev sqlite3
+      libnlopt-cxx-dev                # NLopt: the calibration campaigns' optimisers
       clang libclang-rt-14-dev curl   # clang + compiler-rt: the libFuzzer tests; curl: scripts
       chromium fonts-dejavu-core)     # the web page's end-to-end test (headless, tests/web)
 # The web page's npm packages need node and npm; Debian's are enough (node 18), but a node that

@@ -5,6 +5,7 @@
 #include "apps/vsl/progress.hpp"
 #include "apps/vsl/signals.hpp"
 #include "jobs/accuracy_study.hpp"
+#include "service/queue/adaptive_campaigns.hpp"
 #include "service/queue/campaigns.hpp"
 #include "service/queue/supervisor.hpp"
 
@@ -59,6 +60,9 @@ json run_campaign_here(const std::string& db_path, const jobs::CampaignPlan& pla
                  db_path.c_str(), workers, workers == 1 ? "" : "s");
     Supervisor supervisor(SupervisorOptions{.db_path = db_path, .workers = workers});
     supervisor.start();
+    CampaignDriver driver({.db_path = db_path, .poll = std::chrono::milliseconds(200)});
+    driver.start(); // an adaptive campaign's next batches
+
     ProgressPrinter bar("campaign " + std::to_string(q.id));
     while (true) {
         const json view = campaign_view(store, *store.get_campaign(q.id), false);
@@ -76,6 +80,7 @@ json run_campaign_here(const std::string& db_path, const jobs::CampaignPlan& pla
         }
     }
     bar.done();
+    driver.stop();
     supervisor.stop();
     return campaign_view(store, *store.get_campaign(q.id), true);
 }

@@ -94,6 +94,8 @@ Service::Service(const Args& a, int default_port) {
     port = http->bind(); // fails before any worker starts when the port is taken
     supervisor->start(); // requeues the jobs of workers that are gone, then starts K
     if (slurm) slurm->start();
+    driver = std::make_unique<CampaignDriver>(CampaignDriverOptions{.db_path = db_path});
+    driver->start(); // resumes the adaptive campaigns left open by the last run
     http->start();
     if (a.options.count("port-file")) std::ofstream(a.options.at("port-file")) << port << "\n";
     spdlog::info("serving http://{}:{} (database {}, {} worker{}{}{}{})", host, port, db_path,
@@ -107,6 +109,7 @@ Service::Service(const Args& a, int default_port) {
 
 void Service::stop() {
     http->stop();
+    driver->stop();
     if (slurm) slurm->stop(); // its tasks run on; the next start follows them again
     supervisor->stop();
     spdlog::info("stopped");

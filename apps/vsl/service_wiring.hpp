@@ -5,6 +5,7 @@
 #include "apps/vsl/args.hpp"
 #include "service/http/api.hpp"
 #include "service/http/http_server.hpp"
+#include "service/queue/adaptive_campaigns.hpp"
 #include "service/queue/supervisor.hpp"
 #include "service/slurm/slurm_executor.hpp"
 
@@ -21,6 +22,7 @@ struct Service {
     std::optional<std::string> token;
     std::unique_ptr<service::Supervisor> supervisor;
     std::unique_ptr<service::SlurmExecutor> slurm;
+    std::unique_ptr<service::CampaignDriver> driver; ///< queues adaptive campaigns' next batches
     std::unique_ptr<service::Api> api;
     std::unique_ptr<service::HttpServer> http;
     int port = 0;

@@ -2,8 +2,10 @@
 
 #include "analysis/accuracy.hpp"
 #include "jobs/spec.hpp"
+#include "service/queue/adaptive_campaigns.hpp"
 #include "service/queue/submit.hpp"
 
+#include <algorithm>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -15,6 +17,9 @@ using namespace vsl::analysis; // the accuracy study of a campaign
 namespace {
 
 using nlohmann::json;
+
+/// The kinds the driver advances (adaptive_campaigns.hpp), by their stored names.
+const std::string adaptive_kinds[] = {"sample_target", "calibration"};
 
 bool ended(db::JobState s) {
     return s == db::JobState::done || s == db::JobState::failed || s == db::JobState::cancelled;
@@ -62,6 +67,7 @@ jobs::CampaignPlan check_campaign(db::Store& store, const json& spec,
                                   std::vector<jobs::Problem>& problems) {
     jobs::CampaignPlan plan = jobs::plan_campaign(spec, problems);
     if (!problems.empty()) return plan;
+    check_adaptive_campaign(store, plan, problems);
     // Jobs on a stored sample: the store checks that it exists (once: they share it).
     for (const jobs::PlannedJob& pj : plan.jobs) {
         if (pj.sample_of) continue;
@@ -129,6 +135,11 @@ json campaign_view(db::Store& store, const db::CampaignRow& row, bool with_resul
                  {"created_ms", row.created_ms},
                  {"updated_ms", row.updated_ms},
                  {"spec", canonical}};
+    if (std::find(std::begin(adaptive_kinds), std::end(adaptive_kinds), row.kind) !=
+        std::end(adaptive_kinds)) {
+        adaptive_view(store, row, plan ? &*plan : nullptr, rows, view);
+        return view;
+    }
     if (!with_results) return view;
 
     if (rows.size() != plan->jobs.size()) {
@@ -141,7 +152,8 @@ json campaign_view(db::Store& store, const db::CampaignRow& row, bool with_resul
     json jobs = json::array();
     for (std::size_t i = 0; i < rows.size(); ++i) {
         const db::JobRow& j = rows[i];
-        jobs::CampaignRun run{j.id, std::string(db::to_string(j.state)), nullptr, j.error};
+        jobs::CampaignRun run{j.id, std::string(db::to_string(j.state)), nullptr, j.error, 0, 0,
+                              {}};
         if (j.started_ms && j.finished_ms)
             run.wall_s = double(*j.finished_ms - *j.started_ms) / 1e3;
         if (j.state == db::JobState::done)

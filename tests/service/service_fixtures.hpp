@@ -4,6 +4,7 @@
 #include "db/store.hpp"
 #include "service/http/api.hpp"
 #include "service/http/http_server.hpp"
+#include "service/queue/adaptive_campaigns.hpp"
 #include "service/queue/supervisor.hpp"
 
 #include <catch2/catch.hpp>
@@ -281,9 +282,13 @@ class LiveService {
         api_ = std::make_unique<Api>(ao);
         http_ = serve_on_loopback(*api_, server);
         supervisor_->start();
+        driver_ = std::make_unique<CampaignDriver>(
+            CampaignDriverOptions{.db_path = db_path_, .poll = std::chrono::milliseconds(100)});
+        driver_->start();
     }
     ~LiveService() {
         http_->stop();
+        driver_->stop();
         supervisor_->stop();
     }
     int port() const { return http_->port(); }
@@ -297,6 +302,7 @@ class LiveService {
     TempDir dir_;
     std::string db_path_;
     std::unique_ptr<Supervisor> supervisor_;
+    std::unique_ptr<CampaignDriver> driver_;
     std::unique_ptr<Api> api_;
     std::unique_ptr<HttpServer> http_;
 };
