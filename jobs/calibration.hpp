@@ -39,8 +39,9 @@ struct Setup {
 
 /// The spec's parameters with bounds and starts, and its references; problems named by field.
 nlohmann::json read_parameters(SpecReader& r, const nlohmann::json& states,
-                               const nlohmann::json& contact);
-nlohmann::json read_references(SpecReader& r, const nlohmann::json& states);
+                               const nlohmann::json& contact, std::vector<Problem>& problems);
+nlohmann::json read_references(SpecReader& r, const nlohmann::json& states,
+                               std::vector<Problem>& problems);
 
 /// The setup of a canonical spec (checked when it was planned).
 Setup read_setup(const nlohmann::json& canonical);

@@ -49,7 +49,8 @@ std::optional<double> spec_value(const json& states, const json& contact, const 
 
 } // namespace
 
-json read_parameters(SpecReader& r, const json& states, const json& contact) {
+json read_parameters(SpecReader& r, const json& states, const json& contact,
+                     std::vector<Problem>& problems) {
     json names = json::object();
     if (r.has("parameters")) {
         names = r.raw("parameters");
@@ -87,7 +88,7 @@ json read_parameters(SpecReader& r, const json& states, const json& contact) {
         const double given = spec_value(states, contact, it.key()).value_or(mid);
         const double start = p.number("start", std::clamp(given, lo, hi), lo, hi);
         p.finish();
-        for (auto& e : own) r.problem("", e.field + ": " + e.message);
+        for (auto& e : own) problems.push_back(e);
         if (own.empty()) out[it.key()] = {{"min", lo}, {"max", hi}, {"start", start}};
     }
     if (out.contains("mu_min") && out.contains("mu_max") &&
@@ -97,7 +98,7 @@ json read_parameters(SpecReader& r, const json& states, const json& contact) {
     return out;
 }
 
-json read_references(SpecReader& r, const json& states) {
+json read_references(SpecReader& r, const json& states, std::vector<Problem>& problems) {
     const json& v = r.raw("references");
     json out = json::array();
     if (!v.is_array() || v.empty() || v.size() > 50) {
@@ -115,7 +116,7 @@ json read_references(SpecReader& r, const json& states) {
             e.problem("state",
                       "must be one of the keys of states (each reference's initial state)");
         e.finish();
-        for (auto& p : own) r.problem("", p.field + ": " + p.message);
+        for (auto& p : own) problems.push_back(p);
         if (own.empty()) out.push_back({{"id", id}, {"state", state}, {"p0_kPa", p0}});
     }
     return out;
@@ -235,8 +236,8 @@ void plan_calibration(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& p
     for (const char* reserved : {"kind", "sample", "p0_kPa", "name", "contact"})
         if (test.is_object() && test.contains(reserved))
             r.problem(std::string("test.") + reserved, "is set by the calibration; remove it");
-    const json refs = calibration::read_references(r, states);
-    const json params = calibration::read_parameters(r, states, contact);
+    const json refs = calibration::read_references(r, states, problems);
+    const json params = calibration::read_parameters(r, states, contact, problems);
     const long long budget = r.required_integer("budget", 1, 10000);
     const long long batch = r.integer("batch", 2, 1, 64);
     const long long draws = r.integer("draws", 1, 1, 10);
