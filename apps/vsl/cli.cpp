@@ -21,8 +21,9 @@ usage:
   vsl validate SPEC.json               check a spec: every problem, or the canonical spec
   vsl campaign CAMPAIGN.json [--db PATH] [--workers K] [--json FILE] [--svg FILE]
                                        queue a campaign (liquefaction curve, sweep, accuracy
-                                       study), run it here on K workers, print its table and
-                                       regression; `vsl campaign show ID` prints a stored one
+                                       study, sample_target, calibration), run it here on K
+                                       workers, print its table and regression or best fit;
+                                       `vsl campaign show ID` prints a stored one
   vsl study stability [--full] [--no-steps] [--steps N] [--json FILE]
                                        stiff/extreme cases: each runs with a closed energy
                                        balance or stops with a named cause (reduced by default)

@@ -142,6 +142,69 @@ std::vector<SvgChart> liquefaction_charts(const json& view) {
     return {chart};
 }
 
+/// A calibration's charts: the objective against evaluations and against wall time (each with
+/// its best so far), and the best evaluation's q(eps1) and eps_v(eps1) over each reference.
+std::vector<SvgChart> calibration_charts(const json& view) {
+    const json& cal = view["calibration"];
+    SvgChart by_eval{"objective per evaluation", "evaluation", "objective", false, true, {}};
+    SvgChart by_time{"objective against wall time", "wall time (s)", "objective", false, true, {}};
+    SvgSeries each{"evaluation", {}, 0, false}, best{"best so far", {}, 0, true};
+    SvgSeries each_t{"evaluation", {}, 0, false}, best_t{"best so far", {}, 0, true};
+    for (const json& row : cal["progress"]["rows"]) {
+        const double i = row[0], f = row[1], b = row[2], t = row[5];
+        each.points.emplace_back(i, f);
+        best.points.emplace_back(i, b);
+        each_t.points.emplace_back(t, f);
+        best_t.points.emplace_back(t, b);
+    }
+    by_eval.series = {each, best};
+    by_time.series = {each_t, best_t};
+    std::vector<SvgChart> charts = {by_eval, by_time};
+    for (const json& f : cal["fitted"]) {
+        if (!f.contains("curves")) continue;
+        const std::string ref = "reference " + f["reference"].dump() + " (" +
+                                f["state"].get<std::string>() + ", " + f["p0_kPa"].dump() + " kPa)";
+        for (const char* y : {"q_kPa", "eps_v"}) {
+            const json& grid = f["curves"][y == std::string("q_kPa") ? "eps1" : "eps_v_grid"];
+            SvgChart c{ref, "eps1", y, false, false, {}};
+            for (const char* which : {"ref", "sim"}) {
+                SvgSeries se{which == std::string("ref") ? "reference" : "best fit", {}, 0, true};
+                const json& v = f["curves"][y][which];
+                for (std::size_t k = 0; k < grid.size() && k < v.size(); ++k)
+                    se.points.emplace_back(grid[k].get<double>(), v[k].get<double>());
+                c.series.push_back(std::move(se));
+            }
+            charts.push_back(std::move(c));
+        }
+    }
+    return charts;
+}
+
+/// The best parameters with their spread, or the targeted initial state.
+void print_adaptive(const json& view) {
+    if (view.contains("calibration")) {
+        const json& best = view["calibration"]["best"];
+        std::printf("\nbest (evaluation %s, objective %s):\n", best["eval"].dump().c_str(),
+                    cell_text(best["objective"]).c_str());
+        for (auto it = best["parameters"].begin(); it != best["parameters"].end(); ++it) {
+            const json u = best["uncertainty"].value(it.key(), json::object());
+            std::printf("  %-28s %s", it.key().c_str(), cell_text(it.value()).c_str());
+            if (u.contains("plus_minus"))
+                std::printf("  +- %s (%s accepted)", cell_text(u["plus_minus"]).c_str(),
+                            u["accepted"].dump().c_str());
+            if (u.contains("note")) std::printf("  %s", u["note"].get<std::string>().c_str());
+            std::printf("\n");
+        }
+    }
+    if (view.contains("sample_target")) {
+        const json& t = view["sample_target"];
+        std::printf("\n%s: %s\n", t["reached"] == true ? "reached" : "not reached",
+                    t["best"].dump().c_str());
+    }
+    if (view.contains("problem"))
+        std::printf("\nproblem: %s\n", view["problem"].get<std::string>().c_str());
+}
+
 /// Each test's reference, seed scatter and the cheapest settings below it.
 void print_accuracy(const json& view) {
     for (const json& t : view["accuracy"]["tests"]) {
@@ -217,15 +280,18 @@ int cmd_campaign(const Args& a) {
     }
     print_table(view["table"]);
     if (view.contains("accuracy")) print_accuracy(view);
+    print_adaptive(view);
     if (a.options.count("svg")) {
-        if (view.contains("accuracy"))
+        if (view.contains("calibration"))
+            write_text(a.options.at("svg"), render_svg(calibration_charts(view)));
+        else if (view.contains("accuracy"))
             write_text(a.options.at("svg"), render_svg(accuracy_charts(view)));
         else if (view.contains("liquefaction"))
             write_text(a.options.at("svg"), render_svg(liquefaction_charts(view)));
         else
             std::fprintf(stderr,
-                         "vsl: --svg: a %s campaign has no chart (liquefaction curves and "
-                         "accuracy studies have one); none written\n",
+                         "vsl: --svg: a %s campaign has no chart (liquefaction curves, "
+                         "accuracy studies and calibrations have one); none written\n",
                          view.value("kind", std::string("?")).c_str());
     }
     if (view.contains("liquefaction")) {

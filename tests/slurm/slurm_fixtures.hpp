@@ -41,9 +41,13 @@ class SlurmService {
         http_ = serve_on_loopback(*api_);
         supervisor_->start();
         executor_->start();
+        driver_ = std::make_unique<CampaignDriver>(
+            CampaignDriverOptions{.db_path = db_path_, .poll = std::chrono::milliseconds(250)});
+        driver_->start();
     }
     ~SlurmService() {
         http_->stop();
+        driver_->stop();
         executor_->stop();
         supervisor_->stop();
         // leave nothing of this test in the queue
@@ -69,6 +73,7 @@ class SlurmService {
     std::filesystem::path root_;
     std::unique_ptr<Supervisor> supervisor_;
     std::unique_ptr<SlurmExecutor> executor_;
+    std::unique_ptr<CampaignDriver> driver_;
     std::unique_ptr<Api> api_;
     std::unique_ptr<HttpServer> http_;
 };
