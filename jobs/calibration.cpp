@@ -97,7 +97,7 @@ std::optional<std::vector<double>> ask(Optimiser& o, const Setup& s, const Stage
         const Parameter& p = s.params[k];
         lo.push_back(p.lo);
         hi.push_back(p.hi);
-        step.push_back(0.25 * (p.hi - p.lo));
+        step.push_back(0.25 * (p.hi - p.lo) / double(st.pass)); // later passes refine
         xtol.push_back(s.resolution * (p.hi - p.lo));
     }
     opt.set_lower_bounds(lo);
@@ -293,8 +293,11 @@ json report_of(const Setup& s, const std::vector<Eval>& evals, const std::vector
     for (const Stage& st : s.stages) {
         json names = json::array();
         for (std::size_t k : st.params) names.push_back(s.params[k].name);
-        stages.push_back(
-            {{"name", st.name}, {"parameters", names}, {"terms", st.terms}, {"budget", st.budget}});
+        stages.push_back({{"name", st.name},
+                          {"parameters", names},
+                          {"terms", st.terms},
+                          {"budget", st.budget},
+                          {"pass", st.pass}});
     }
     json fitted = json::array();
     if (best_eval)
@@ -375,7 +378,7 @@ AdaptiveState replay_calibration(const CampaignPlan& plan, const std::vector<Cam
                 if (round[q].state == "infeasible") continue;
                 for (std::size_t r = 0; r < s.refs.size(); ++r)
                     for (long long d = 0; d < s.draws; ++d)
-                        batch.push_back({evaluation_job(s, round[q].x, r, d, round[q].index),
+                        batch.push_back({evaluation_job(s, st, round[q].x, r, d, round[q].index),
                                          std::nullopt,
                                          {{"eval", round[q].index},
                                           {"stage", st.name},

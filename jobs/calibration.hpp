@@ -24,6 +24,10 @@ struct Stage {
     std::vector<std::size_t> params;
     std::vector<std::string> terms; ///< of "q", "ev", "q_end", "q_start"
     long long budget = 0;           ///< evaluations
+    long long pass = 1;             ///< the loop over the stages it belongs to
+    /// > 0: every contact has this constant mu in this stage (section 4.2 step 1: "fixed
+    /// arbitrarily here to a constant value, as 0.5"), not Eq. 4's mu_min, mu_max.
+    double constant_mu = 0;
 };
 
 struct Setup {
@@ -35,6 +39,7 @@ struct Setup {
     long long budget = 0, batch = 2, draws = 1;
     std::string method = "sbplx";
     double accept = 0.1, resolution = 0.01;
+    double critical_state_mu = 0.5; ///< the first critical_state stage's constant mu; 0: Eq. 4
 };
 
 /// The spec's parameters with bounds and starts, and its references; problems named by field.
@@ -47,8 +52,8 @@ nlohmann::json read_references(SpecReader& r, const nlohmann::json& states,
 Setup read_setup(const nlohmann::json& canonical);
 
 /// The drained test of reference `r` at the full parameter vector `x`, seed draw `draw`.
-nlohmann::json evaluation_job(const Setup& s, const std::vector<double>& x, std::size_t r,
-                              long long draw, std::size_t eval);
+nlohmann::json evaluation_job(const Setup& s, const Stage& st, const std::vector<double>& x,
+                              std::size_t r, long long draw, std::size_t eval);
 
 /// Why `x` cannot run (mu_min above mu_max: Eq. 4 needs mu_min <= mu_max), or "".
 std::string infeasible(const Setup& s, const std::vector<double>& x);

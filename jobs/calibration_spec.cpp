@@ -137,6 +137,7 @@ Setup read_setup(const json& c) {
     s.method = c["method"];
     s.accept = c["accept"];
     s.resolution = c["resolution"];
+    s.critical_state_mu = c["critical_state_mu"];
     // Section 4.2's order: eta_r on the residual (critical-state) strength, then mu_min, mu_max
     // on the peak and the dilatancy, then the connectivity (sigma_A) on the hardening stiffness;
     // "joint" fits every parameter at once on the whole curves.
@@ -146,21 +147,28 @@ Setup read_setup(const json& c) {
         return p.name.rfind("states.", 0) == 0;
     };
     const bool staged = c["order"] == "staged";
-    const std::vector<std::pair<std::string, std::vector<std::string>>> groups =
-        staged
-            ? std::vector<std::pair<std::string, std::vector<std::string>>>{{"critical_state",
-                                                                             {"q_end"}},
-                                                                            {"peak_dilatancy",
-                                                                             {"q", "ev"}},
-                                                                            {"connectivity",
-                                                                             {"q_start", "ev"}}}
-            : std::vector<std::pair<std::string, std::vector<std::string>>>{{"joint", {"q", "ev"}}};
-    for (const auto& [name, terms] : groups) {
-        Stage st{name, {}, terms, 0};
-        for (std::size_t i = 0; i < s.params.size(); ++i)
-            if (!staged || in(name, s.params[i])) st.params.push_back(i);
-        if (!st.params.empty()) s.stages.push_back(st);
-    }
+    using Group = std::pair<std::string, std::vector<std::string>>;
+    const std::vector<Group> groups = staged
+                                          ? std::vector<Group>{{"critical_state", {"q_end"}},
+                                                               {"peak_dilatancy", {"q", "ev"}},
+                                                               {"connectivity", {"q_start", "ev"}}}
+                                          : std::vector<Group>{{"joint", {"q", "ev"}}};
+    // "It may be useful to loop over steps 2 to 4" (section 4.2): each pass after the first
+    // starts from the last pass's best, with a smaller first step (calibration.cpp).
+    const long long passes = c["passes"];
+    for (long long pass = 1; pass <= passes; ++pass)
+        for (const auto& [name, terms] : groups) {
+            Stage st{pass == 1 ? name : name + "." + std::to_string(pass), {}, terms, 0, pass};
+            for (std::size_t i = 0; i < s.params.size(); ++i)
+                if (!staged || in(name, s.params[i])) st.params.push_back(i);
+            // Step 1's constant mu only while mu_min and mu_max are still unfitted (pass 1).
+            const bool fits_mu = std::any_of(s.params.begin(), s.params.end(), [](const auto& p) {
+                return p.name == "mu_min" || p.name == "mu_max";
+            });
+            if (staged && name == "critical_state" && pass == 1 && fits_mu)
+                st.constant_mu = s.critical_state_mu;
+            if (!st.params.empty()) s.stages.push_back(st);
+        }
     // The budget split by the stages' dimensions: a k-parameter search needs about k times the
     // evaluations of a 1-parameter one; every stage gets at least one.
     std::size_t dims = 0;
@@ -189,8 +197,8 @@ std::string infeasible(const Setup& s, const std::vector<double>& x) {
     return mu_min > mu_max ? "mu_min above mu_max" : "";
 }
 
-json evaluation_job(const Setup& s, const std::vector<double>& x, std::size_t r, long long draw,
-                    std::size_t eval) {
+json evaluation_job(const Setup& s, const Stage& st, const std::vector<double>& x, std::size_t r,
+                    long long draw, std::size_t eval) {
     const Reference& ref = s.refs[r];
     json gen = s.states[ref.state];
     json contact = s.contact;
@@ -205,6 +213,7 @@ json evaluation_job(const Setup& s, const std::vector<double>& x, std::size_t r,
     }
     gen["p0_kPa"] = ref.p0_kPa;
     gen["seed"] = gen.value("seed", 1LL) + draw; // common random numbers: same seeds every eval
+    if (st.constant_mu > 0) contact["constant_mu"] = st.constant_mu;
     gen["contact"] = contact;
     json job = s.test;
     job["kind"] = "drained";
@@ -244,6 +253,10 @@ void plan_calibration(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& p
     const std::string method =
         r.choice("method", "sbplx", {"sbplx", "bobyqa", "cobyla", "neldermead"});
     const std::string order = r.choice("order", "staged", {"staged", "joint"});
+    // Two passes by default: a far start in mu biases the first pass's eta_r (the residual
+    // strength depends on eta_r alone only "if mu is not too low"), the second corrects it.
+    const long long passes = r.integer("passes", order == "staged" ? 2 : 1, 1, 5);
+    const double critical_state_mu = r.number("critical_state_mu", 0.5, 0, 10);
     const double accept = r.number("accept", 0.1, 0, 1, true);
     const double resolution = r.number("resolution", 0.01, 0, 0.5, true);
     if (!problems.empty()) return;
@@ -257,6 +270,8 @@ void plan_calibration(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& p
                            {"draws", draws},
                            {"method", method},
                            {"order", order},
+                           {"passes", passes},
+                           {"critical_state_mu", critical_state_mu},
                            {"accept", accept},
                            {"resolution", resolution}});
     const calibration::Setup s = calibration::read_setup(plan.canonical);
@@ -275,7 +290,7 @@ void plan_calibration(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& p
         for (const auto* x : {&start, &lo, &hi})
             if (calibration::infeasible(s, *x).empty())
                 check_campaign_job(
-                    calibration::evaluation_job(s, *x, r_i, 0, 0),
+                    calibration::evaluation_job(s, s.stages.front(), *x, r_i, 0, 0),
                     "states." + s.refs[r_i].state + " / test / parameters: ", problems);
     }
     if (problems.empty()) plan.jobs = replay_calibration(plan, {}, nullptr).next;

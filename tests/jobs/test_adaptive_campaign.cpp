@@ -184,14 +184,16 @@ TEST_CASE("a staged calibration fits eta_r first, then mu_min and mu_max", "[job
     REQUIRE(s.finished);
     const json& c = s.report["calibration"];
     INFO(c["best"].dump(1));
-    REQUIRE(c["stages"].size() == 2);
+    // two passes over the two stages the parameters fill (no state parameter: no connectivity)
+    REQUIRE(c["stages"].size() == 4);
     CHECK(c["stages"][0]["name"] == "critical_state");
-    CHECK(c["stages"][0]["budget"] == 10); // split by dimension: 1 of 3
-    bool second = false;
-    for (const PlannedJob& pj : s.jobs) {
-        second = second || pj.tags["stage"] == "peak_dilatancy";
-        if (second) CHECK(pj.tags["stage"] == "peak_dilatancy");
-    }
+    CHECK(c["stages"][3]["name"] == "peak_dilatancy.2");
+    CHECK(c["stages"][0]["budget"] == 5); // split by dimension: 1 of 6
+    std::vector<std::string> order;
+    for (const PlannedJob& pj : s.jobs)
+        if (order.empty() || order.back() != pj.tags["stage"]) order.push_back(pj.tags["stage"]);
+    CHECK(order == std::vector<std::string>{"critical_state", "peak_dilatancy", "critical_state.2",
+                                            "peak_dilatancy.2"});
     CHECK(std::abs(c["best"]["parameters"]["eta_r"].get<double>() - 0.25) < 0.03);
     CHECK(std::abs(c["best"]["parameters"]["mu_min"].get<double>() - 0.35) < 0.1);
 }
@@ -214,7 +216,7 @@ TEST_CASE("calibration and sample_target problems name their fields", "[jobs][ad
     bad_test["test"]["kind"] = "undrained";
     CHECK(names(bad_test, "test.kind", "set by the calibration"));
     CHECK(names(calibration_spec({{"eta_r", json::object()}, {"mu_max", json::object()}}, 1),
-                "budget", "each of the 2 stages"));
+                "budget", "each of the 4 stages"));
 
     json no_target = target_spec(0.4);
     no_target["target"].erase("n0");
