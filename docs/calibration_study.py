@@ -64,6 +64,11 @@ def main():
     ap.add_argument("--batch", type=int, default=2)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--parameters", default="mu_min,mu_max,eta_r")
+    ap.add_argument("--calibration-seed", type=int, default=1,
+                    help="the evaluations' packings (101: the lab's own, no packing scatter)")
+    ap.add_argument("--start-at-truth", action="store_true",
+                    help="start at Table 1 (with --budget 1 --order joint: the noise floor)")
+    ap.add_argument("--order", default="staged")
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
     states = args.states.split(",")
@@ -97,9 +102,10 @@ def main():
         lab_s = time.time() - t0
         params = {}
         for name in args.parameters.split(","):
-            params[name] = {"start": FAR[name]}
+            params[name] = {"start": TABLE1[name] if args.start_at_truth else FAR[name]}
         campaign = {"kind": "calibration", "name": "identifiability %d spheres" % args.spheres,
-                    "states": {s: state_gen(args, s, 1) for s in states}, "references": refs,
+                    "states": {s: state_gen(args, s, args.calibration_seed) for s in states},
+                    "references": refs, "order": args.order,
                     "test": test_fields(args), "contact": {}, "parameters": params,
                     "budget": args.budget, "batch": args.batch}
         for name in ("mu_min", "mu_max", "eta_r"):

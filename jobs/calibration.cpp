@@ -125,16 +125,19 @@ std::optional<std::vector<double>> ask(Optimiser& o, const Setup& s, const Stage
 }
 
 /// Starts spread over the box: the first optimiser at the given start, the others on a
-/// Kronecker sequence (golden-ratio steps) from it, so that the batch looks in different places.
+/// Kronecker sequence (golden-ratio steps) from it, so that the batch looks in different places;
+/// in later passes, which refine, within 1/pass of the range around it.
 std::vector<double> start_of(const Setup& s, const Stage& st, const std::vector<double>& base,
                              std::size_t k) {
     std::vector<double> x;
     for (std::size_t j = 0; j < st.params.size(); ++j) {
         const Parameter& p = s.params[st.params[j]];
-        const double u0 = (base[st.params[j]] - p.lo) / (p.hi - p.lo);
-        const double u =
-            std::fmod(u0 + double(k) * std::fmod(0.6180339887 * double(j + 1), 1.0), 1.0);
-        x.push_back(k == 0 ? base[st.params[j]] : p.lo + std::clamp(u, 0.05, 0.95) * (p.hi - p.lo));
+        const double u = std::fmod(double(k) * std::fmod(0.6180339887 * double(j + 1), 1.0), 1.0);
+        const double range = p.hi - p.lo;
+        const double from = base[st.params[j]];
+        const double at = st.pass == 1 ? std::fmod((from - p.lo) / range + u, 1.0) * range + p.lo
+                                       : from + (u - 0.5) * range / double(st.pass);
+        x.push_back(k == 0 ? from : std::clamp(at, p.lo + 0.05 * range, p.hi - 0.05 * range));
     }
     return x;
 }
