@@ -69,6 +69,7 @@ def main():
     ap.add_argument("--start-at-truth", action="store_true",
                     help="start at Table 1 (with --budget 1 --order joint: the noise floor)")
     ap.add_argument("--order", default="staged")
+    ap.add_argument("--method", default="sbplx")
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
     states = args.states.split(",")
@@ -105,7 +106,7 @@ def main():
             params[name] = {"start": TABLE1[name] if args.start_at_truth else FAR[name]}
         campaign = {"kind": "calibration", "name": "identifiability %d spheres" % args.spheres,
                     "states": {s: state_gen(args, s, args.calibration_seed) for s in states},
-                    "references": refs, "order": args.order,
+                    "references": refs, "order": args.order, "method": args.method,
                     "test": test_fields(args), "contact": {}, "parameters": params,
                     "budget": args.budget, "batch": args.batch}
         for name in ("mu_min", "mu_max", "eta_r"):

@@ -300,7 +300,8 @@ json report_of(const Setup& s, const std::vector<Eval>& evals, const std::vector
                           {"parameters", names},
                           {"terms", st.terms},
                           {"budget", st.budget},
-                          {"pass", st.pass}});
+                          {"pass", st.pass},
+                          {"constant_mu", st.constant_mu > 0 ? json(st.constant_mu) : json()}});
     }
     json fitted = json::array();
     if (best_eval)

@@ -188,6 +188,10 @@ TEST_CASE("a staged calibration fits eta_r first, then mu_min and mu_max", "[job
     REQUIRE(c["stages"].size() == 4);
     CHECK(c["stages"][0]["name"] == "critical_state");
     CHECK(c["stages"][3]["name"] == "peak_dilatancy.2");
+    // step 1 with a constant mu while mu is unfitted: only the first pass's critical state
+    CHECK(c["stages"][0]["constant_mu"] == 0.5);
+    CHECK(c["stages"][2]["constant_mu"].is_null());
+    CHECK(s.jobs.front().spec["sample"]["generate"]["contact"]["constant_mu"] == 0.5);
     CHECK(c["stages"][0]["budget"] == 5); // split by dimension: 1 of 6
     std::vector<std::string> order;
     for (const PlannedJob& pj : s.jobs)
