@@ -226,8 +226,9 @@ json uncertainty_of(const Setup& s, const std::vector<Eval>& evals, std::size_t 
                   {"fraction_of_range", fraction}};
         if (accepted.size() < 3) {
             u["identifiable"] = nullptr;
-            u["note"] = "fewer than 3 evaluations within " + std::to_string(s.accept) +
-                        " of the best: too few to tell";
+            u["note"] = "fewer than 3 evaluations within " +
+                        std::to_string(int(std::round(100 * s.accept))) +
+                        " % of the best objective: too few to tell";
         } else {
             u["identifiable"] = fraction < 0.25;
             if (fraction >= 0.25)
