@@ -82,8 +82,8 @@ json read_parameters(SpecReader& r, const json& states, const json& contact,
         const double lo = p.number("min", (*def)[0], 0, 1e9);
         const double hi = p.number("max", (*def)[1], 0, 1e9);
         if (own.empty() && !(lo < hi))
-            p.problem("min", "must be below max (the bounds cross: min " + std::to_string(lo) +
-                                 ", max " + std::to_string(hi) + ")");
+            p.problem("min", "must be below max (the bounds cross: min " + json(lo).dump() +
+                                 ", max " + json(hi).dump() + ")");
         const double mid = 0.5 * (lo + hi);
         const double given = spec_value(states, contact, it.key()).value_or(mid);
         const double start = p.number("start", std::clamp(given, lo, hi), lo, hi);
@@ -233,9 +233,21 @@ using nlohmann::json;
 
 void plan_calibration(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& problems) {
     const json& states = r.raw("states");
-    if (!states.is_object() || states.empty() || states.size() > 10) {
+    bool states_ok = states.is_object() && !states.empty() && states.size() <= 10;
+    if (!states_ok)
         r.problem("states", "must map 1 to 10 initial states (e.g. dense, loose) to their "
                             "generation (spheres, target_porosity, adhesion_kPa, ...)");
+    for (auto it = states.begin(); states_ok && it != states.end(); ++it)
+        if (!it.value().is_object()) {
+            r.problem("states." + it.key(), "must be a generation spec (an object)");
+            states_ok = false;
+        }
+    if (!states_ok) {
+        // the other fields are checked once the states are: mark them read, not unknown
+        for (const char* k :
+             {"references", "test", "contact", "parameters", "budget", "batch", "draws", "method",
+              "order", "passes", "critical_state_mu", "accept", "resolution"})
+            r.raw(k);
         return;
     }
     const json contact = r.has("contact") ? r.raw("contact") : json::object();

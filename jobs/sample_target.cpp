@@ -247,6 +247,7 @@ void plan_sample_target(SpecReader& r, CampaignPlan& plan, std::vector<Problem>&
     if (!gen.is_object()) {
         r.problem("generate", "must be a generation spec (spheres, p0_kPa, target_porosity as "
                               "the first guess, adhesion_kPa, ...)");
+        for (const char* k : {"target", "draws", "max_rounds", "bounds"}) r.raw(k);
         return;
     }
     SpecReader t = r.object("target");

@@ -222,6 +222,10 @@ TEST_CASE("calibration and sample_target problems name their fields", "[jobs][ad
     CHECK(names(calibration_spec({{"eta_r", json::object()}, {"mu_max", json::object()}}, 1),
                 "budget", "each of the 4 stages"));
 
+    json bad_state = calibration_spec(eta, 5);
+    bad_state["states"]["dense"] = 3;
+    CHECK(names(bad_state, "states.dense", "generation spec"));
+
     json no_target = target_spec(0.4);
     no_target["target"].erase("n0");
     CHECK(names(no_target, "target.n0", "required"));
