@@ -131,7 +131,12 @@ jobs::AdaptiveState replay_stored(db::Store& store, const db::CampaignRow& row,
 int advance_campaigns(db::Store& store) {
     int advanced = 0;
     for (const db::CampaignRow& row : store.list_campaigns()) {
-        if (row.state != "open") continue;
+        // Only the open adaptive ones: planning every campaign at every poll would cost as much
+        // as the largest plan (an accuracy study validates hundreds of jobs).
+        if (row.state != "open" ||
+            (row.kind != jobs::to_string(jobs::CampaignKind::sample_target) &&
+             row.kind != jobs::to_string(jobs::CampaignKind::calibration)))
+            continue;
         jobs::CampaignPlan plan;
         try {
             plan = jobs::plan_stored_campaign(row.spec_json);
