@@ -70,6 +70,7 @@ def main():
                     help="start at Table 1 (with --budget 1 --order joint: the noise floor)")
     ap.add_argument("--order", default="staged")
     ap.add_argument("--method", default="sbplx")
+    ap.add_argument("--draws", type=int, default=1, help="seeds per evaluation, averaged")
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
     states = args.states.split(",")
@@ -108,7 +109,7 @@ def main():
                     "states": {s: state_gen(args, s, args.calibration_seed) for s in states},
                     "references": refs, "order": args.order, "method": args.method,
                     "test": test_fields(args), "contact": {}, "parameters": params,
-                    "budget": args.budget, "batch": args.batch}
+                    "budget": args.budget, "batch": args.batch, "draws": args.draws}
         for name in ("mu_min", "mu_max", "eta_r"):
             if name not in params:
                 campaign["contact"][name] = TABLE1[name]
