@@ -126,7 +126,7 @@ def main():
                "calibration": view.get("calibration"), "table": view.get("table"),
                "problem": view.get("problem")}
         with open(args.out, "w") as f:
-            json.dump(out, f, indent=1)
+            json.dump(out, f, separators=(",", ":"))
         best = view["calibration"]["best"]
         print("state %s, %d evaluations, lab %.0f s, calibration %.0f s" %
               (view["state"], view["calibration"]["evaluations_run"], lab_s, cal_s))
