@@ -23,6 +23,18 @@ AdaptiveState replay_campaign(const CampaignPlan& plan, const std::vector<Campai
     return s;
 }
 
+bool take_stored_batch(AdaptiveState& s, const std::vector<CampaignRun>& runs, std::size_t offset,
+                       const std::vector<PlannedJob>& batch) {
+    bool open = false;
+    for (std::size_t k = 0; k < batch.size(); ++k) {
+        const CampaignRun& run = runs[offset + k];
+        open = open || run.state == "queued" || run.state == "running";
+        s.jobs.push_back(batch[k]);
+    }
+    s.waiting = s.waiting || open;
+    return open;
+}
+
 void check_campaign_job(const nlohmann::json& spec, const std::string& prefix,
                         std::vector<Problem>& problems) {
     std::vector<Problem> own;

@@ -45,6 +45,12 @@ AdaptiveState replay_sample_target(const CampaignPlan& plan, const std::vector<C
 AdaptiveState replay_calibration(const CampaignPlan& plan, const std::vector<CampaignRun>& runs,
                                  const ErrorsOf& errors_of);
 
+/// Takes a replayed batch whose jobs are stored from `offset` on into s.jobs; answers whether
+/// any of them is still queued or running (then s.waiting is set). The caller has checked that
+/// the store holds the whole batch.
+bool take_stored_batch(AdaptiveState& s, const std::vector<CampaignRun>& runs, std::size_t offset,
+                       const std::vector<PlannedJob>& batch);
+
 /// Validates one expanded job, reporting its problems under the campaign's field names
 /// (`prefix` + the job's field), once each.
 void check_campaign_job(const nlohmann::json& spec, const std::string& prefix,

@@ -404,14 +404,7 @@ AdaptiveState replay_calibration(const CampaignPlan& plan, const std::vector<Cam
                 stop = true;
                 break;
             }
-            bool open = false;
-            for (std::size_t k = 0; k < batch.size(); ++k) {
-                const CampaignRun& run = runs[offset + k];
-                open = open || run.state == "queued" || run.state == "running";
-                out.jobs.push_back(batch[k]);
-            }
-            if (open) {
-                out.waiting = true;
+            if (take_stored_batch(out, runs, offset, batch)) {
                 stop = true;
                 break;
             }

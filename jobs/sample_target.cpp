@@ -316,16 +316,7 @@ AdaptiveState replay_sample_target(const CampaignPlan& plan, const std::vector<C
             out.problem = "the store holds part of round " + std::to_string(round);
             break;
         }
-        bool open = false;
-        for (std::size_t k = 0; k < batch.size(); ++k) {
-            const CampaignRun& run = runs[offset + k];
-            open = open || run.state == "queued" || run.state == "running";
-            out.jobs.push_back(batch[k]);
-        }
-        if (open) {
-            out.waiting = true;
-            break;
-        }
+        if (take_stored_batch(out, runs, offset, batch)) break;
         for (std::size_t p = 0; p < probes.size(); ++p) {
             Point pt;
             pt.nt = probes[p][0];

@@ -39,7 +39,7 @@ else()
     set(fuzz_request_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_request.cpp ${http_sources})
     set(fuzz_request_libs $<TARGET_FILE:vsl_service> $<TARGET_FILE:vsl_analysis>
         $<TARGET_FILE:vsl_jobs> $<TARGET_FILE:vsl_db> $<TARGET_FILE:vsl_engine>
-        -lsqlite3 -lspdlog -lfmt -lgomp -lpthread)
+        -lnlopt_cxx -lsqlite3 -lspdlog -lfmt -lgomp -lpthread)
     set(fuzz_request_depends vsl_service vsl_analysis vsl_jobs vsl_db vsl_engine)
     foreach(target spec csv request)
         set(bin ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${target})
