@@ -112,6 +112,9 @@ struct JobResult {
     std::string summary_json = "{}";
     std::vector<SeriesWrite> series{};
     std::optional<NewSample> sample{}; ///< its job_id defaults to the job
+    /// The stage the job last reported (empty: the stored one stands): progress is written at
+    /// most once a second, so a short job's last stage would otherwise be lost.
+    std::string final_stage{};
 };
 
 struct NewCampaign {

@@ -181,6 +181,10 @@ bool Store::finish_job(std::int64_t id, const std::string& summary_json) {
 bool Store::finish_job(std::int64_t id, const JobResult& result) {
     Transaction tx(connection_);
     if (!finish_job(id, result.summary_json)) return false;
+    if (!result.final_stage.empty())
+        connection_.cached("UPDATE jobs SET stage = ?2 WHERE id = ?1")
+            ->bind_all(id, result.final_stage)
+            .run();
     for (const SeriesWrite& s : result.series) write_series(id, s.name, s.columns, s.data);
     if (result.sample) {
         NewSample sample = *result.sample;

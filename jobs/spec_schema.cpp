@@ -81,6 +81,26 @@ json campaign_spec_schemas() {
            {{{"label", "d"}, {"spec", {{"kind", "drained"}, {"sample", generated_sample}}}}}},
           {"ladders", {{"numerics.inertial_number", {0.01, 0.005}}}},
           {"seeds", {2}}}},
+        // the adaptive kinds (jobs/adaptive_campaign.hpp), as docs/calibration.md gives them
+        {"sample_target",
+         {{"generate",
+           {{"spheres", 1000}, {"p0_kPa", 350}, {"target_porosity", 0.4}, {"adhesion_kPa", 300}}},
+          {"target", {{"n0", 0.369}, {"n0_tolerance", 0.003}}},
+          {"draws", 3},
+          {"max_rounds", 6}}},
+        {"calibration",
+         {{"states",
+           {{"dense", {{"spheres", 1000}, {"target_porosity", 0.37}, {"adhesion_kPa", 300}}},
+            {"loose", {{"spheres", 1000}, {"target_porosity", 0.46}, {"adhesion_kPa", 3000}}}}},
+          {"references",
+           {{{"id", 1}, {"state", "dense"}, {"p0_kPa", 200}},
+            {{"id", 2}, {"state", "loose"}, {"p0_kPa", 300}}}},
+          {"test", {{"axial_strain_max", 0.2}}},
+          {"parameters",
+           {{"mu_min", {{"min", 0.05}, {"max", 1}, {"start", 0.2}}}, {"eta_r", {{"start", 0.5}}}}},
+          {"budget", 40},
+          {"batch", 4},
+          {"draws", 1}}},
     };
     json all = json::object();
     for (const auto& [kind, body] : examples) {

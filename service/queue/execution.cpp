@@ -108,8 +108,10 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
         cancel_polls(options.cancel_poll_interval);
     bool cancel_seen = false;
     jobs::JobHooks hooks;
+    std::string last_stage; // stored with the result (db::JobResult::final_stage)
     hooks.progress = [&](const jobs::Progress& p) {
         if (options.on_progress) options.on_progress(p);
+        last_stage = p.stage;
         if (!progress_writes.due()) return;
         try {
             store.update_progress(id, std::clamp(p.fraction, 0.0, 1.0),
@@ -163,7 +165,8 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
     if (resume) spdlog::info("job {}: resuming from its checkpoint (attempt {})", id, job.attempts);
     try {
         const jobs::JobOutput out = jobs::run_job(spec, hooks, resume ? &*resume : nullptr);
-        const db::JobResult result = job_result(out, spec, id);
+        db::JobResult result = job_result(out, spec, id);
+        result.final_stage = last_stage;
         if (!with_retry([&] { return store.finish_job(id, result); }))
             return {Outcome::lost, "the job was no longer running when it finished"};
         return {Outcome::done, {}};

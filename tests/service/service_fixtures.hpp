@@ -211,11 +211,12 @@ inline void check_error_shape(const json& body, const std::string& code) {
     }
 }
 
-/// Loose 300-sphere samples (about 1 s to generate, a few seconds per cyclic test on one core)
-/// under a liquefaction curve of 3 amplitudes x 2 seeds.
+/// Loose 400-sphere samples (about 1 s to generate, a few seconds per cyclic test on one core)
+/// under a liquefaction curve of 3 amplitudes x 2 seeds. At 300 spheres a loose sample's cell
+/// can come out narrower than a test accepts (1.304 mm against 2 x (2 r_max + skin) = 1.314 mm).
 inline json small_liquefaction_curve() {
     return json::parse(R"({"kind":"liquefaction_curve","name":"small loose",
-        "sample":{"generate":{"spheres":300,"target_porosity":0.46,"adhesion_kPa":3000,
+        "sample":{"generate":{"spheres":400,"target_porosity":0.46,"adhesion_kPa":3000,
                   "p0_kPa":300,"numerics":{"inertial_number":0.01,"density_scale":100}}},
         "test":{"numerics":{"inertial_number":0.005,"records":100}},
         "amplitudes":[0.08,0.12,0.16],"seeds":[1,2],"max_cycles":30})");

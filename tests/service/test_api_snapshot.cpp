@@ -23,6 +23,8 @@ Request get(std::string path, std::map<std::string, std::string> query = {}) {
 Request post(std::string path, std::map<std::string, std::string> query, std::string body) {
     Request r = get(std::move(path), std::move(query));
     r.method = "POST";
+    // The media types the request guard accepts: CSV for references, JSON elsewhere.
+    r.headers["Content-Type"] = r.path == "/api/references" ? "text/csv" : "application/json";
     r.body = std::move(body);
     return r;
 }
