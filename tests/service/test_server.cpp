@@ -299,7 +299,9 @@ TEST_CASE("kill -9 of the server: truthful states after restart, queued work goe
             vsl::db::Store store(db);
             log_progress_writes(store);
         }
-        interrupted = c.submit(checkpointed_spec());
+        // 1000 spheres: a write of progress (once a second) moves it by less than the margin
+        // below; at 500 the engine's speed made it jump from under 0.3 to 0.49 in one write.
+        interrupted = c.submit(checkpointed_spec(0.05, 1000));
         for (int i = 0; i < 2; ++i) waiting.push_back(c.submit(small_spec()));
         json job;
         const bool caught = wait_until(
