@@ -6,17 +6,26 @@
 
 #include <catch2/catch.hpp>
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <thread>
 
 namespace {
 
+/// A node that is idle, mixed or allocated; one that is completing the last test's tasks
+/// ("comp") comes back within seconds, so that state is waited for (up to a minute), not
+/// taken for no Slurm: three tests in a row failed so right after the calibration's arrays.
 bool slurm_is_up() {
-    const auto r = vsl::service::run_command({"sinfo", "--noheader", "--format=%t"});
-    if (r.status != 0) return false;
-    for (const char* s : {"idle", "mix", "alloc"})
-        if (r.out.find(s) != std::string::npos) return true;
+    for (int wait_s = 0; wait_s < 60; ++wait_s) {
+        const auto r = vsl::service::run_command({"sinfo", "--noheader", "--format=%t"});
+        if (r.status != 0) return false;
+        for (const char* s : {"idle", "mix", "alloc"})
+            if (r.out.find(s) != std::string::npos) return true;
+        if (r.out.find("comp") == std::string::npos) return false;
+        std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
     return false;
 }
 
