@@ -246,8 +246,9 @@ TEST_CASE("kill -9 of a worker mid-job: the job resumes and ends bit-identical",
         log_progress_writes(store);
     }
     Client c = service.client();
-    const auto whole = c.submit(checkpointed_spec());  // runs through
-    const auto killed = c.submit(checkpointed_spec()); // its worker is killed part way
+    // 1000 spheres, as in the server's kill -9 test below: a progress write moves less per second
+    const auto whole = c.submit(checkpointed_spec(0.05, 1000));  // runs through
+    const auto killed = c.submit(checkpointed_spec(0.05, 1000)); // its worker is killed part way
     json job;
     REQUIRE(wait_until(
         [&] {
