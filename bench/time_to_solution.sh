@@ -9,9 +9,11 @@
 # The test: the imported packing brought to p0 = 300 kPa, Table 1 springs with constant
 # mu = 0.5 (as the peers have it), axial compression at a true strain rate of 30 /s with the
 # lateral stresses held at p0, to eps1 = 10 % (log strain). Printed per code: steps of the
-# shear, wall time of the whole test (consolidation included), q_peak, and the RMS difference of
-# q(eps1) against vsl's before vsl's peak, over vsl's q_peak. Needs yade (bench/peers/install.sh)
-# and a build (scripts/build.sh).
+# shear, wall time of the whole test (consolidation included), its CPU time (user + system of the
+# process: on a shared machine the wall time of whichever code ran while the other core was busy
+# stretches, its CPU time much less, so the CPU ratio is the one to quote when the load varied),
+# q_peak, and the RMS difference of q(eps1) against vsl's before vsl's peak, over vsl's q_peak.
+# Needs yade (bench/peers/install.sh) and a build (scripts/build.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -41,14 +43,16 @@ json.dump(spec, open(sys.argv[2], "w"))
 EOF
     rm -f "$work/vsl.db"
     t0=$(date +%s.%N)
-    "$vsl" run "$work/spec.json" --db "$work/vsl.db" >/dev/null 2>"$work/vsl.err"
+    /usr/bin/time -f "%U %S" -o "$work/vsl.cpu" \
+        "$vsl" run "$work/spec.json" --db "$work/vsl.db" >/dev/null 2>"$work/vsl.err"
     t1=$(date +%s.%N)
     "$vsl" show 1 --db "$work/vsl.db" > "$work/vsl.show"
     "$vsl" show 1 --db "$work/vsl.db" --csv main --columns eps1,q_kPa > "$work/vsl.csv"
     vsl_wall=$(python3 -c "print(f'{$t1 - $t0:.1f}')")
     for rule in ${YADE_RULES:-pwave gsts}; do
         t0=$(date +%s.%N)
-        (cd bench/peers && yade -n -x -j 1 yade_drained.py "$root/$packing" "$work/yade_$rule.csv" \
+        (cd bench/peers && /usr/bin/time -f "%U %S" -o "$work/yade_$rule.cpu" \
+            yade -n -x -j 1 yade_drained.py "$root/$packing" "$work/yade_$rule.csv" \
             --dt-rule "$rule") > "$work/yade_$rule.log" 2>&1
         t1=$(date +%s.%N)
         python3 -c "print(f'{$t1 - $t0:.1f}')" > "$work/yade_$rule.wall"
@@ -56,6 +60,9 @@ EOF
     python3 - "$work" "$name" "$vsl_wall" <<'EOF' | tee -a "$out"
 import csv, json, re, sys
 work, name, vsl_wall = sys.argv[1], sys.argv[2], float(sys.argv[3])
+def cpu(code):
+    return sum(float(x) for x in open(f"{work}/{code}.cpu").read().split()[-2:])
+vsl_cpu = cpu("vsl")
 show = open(f"{work}/vsl.show").read()
 summary = json.loads(show.split("summary:\n", 1)[1].split("\nseries", 1)[0])
 def curve(path):
@@ -70,8 +77,10 @@ def at(xs, ys, x):
             return ys[k - 1] + t * (ys[k] - ys[k - 1])
     return ys[-1]
 print(f"\n## {name}: drained, p0 300 kPa, mu 0.5, 30 /s to eps1 = 10 %, 1 thread")
-print(f"{'code':<24}{'steps':>10}{'wall s':>9}{'q_peak kPa':>12}{'RMS dq/q_peak':>15}{'wall / vsl':>12}")
-print(f"{'vsl (defaults)':<24}{summary['steps']:>10}{vsl_wall:>9.1f}{max(vq):>12.1f}{'-':>15}{1.0:>12.2f}")
+print(f"{'code':<24}{'steps':>10}{'wall s':>9}{'CPU s':>9}{'q_peak kPa':>12}{'RMS dq/q_peak':>15}"
+      f"{'wall / vsl':>12}{'CPU / vsl':>11}")
+print(f"{'vsl (defaults)':<24}{summary['steps']:>10}{vsl_wall:>9.1f}{vsl_cpu:>9.1f}{max(vq):>12.1f}"
+      f"{'-':>15}{1.0:>12.2f}{1.0:>11.2f}")
 for rule, label in (("pwave", "yade 0.5 PWaveTimeStep"), ("gsts", "yade GlobalStiffnessTS")):
     try:
         log = open(f"{work}/yade_{rule}.log").read()
@@ -85,8 +94,9 @@ for rule, label in (("pwave", "yade 0.5 PWaveTimeStep"), ("gsts", "yade GlobalSt
     ye, yq = curve(f"{work}/yade_{rule}.csv")
     pts = [e for e in ve[: ipk + 1] if e > 0]
     rms = (sum((at(ye, yq, e) - at(ve, vq, e)) ** 2 for e in pts) / max(len(pts), 1)) ** 0.5
-    print(f"{label:<24}{m.group(1):>10}{wall:>9.1f}{float(m.group(2)):>12.1f}"
-          f"{rms / max(vq):>15.4f}{wall / vsl_wall:>12.2f}")
+    c = cpu(f"yade_{rule}")
+    print(f"{label:<24}{m.group(1):>10}{wall:>9.1f}{c:>9.1f}{float(m.group(2)):>12.1f}"
+          f"{rms / max(vq):>15.4f}{wall / vsl_wall:>12.2f}{c / vsl_cpu:>11.2f}")
 EOF
 done
 echo "# written to $out"

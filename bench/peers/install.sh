@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Install the benchmark peers (YADE, LAMMPS) from Debian 12 packages if missing.
+# Install the benchmark peers (YADE, LAMMPS) and GNU time from Debian 12 packages if missing.
 # Idempotent: does nothing when both packages are already installed.
 set -euo pipefail
-pkgs=(yade lammps)
+pkgs=(yade lammps time) # time: the CPU seconds of bench/time_to_solution.sh
 missing=()
 for p in "${pkgs[@]}"; do
     if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
