@@ -33,6 +33,40 @@ Connectivity connectivity(const Scene& s) {
     return c;
 }
 
+Microstructure microstructure(const Scene& s) {
+    const auto& C = s.contacts;
+    const auto& P = s.particles;
+    const auto shifts = s.cell.shift_vectors();
+    std::vector<int> count(P.size(), 0);
+    std::vector<double> fn;
+    Mat3 fabric = Mat3::Zero();
+    for (std::size_t k = 0; k < C.size(); ++k) {
+        if (!C.touching[k]) continue;
+        ++count[C.i[k]];
+        ++count[C.j[k]];
+        const Vec3 n = (P.pos[C.j[k]] - P.pos[C.i[k]] + shifts[C.shift[k]]).normalized();
+        fabric += n * n.transpose();
+        fn.push_back(std::abs(C.force_of(k).dot(n)));
+    }
+    Microstructure m;
+    const double spheres = static_cast<double>(P.size());
+    if (spheres == 0) return m;
+    m.rattlers = static_cast<double>(std::count(count.begin(), count.end(), 0)) / spheres;
+    m.single_contact = static_cast<double>(std::count(count.begin(), count.end(), 1)) / spheres;
+    if (fn.empty()) return m;
+    const double contacts = static_cast<double>(fn.size());
+    double mean = 0;
+    for (double f : fn) mean += f;
+    mean /= contacts;
+    m.strong_contacts = static_cast<double>(std::count_if(fn.begin(), fn.end(),
+                                                          [&](double f) { return f > mean; })) /
+                        contacts;
+    fabric /= contacts;
+    const Mat3 dev = fabric - Mat3::Identity() * (fabric.trace() / 3.0);
+    m.anisotropy = 7.5 * std::sqrt(1.5 * (dev.array() * dev.array()).sum());
+    return m;
+}
+
 double unbalanced_force_ratio(const Scene& s) {
     double sum_net = 0, sum_contact = 0;
     std::size_t nc = 0;
@@ -64,10 +98,13 @@ double elastic_energy(const Scene& s) {
     const bool rolling = cp.rolling();
     double e = 0;
     for (std::size_t k = 0; k < C.size(); ++k) {
-        if (!C.touching[k]) continue;
         const Index i = C.i[k], j = C.j[k];
         const double ri = P.radius[i], rj = P.radius[j];
         const double delta = ri + rj - (P.pos[j] - P.pos[i] + shifts[C.shift[k]]).norm();
+        // A pair that overlaps before any force pass has seen it (an imported packing) already
+        // stores its normal spring's energy; counting only touching pairs would put that
+        // energy into the first change and the budget's error near -1.
+        if (!C.touching[k] && !(delta > 0)) continue;
         const double kn = cp.young_c * 2 * ri * rj / (ri + rj);
         const double kt = cp.alpha_t * kn;
         e += 0.5 * kn * delta * delta + 0.5 * C.ft_of(k).squaredNorm() / kt;

@@ -12,6 +12,17 @@ struct Connectivity {
                               ///< contact) left out, (2 C - N1) / (N - N0 - N1)
 };
 
+/// The contact network's make-up, for comparing preparation protocols (docs/protocol.md).
+struct Microstructure {
+    double rattlers = 0;        ///< fraction of spheres without a contact (N0 / N)
+    double single_contact = 0;  ///< fraction of spheres with exactly one (N1 / N)
+    double strong_contacts = 0; ///< fraction of contacts whose normal force exceeds the mean
+    /// Fabric anisotropy a_c = (15/2) sqrt(3/2 F':F'), F' the deviator of the fabric tensor
+    /// F = <n n> over the touching contacts (Rothenburg & Bathurst 1989: for an axisymmetric
+    /// fabric, a_c = (15/2)(F_11 - F_33)); 0 for an isotropic network.
+    double anisotropy = 0;
+};
+
 struct EnergyBudget {
     double boundary_work = 0;  ///< J, since start_energy_budget
     double elastic = 0;        ///< J, now
@@ -30,6 +41,7 @@ inline double void_ratio(const Scene& s) {
     return n / (1 - n);
 }
 Connectivity connectivity(const Scene& s);
+Microstructure microstructure(const Scene& s);
 /// Mean |net force| on particles over mean |contact force| (0 at perfect equilibrium).
 double unbalanced_force_ratio(const Scene& s);
 double kinetic_energy(const Scene& s);

@@ -10,7 +10,8 @@ namespace {
 constexpr int table_size = 2048;
 }
 
-SizeDistribution::SizeDistribution(std::vector<GradingPoint> curve) : curve_(std::move(curve)) {
+SizeDistribution::SizeDistribution(std::vector<GradingPoint> curve, GradingReading reading)
+    : curve_(std::move(curve)) {
     if (curve_.size() < 2)
         throw std::invalid_argument("psd: at least two (diameter, mass_passing) points required");
     for (std::size_t k = 0; k < curve_.size(); ++k) {
@@ -30,12 +31,12 @@ SizeDistribution::SizeDistribution(std::vector<GradingPoint> curve) : curve_(std
     if (curve_.front().mass_passing != 0 || curve_.back().mass_passing != 1)
         throw std::invalid_argument("psd: mass_passing must go from 0 (first point) to 1 (last)");
 
-    // Tabulate the number CDF: dN ∝ dM / d^3.
+    // Tabulate the number CDF: dN ∝ dM / d^3 (mass reading), or the curve itself (number).
     const double l0 = std::log(d_min()), l1 = std::log(d_max());
     log_d_.resize(table_size + 1);
     number_cdf_.assign(table_size + 1, 0.0);
     for (int k = 0; k <= table_size; ++k) log_d_[k] = l0 + (l1 - l0) * k / table_size;
-    auto mass_at = [&](double ld) {
+    auto passing_at = [&](double ld) {
         const double d = std::exp(ld);
         auto it = std::upper_bound(curve_.begin(), curve_.end(), d,
                                    [](double v, const GradingPoint& p) { return v < p.diameter; });
@@ -47,8 +48,12 @@ SizeDistribution::SizeDistribution(std::vector<GradingPoint> curve) : curve_(std
             (ld - std::log(a.diameter)) / (std::log(b.diameter) - std::log(a.diameter));
         return a.mass_passing + t * (b.mass_passing - a.mass_passing);
     };
+    if (reading == GradingReading::number) {
+        for (int k = 0; k <= table_size; ++k) number_cdf_[k] = passing_at(log_d_[k]);
+        return;
+    }
     for (int k = 1; k <= table_size; ++k) {
-        const double dm = mass_at(log_d_[k]) - mass_at(log_d_[k - 1]);
+        const double dm = passing_at(log_d_[k]) - passing_at(log_d_[k - 1]);
         const double dmid = std::exp(0.5 * (log_d_[k] + log_d_[k - 1]));
         number_cdf_[k] = number_cdf_[k - 1] + dm / (dmid * dmid * dmid);
     }
@@ -57,7 +62,7 @@ SizeDistribution::SizeDistribution(std::vector<GradingPoint> curve) : curve_(std
     for (auto& v : number_cdf_) v /= total;
 }
 
-SizeDistribution SizeDistribution::hostun_rf() {
+SizeDistribution SizeDistribution::hostun_rf(GradingReading reading) {
     // Read off Fig. 4 and adjusted so that D50 = 0.35 mm and D60/D10 = 0.387/0.215 = 1.8.
     return SizeDistribution({{0.125e-3, 0.00},
                              {0.215e-3, 0.10},
@@ -66,7 +71,8 @@ SizeDistribution SizeDistribution::hostun_rf() {
                              {0.387e-3, 0.60},
                              {0.450e-3, 0.80},
                              {0.530e-3, 0.93},
-                             {0.630e-3, 1.00}});
+                             {0.630e-3, 1.00}},
+                            reading);
 }
 
 double SizeDistribution::diameter_at(double f) const {

@@ -5,6 +5,7 @@
 #include "engine/spatial_order.hpp"
 #include "jobs/generation.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace vsl::jobs {
@@ -169,6 +170,10 @@ void ElementTest::finish() {
     sm["p_at_q_peak_kPa"] = m.column("p_kPa")[ipk];
     sm["q_end_kPa"] = q.back();
     sm["p_end_kPa"] = m.column("p_kPa").back();
+    // The lowest mean stress along the test: for a loose undrained test, how near it came to
+    // static liquefaction (the protocol study's lowest p'/p0).
+    const auto& p = m.column("p_kPa");
+    sm["p_min_kPa"] = *std::min_element(p.begin(), p.end());
     sm["eps1_end"] = eps1.back();
     sm["eps_v_end"] = epsv.back();
     sm["eps_v_max_contraction"] = epsv[iv];

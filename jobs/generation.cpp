@@ -10,12 +10,18 @@ namespace vsl::jobs {
 
 namespace {
 
+/// Whether the sample is an imported packing (consolidated to p0, not generated).
+bool imported(const JobContext& c) {
+    return !c.is_generation() && c.test().sample.source == SampleSource::packing;
+}
+
 /// The cloud: spheres of the size distribution at random in a cell at cloud_porosity, with the
 /// contact law of step 1 (mu = 0, adhesion sigma_A) and the cell strained at the reference rate.
 void make_cloud(JobContext& c, const GenerationSpec& g) {
     Rng rng(g.seed);
+    const GradingReading reading = g.protocol.grading;
     const SizeDistribution psd =
-        g.psd.empty() ? SizeDistribution::hostun_rf() : SizeDistribution(g.psd);
+        g.psd.empty() ? SizeDistribution::hostun_rf(reading) : SizeDistribution(g.psd, reading);
     Packing p;
     try {
         p = random_cloud(static_cast<std::size_t>(g.spheres), psd, g.cloud_porosity, rng);
@@ -29,6 +35,7 @@ void make_cloud(JobContext& c, const GenerationSpec& g) {
     cp.use_constant_mu = true; // step 1: mu = 0
     cp.constant_mu = 0.0;
     cp.sigma_adhesion = g.adhesion;
+    if (!g.protocol.rolling_in_steps_1_2) cp.alpha_r = cp.eta_r = 0; // Eqs. 7-8 off until step 3
     try {
         c.st.scene =
             std::make_unique<Scene>(cell, p.positions, p.radii, cp, integrator_from(g.numerics));
@@ -80,11 +87,11 @@ void compress_to_target_porosity(JobContext& c, const GenerationSpec& g) {
                              {"z", connectivity(s).z},
                              {"steps", s.step_count}};
     // Step 2: fixed volume, adhesion decreasing linearly over the time needed to strain the
-    // sample by 2 % at the reference rate.
+    // sample by protocol.adhesion_ramp_strain (2 %) at the reference rate.
     for (auto& a : s.controller.axes) a = AxisControl::rate(0.0);
     GenerationVars& v = c.vars().generation;
     v.t2_start = s.time;
-    v.t2_duration = 0.02 / c.vars().rate;
+    v.t2_duration = g.protocol.adhesion_ramp_strain / c.vars().rate;
     c.start_budget();
     c.st.phase =
         g.adhesion > 0 && mean_stress(s) > g.p0 ? gen_adhesion_reduction : gen_consolidation;
@@ -119,6 +126,7 @@ SampleOutput describe_sample(JobContext& c, const GenerationSpec& g) {
     for (auto& w : s.particles.angvel) w.setZero();
     s.cell.vel_grad.setZero();
     const Connectivity k = connectivity(s);
+    const Microstructure m = microstructure(s);
     const double n0 = porosity(s);
     SampleOutput o;
     o.meta = {{"n0", n0},
@@ -128,19 +136,30 @@ SampleOutput describe_sample(JobContext& c, const GenerationSpec& g) {
               {"p0_kPa", g.p0 / kPa},
               {"p_kPa", mean_stress(s) / kPa},
               {"unbalanced", unbalanced_force_ratio(s)},
-              {"spheres", g.spheres},
-              {"seed", g.seed},
-              {"target_porosity", g.target_porosity},
-              {"adhesion_kPa", g.adhesion / kPa},
+              {"spheres", s.particles.size()},
               {"d_mean_mm", mean_diameter(s) * 1e3},
+              {"microstructure",
+               {{"rattlers", m.rattlers},
+                {"single_contact", m.single_contact},
+                {"strong_contacts", m.strong_contacts},
+                {"fabric_anisotropy", m.anisotropy}}},
               {"steps", s.step_count}};
+    // An imported packing was only consolidated: it has no seed, target porosity or adhesion
+    // of its own, and its summary must not echo the generation's defaults for them.
+    if (imported(c)) {
+        o.meta["source"] = "packing";
+    } else {
+        o.meta["seed"] = g.seed;
+        o.meta["target_porosity"] = g.target_porosity;
+        o.meta["adhesion_kPa"] = g.adhesion / kPa;
+    }
     o.state = save_checkpoint(s);
     return o;
 }
 
 /// Stores the sample in the state (a generation job's output, or a test's sample).
 void finish_generation(JobContext& c, const GenerationSpec& g) {
-    c.store_energy_summary("generation_energy");
+    c.store_energy_summary(imported(c) ? "consolidation_energy" : "generation_energy");
     SampleOutput o = describe_sample(c, g);
     c.st.summary["sample"] = o.meta;
     for (auto it = o.meta.begin(); it != o.meta.end(); ++it) c.st.summary[it.key()] = it.value();
@@ -174,6 +193,10 @@ void add_generation_series(JobContext& c) {
 void start_consolidation_to_p0(JobContext& c, const GenerationSpec& g) {
     ContactParams cp = g.contact; // nominal friction (Eq. 4 unless constant), no adhesion
     cp.sigma_adhesion = 0;
+    if (g.protocol.step3_constant_mu) {
+        cp.use_constant_mu = true;
+        cp.constant_mu = *g.protocol.step3_constant_mu;
+    }
     c.scene().set_contact_params(cp);
     c.start_budget();
     c.start_isotropic_servo(g.p0, c.vars().rate);

@@ -104,6 +104,23 @@ std::vector<GradingPoint> read_psd(SpecReader& r, const std::string& key) {
     return psd;
 }
 
+PreparationProtocol read_protocol(SpecReader r) {
+    PreparationProtocol p;
+    p.grading = r.choice("grading", "mass", {"mass", "number"}) == "number" ? GradingReading::number
+                                                                            : GradingReading::mass;
+    p.rolling_in_steps_1_2 = r.boolean("rolling_in_steps_1_2", p.rolling_in_steps_1_2);
+    r.describe("step3_constant_mu",
+               {{"type", "number"},
+                {"minimum", 0},
+                {"maximum", 10},
+                {"description", "absent: Eq. 4 with the nominal contact law"}});
+    if (r.has("step3_constant_mu")) p.step3_constant_mu = r.number("step3_constant_mu", 0.5, 0, 10);
+    p.adhesion_ramp_strain =
+        r.number("adhesion_ramp_strain", p.adhesion_ramp_strain, 1e-4, 1, false, false);
+    r.finish();
+    return p;
+}
+
 GenerationSpec read_generation(SpecReader r) {
     GenerationSpec g;
     // Fewer and the periodic cell is so small that a large sphere meets its own image.
@@ -117,6 +134,7 @@ GenerationSpec read_generation(SpecReader r) {
     g.contact = read_contact(r.object("contact"));
     g.numerics = read_numerics(r.object("numerics"));
     g.equilibrium = read_equilibrium(r.object("equilibrium"));
+    g.protocol = read_protocol(r.object("protocol"));
     if (g.target_porosity >= g.cloud_porosity)
         r.problem("target_porosity",
                   "must be below cloud_porosity (" + std::to_string(g.cloud_porosity) + ")");
@@ -384,6 +402,15 @@ nlohmann::json generation_json(const GenerationSpec& g) {
                         {"contact", contact_json(g.contact)},
                         {"numerics", numerics_json(g.numerics)},
                         {"equilibrium", equilibrium_json(g.equilibrium)}};
+    // Written only when it differs from the default, so that the canonical specs (and the
+    // jobs' idempotency keys) of the specs before it stay as they were.
+    if (!g.protocol.is_default()) {
+        const PreparationProtocol& p = g.protocol;
+        j["protocol"] = {{"grading", p.grading == GradingReading::number ? "number" : "mass"},
+                         {"rolling_in_steps_1_2", p.rolling_in_steps_1_2},
+                         {"adhesion_ramp_strain", p.adhesion_ramp_strain}};
+        if (p.step3_constant_mu) j["protocol"]["step3_constant_mu"] = *p.step3_constant_mu;
+    }
     if (!g.psd.empty()) {
         j["psd"] = nlohmann::json::array();
         for (const auto& p : g.psd) j["psd"].push_back({p.diameter * 1e3, p.mass_passing});

@@ -51,6 +51,26 @@ struct Equilibrium {
     long long max_steps = 5000000;
 };
 
+/// The preparation choices that section 4.1 leaves open, each with its reading (issue 20,
+/// docs/protocol.md). The defaults are the readings the generation has used from the start.
+struct PreparationProtocol {
+    /// The grading curve sampled as mass passing (the paper's Hostun curve) or as number
+    /// passing (YADE's makeCloud without distributeMass).
+    GradingReading grading = GradingReading::mass;
+    /// Rolling resistance (Eqs. 7-8) during the mu = 0 steps 1-2; the paper names only mu = 0.
+    bool rolling_in_steps_1_2 = true;
+    /// Step 3 at this constant mu (section 2: "mu is chosen constant in the phases of
+    /// generation"); unset: Eq. 4 with the nominal contact law.
+    std::optional<double> step3_constant_mu;
+    /// Step 2's adhesion ramp lasts the time that straining the sample by this much takes at
+    /// the reference rate.
+    double adhesion_ramp_strain = 0.02;
+    bool is_default() const {
+        return grading == GradingReading::mass && rolling_in_steps_1_2 && !step3_constant_mu &&
+               adhesion_ramp_strain == 0.02;
+    }
+};
+
 struct GenerationSpec {
     long long spheres = 1000;
     std::uint64_t seed = 1;
@@ -62,6 +82,7 @@ struct GenerationSpec {
     ContactParams contact;         ///< nominal (step 3 on); steps 1-2 use mu = 0 and sigma_A
     Numerics numerics;
     Equilibrium equilibrium;
+    PreparationProtocol protocol;
 };
 
 /// Where a test's sample comes from: a stored sample, a generation run first, an imported

@@ -264,6 +264,10 @@ Rules default_rules() {
     ignore("*target_porosity");
     ignore("*adhesion_kPa");
     ignore("*p0_kPa");
+    ignore("*source");
+    // The network's make-up (rattler and single-contact fractions, strong contacts, fabric
+    // anisotropy) is as chaotic as the coordination numbers.
+    tol("*microstructure.*", 0.02, 0.25);
     // Generation (growth, adhesion, consolidation from a cloud) is chaotic: at 300 spheres a
     // 1e-12 change moves coordination numbers by about 8 % and porosity by about 0.4 %.
     tol("*z0", 0, 0.25, "generate");

@@ -5,10 +5,12 @@
 #include "apps/vsl/progress.hpp"
 #include "apps/vsl/signals.hpp"
 #include "jobs/accuracy_study.hpp"
+#include "jobs/protocol_study.hpp"
 #include "service/queue/adaptive_campaigns.hpp"
 #include "service/queue/campaigns.hpp"
 #include "service/queue/supervisor.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -220,29 +222,83 @@ void print_accuracy(const json& view) {
 
 } // namespace
 
-int cmd_study_accuracy(const Args& a) {
+namespace {
+
+/// Runs one of the built-in studies (a campaign spec made here) on `--workers` local workers,
+/// stored in `--db`; returns the campaign as served, or null when the spec does not check.
+json run_builtin_study(const Args& a, const json& spec, const char* what) {
     const std::string db_path = a.get("db", "vsl.db");
     const int workers = int_option(a, "workers", cores(), 1, 256);
-    const json spec = jobs::accuracy_study_spec(!a.has("full"));
     jobs::CampaignPlan plan;
     {
         db::Store store(db_path);
         std::vector<Problem> problems;
         plan = check_campaign(store, spec, problems);
         if (!problems.empty()) {
-            print_problems("the built-in accuracy study", problems);
-            return 1;
+            print_problems(std::string("the built-in ") + what, problems);
+            return nullptr;
         }
     }
     SignalWaiter signals;
-    const json view = run_campaign_here(db_path, plan, workers, signals);
+    json view = run_campaign_here(db_path, plan, workers, signals);
+    std::fprintf(stderr, "vsl: %s stored as campaign %lld in %s (%s)\n", what,
+                 static_cast<long long>(view["id"].get<std::int64_t>()), db_path.c_str(),
+                 view["state"].get<std::string>().c_str());
+    return view;
+}
+
+/// The protocol study's groups, one line each: mean +- spread of every measure.
+std::string protocol_markdown(const json& summary) {
+    const auto names = summary["measures"].get<std::vector<std::string>>();
+    std::string md = "| recipe | variant | draws |";
+    for (const auto& n : names) md += " " + n + " |";
+    md += "\n|---|---|---|";
+    for (std::size_t k = 0; k < names.size(); ++k) md += "---|";
+    md += "\n";
+    char buf[64];
+    for (const json& g : summary["groups"]) {
+        md += "| " + g["recipe"].get<std::string>() + " | " + g["variant"].get<std::string>() +
+              " | " + g["draws"].dump() +
+              (g["failed"] > 0 ? " (" + g["failed"].dump() + " failed)" : "") + " |";
+        for (const auto& n : names) {
+            if (g["mean"].contains(n))
+                std::snprintf(buf, sizeof buf, " %.4g +- %.2g |", g["mean"][n].get<double>(),
+                              g["spread"][n].get<double>());
+            else
+                std::snprintf(buf, sizeof buf, " - |");
+            md += buf;
+        }
+        md += "\n";
+    }
+    return md;
+}
+
+} // namespace
+
+int cmd_study_accuracy(const Args& a) {
+    const json view =
+        run_builtin_study(a, jobs::accuracy_study_spec(!a.has("full")), "accuracy study");
+    if (view.is_null()) return 1;
     print_table(view["table"]);
     print_accuracy(view);
     if (a.options.count("json")) write_text(a.options.at("json"), view.dump(1) + "\n");
     if (a.options.count("svg")) write_text(a.options.at("svg"), render_svg(accuracy_charts(view)));
-    std::fprintf(stderr, "vsl: accuracy study stored as campaign %lld in %s (%s)\n",
-                 static_cast<long long>(view["id"].get<std::int64_t>()), db_path.c_str(),
-                 view["state"].get<std::string>().c_str());
+    return view["state"] == "done" ? 0 : 1;
+}
+
+int cmd_study_protocol(const Args& a) {
+    const json view =
+        run_builtin_study(a, jobs::protocol_study_spec(!a.has("full")), "protocol study");
+    if (view.is_null()) return 1;
+    const json summary = jobs::summarise_protocol_study(view);
+    const std::string md = protocol_markdown(summary);
+    std::printf("%s", md.c_str());
+    if (a.options.count("json")) {
+        json out = view;
+        out["protocol"] = summary;
+        write_text(a.options.at("json"), out.dump(1) + "\n");
+    }
+    if (a.options.count("md")) write_text(a.options.at("md"), md);
     return view["state"] == "done" ? 0 : 1;
 }
 

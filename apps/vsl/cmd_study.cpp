@@ -83,8 +83,9 @@ json run_steps(const std::vector<jobs::StabilityCase>& cases, std::int64_t steps
 /// `vsl study stability [--full] [--no-steps] [--steps N] [--case A,B] [--trials] [--json FILE]`.
 int cmd_study(const Args& a) {
     if (a.positional.size() == 1 && a.positional[0] == "accuracy") return cmd_study_accuracy(a);
+    if (a.positional.size() == 1 && a.positional[0] == "protocol") return cmd_study_protocol(a);
     if (a.positional.size() != 1 || a.positional[0] != "stability")
-        throw UsageError("study needs a study name: stability or accuracy");
+        throw UsageError("study needs a study name: stability, accuracy or protocol");
     const bool full = a.has("full");
     int unexpected = 0, out_of_bounds = 0;
     auto cases = selected(jobs::stability_cases(!full), a);

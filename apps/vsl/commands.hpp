@@ -29,6 +29,7 @@ int cmd_study(const Args& a);
 /// `vsl study accuracy`: the error of cheaper settings against the costliest, and the seed
 /// scatter it is read against; stored as a campaign in --db, like any other.
 int cmd_study_accuracy(const Args& a);
+int cmd_study_protocol(const Args& a);
 
 /// `vsl regress SUITE_DIR ...`: the suite runs in this process; regress/regress.hpp does the work.
 int cmd_regress(const Args& a);

@@ -184,3 +184,16 @@ TEST_CASE("Hostun RF grading and sampling", "[engine][psd]") {
     CHECK_THROWS_WITH(SizeDistribution({{1e-3, 0.0}, {0.5e-3, 1.0}}),
                       Catch::Contains("psd[1].diameter"));
 }
+
+TEST_CASE("a grading read as number passing gives the curve's number median", "[engine][psd]") {
+    const auto psd = SizeDistribution::hostun_rf(GradingReading::number);
+    Rng rng(11);
+    auto radii = psd.sample_radii(20000, rng);
+    std::sort(radii.begin(), radii.end());
+    // Half the spheres below D50 by number (by mass, far more are: the small ones are many).
+    CHECK(2 * radii[radii.size() / 2] == Approx(0.35e-3).epsilon(0.03));
+    Rng again(11);
+    auto by_mass = SizeDistribution::hostun_rf().sample_radii(20000, again);
+    std::sort(by_mass.begin(), by_mass.end());
+    CHECK(2 * by_mass[by_mass.size() / 2] < 0.30e-3);
+}

@@ -175,4 +175,14 @@ TEST_CASE("a test from an imported packing consolidates it to p0 first", "[jobs]
     const JobOutput o = run(spec, {});
     CHECK(o.summary["p0_kPa"].get<double>() == 200);
     CHECK(std::abs(main_series(o).column("p_kPa").front() - 200) < 2);
+    // The summary describes the packing that ran, not the generation defaults it did not run.
+    CHECK(o.summary["spheres"].get<std::size_t>() == p.radii.size());
+    CHECK(o.summary["sample"]["source"] == "packing");
+    for (const char* key : {"seed", "target_porosity", "adhesion_kPa"}) {
+        CHECK_FALSE(o.summary.contains(key));
+        CHECK_FALSE(o.summary["sample"].contains(key));
+    }
+    CHECK_FALSE(o.summary.contains("generation_energy"));
+    // Its contacts' elastic energy at import is the budget's start, not a change.
+    CHECK(std::abs(o.summary["consolidation_energy"]["relative_error"].get<double>()) < 0.05);
 }

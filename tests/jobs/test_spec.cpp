@@ -42,6 +42,24 @@ TEST_CASE("every problem is reported at once, naming the field and range", "[job
     CHECK(p.size() >= 5);
 }
 
+TEST_CASE("the preparation protocol is read, checked and kept in the canonical spec",
+          "[jobs][spec]") {
+    auto j = generation(0.4, 0);
+    CHECK_FALSE(canonical_spec(parse_ok(j)).contains("protocol")); // the default
+    j["protocol"] = {{"grading", "volume"}, {"step3_constant_mu", -1}, {"adhesion_ramp_strain", 0}};
+    const auto p = problems_of(j);
+    CHECK(names(p, "protocol.grading", "mass"));
+    CHECK(names(p, "protocol.step3_constant_mu", "[0, 10]"));
+    CHECK(names(p, "protocol.adhesion_ramp_strain", ", 1]"));
+    j["protocol"] = {
+        {"grading", "number"}, {"rolling_in_steps_1_2", false}, {"step3_constant_mu", 0.5}};
+    const auto c = canonical_spec(parse_ok(j));
+    CHECK(c["protocol"]["grading"] == "number");
+    CHECK(c["protocol"]["rolling_in_steps_1_2"] == false);
+    CHECK(c["protocol"]["step3_constant_mu"] == 0.5);
+    CHECK(canonical_spec(parse_ok(c)) == c);
+}
+
 TEST_CASE("sphere count above the limit, bad kinds and test fields", "[jobs][spec]") {
     auto j = generation(0.4, 0);
     j["spheres"] = 10000000;
