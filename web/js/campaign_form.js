@@ -1,32 +1,11 @@
-// Campaign forms (POST /api/campaigns): a liquefaction curve (a sample per seed, a cyclic
-// undrained test per amplitude on each; the paper's preset fills them) and a sweep (a base spec
-// and rows of overrides). Each edited field is checked by the service (dry run) and its problems
-// stand beside it, as on the job form.
+// The campaign form (POST /api/campaigns): one kind at a time, its fields, JSON areas and preset
+// from campaign_kinds.js (a liquefaction curve, a sweep, a sample target, a calibration). Each
+// edited field is checked by the service (dry run) and its problems stand beside it, as on the
+// job form; a problem of a nested field (references[1].id) stands beside the area holding it.
 import { api, ApiError } from './api.js';
 import { el } from './dom.js';
+import { ADAPTIVE_KINDS, CAMPAIGN_KINDS, areaText } from './campaign_kinds.js';
 import { fieldRow, fieldValue, setPath } from './job_form.js';
-
-const LIQ_FIELDS = [
-    { path: 'name', label: 'name', unit: '', value: '' },
-    { path: 'sample.generate.spheres', label: 'spheres', unit: '', value: 1000 },
-    { path: 'sample.generate.target_porosity', label: 'target porosity n_t', unit: '-', value: 0.46, help: 'generation step 1 (section 4.1): lower is denser' },
-    { path: 'sample.generate.adhesion_kPa', label: 'adhesion σ_A (steps 1-2)', unit: 'kPa', value: 3000, help: 'a temporary adhesion that holds a loose structure while it forms' },
-    { path: 'sample.generate.p0_kPa', label: 'confining p0', unit: 'kPa', value: 300 },
-    { path: 'sample.generate.numerics.inertial_number', label: 'generation inertial number', unit: '-', value: 0.01 },
-    { path: 'sample.generate.numerics.density_scale', label: 'generation density scale', unit: '-', value: 100, help: 'mass scaling: larger steps, keep I small' },
-    { path: 'seeds', label: 'seeds (a sample each)', unit: 'list', value: '1', list: true },
-    { path: 'amplitudes', label: 'amplitudes CSR = q_cyc/(2 p0)', unit: 'list', value: '0.2, 0.25, 0.3', list: true, help: 'one cyclic undrained test per amplitude on each sample' },
-    { path: 'max_cycles', label: 'max cycles', unit: '', value: 100 },
-    { path: 'test.numerics.inertial_number', label: 'test inertial number', unit: '-', value: 0.005 },
-    { path: 'test.numerics.density_scale', label: 'test density scale', unit: '-', value: 100 },
-];
-
-/// The paper's liquefaction curve (section 6.3, Fig. 15): the loose Hostun RF sample of Table 1
-/// at p0 = 300 kPa, amplitudes from a few cycles to some tens of cycles to liquefaction.
-const PAPER_PRESET = {
-    'sample.generate.target_porosity': 0.46, 'sample.generate.adhesion_kPa': 3000, 'sample.generate.p0_kPa': 300,
-    'amplitudes': '0.15, 0.2, 0.25, 0.3', 'seeds': '1, 2', 'max_cycles': 100, 'name': "Fig. 15: loose Hostun RF",
-};
 
 export class CampaignForm {
     /// `onQueued(id)` after a campaign was accepted.
@@ -39,13 +18,14 @@ export class CampaignForm {
 
     render(kind) {
         this.kind = kind;
+        const def = CAMPAIGN_KINDS[kind];
         const kindSelect = el('select', { id: 'c-kind', onchange: (e) => this.render(e.target.value) },
-            [['liquefaction_curve', 'liquefaction curve'], ['sweep', 'sweep']].map(([v, t]) => el('option', { value: v, selected: v === kind }, t)));
-        const body = kind === 'sweep'
-            ? [fieldRow('name', { label: 'name', unit: '' }, '', 'name', 'c-'),
-                this.area('base', 'base job spec (JSON)', JSON.stringify({ kind: 'drained', sample: { job: 1 }, axial_strain_max: 0.02 }, null, 1)),
-                this.area('rows', 'rows of overrides (JSON list)', JSON.stringify([{ 'contact.mu_max': 0.5 }, { 'contact.mu_max': 0.8 }]))]
-            : LIQ_FIELDS.map((f) => fieldRow(f.path, f, f.value, f.path, 'c-'));
+            Object.entries(CAMPAIGN_KINDS).map(([v, k]) => el('option', { value: v, selected: v === kind }, k.label)));
+        // a field whose spec default is a word (order: staged) shows it as its placeholder
+        const body = [
+            ...def.fields.map((f) => fieldRow(f.path, f.placeholder ? { ...f, value: f.placeholder } : f, f.value, f.path, 'c-')),
+            ...(def.areas || []).map((a) => this.area(a)),
+        ];
         this.root.replaceChildren(el('form', {
             id: 'campaign-form', novalidate: true,
             onsubmit: (e) => { e.preventDefault(); this.submit(); },
@@ -53,27 +33,42 @@ export class CampaignForm {
         },
         el('h2', {}, 'new campaign'),
         el('div', { class: 'form-head' }, el('label', {}, 'kind ', kindSelect),
-            kind === 'liquefaction_curve' ? el('button', { type: 'button', class: 'small', id: 'c-preset', onclick: () => this.preset() }, "the paper's preset (Fig. 15)") : ''),
+            def.preset ? el('button', { type: 'button', class: 'small', id: 'c-preset', onclick: () => this.preset() }, def.preset.label) : ''),
         el('div', { class: 'problem general', id: 'c-problems', 'aria-live': 'polite' }),
         ...body,
         el('div', { class: 'form-actions' },
             el('button', { type: 'submit', id: 'c-submit' }, 'Start campaign'),
             el('button', { type: 'button', id: 'c-check', onclick: () => this.check() }, 'Check'),
             el('span', { class: 'note', id: 'c-status', 'aria-live': 'polite' }))));
+        if (def.areas?.some((a) => a.references)) this.listReferences();
     }
 
-    area(path, label, value) {
-        const id = 'c-' + path;
-        return el('div', { class: 'field wide', dataset: { path } },
-            el('label', { for: id }, label),
-            el('textarea', { id, name: path, rows: 3, spellcheck: 'false' }, value),
+    area(a) {
+        const id = 'c-' + a.path;
+        return el('div', { class: 'field wide', dataset: { path: a.path } },
+            el('label', { for: id }, a.label),
+            el('textarea', { id, name: a.path, rows: a.compact ? 2 : 4, spellcheck: 'false', 'aria-describedby': a.references ? 'c-stored-refs' : undefined }, areaText(a)),
+            a.references ? el('div', { class: 'note', id: 'c-stored-refs' }) : '',
             el('div', { class: 'problem', id: id + '-problem', 'aria-live': 'polite' }));
     }
 
+    /// The stored references a calibration can name, beside its references area.
+    async listReferences() {
+        const refs = (await api.references()).references;
+        const note = this.root.querySelector('#c-stored-refs');
+        if (!note) return;
+        const usable = refs.filter((r) => ['eps1', 'q_kPa', 'eps_v'].every((c) => r.columns.includes(c)));
+        note.textContent = usable.length
+            ? 'stored references with eps1, q_kPa and eps_v: ' + usable.map((r) => `${r.id} (${r.name})`).join(', ')
+            : 'No stored reference has eps1, q_kPa and eps_v yet: upload one on the References tab.';
+    }
+
     preset() {
-        for (const [path, v] of Object.entries(PAPER_PRESET)) {
+        const def = CAMPAIGN_KINDS[this.kind];
+        for (const [path, v] of Object.entries(def.preset.values)) {
             const input = this.root.querySelector(`[name="${path}"]`);
-            if (input) input.value = v;
+            const area = def.areas?.find((a) => a.path === path);
+            if (input) input.value = area ? areaText(area, v) : v;
         }
         this.check();
     }
@@ -124,7 +119,8 @@ export class CampaignForm {
             const res = await api.checkCampaign(this.spec());
             if (asked !== this.checks) return;
             this.clearProblems();
-            status.textContent = `valid: ${res.jobs} jobs`;
+            // an adaptive campaign plans one batch at a time: its count is the first batch's
+            status.textContent = ADAPTIVE_KINDS.includes(this.kind) ? `valid: a first batch of ${res.jobs} jobs` : `valid: ${res.jobs} jobs`;
         } catch (e) {
             if (asked !== this.checks) return;
             if (!(e instanceof ApiError) || !e.problems.length) throw e;

@@ -1,0 +1,123 @@
+// What the campaign form (campaign_form.js) shows for each kind of campaign: its fields (as the
+// job form's, a dotted path each), its JSON areas (the parts that are maps or lists of objects:
+// a sweep's rows, a calibration's states and references) with their first values, and a preset.
+// First values are small enough to run in minutes on a laptop; a preset is the spec a document
+// gives (the paper's Fig. 15, docs/calibration.md). The service validates; nothing here checks.
+
+const NAME = { path: 'name', label: 'name', unit: '', value: '' };
+const GENERATION_NUMERICS = [
+    { path: 'inertial_number', label: 'generation inertial number', unit: '-', value: 0.01 },
+    { path: 'density_scale', label: 'generation density scale', unit: '-', value: 100, help: 'mass scaling: larger steps, keep I small' },
+];
+const under = (prefix, fields) => fields.map((f) => ({ ...f, path: prefix + f.path }));
+
+const LIQUEFACTION = {
+    label: 'liquefaction curve',
+    fields: [
+        NAME,
+        { path: 'sample.generate.spheres', label: 'spheres', unit: '', value: 1000 },
+        { path: 'sample.generate.target_porosity', label: 'target porosity n_t', unit: '-', value: 0.46, help: 'generation step 1 (section 4.1): lower is denser' },
+        { path: 'sample.generate.adhesion_kPa', label: 'adhesion σ_A (steps 1-2)', unit: 'kPa', value: 3000, help: 'a temporary adhesion that holds a loose structure while it forms' },
+        { path: 'sample.generate.p0_kPa', label: 'confining p0', unit: 'kPa', value: 300 },
+        ...under('sample.generate.numerics.', GENERATION_NUMERICS),
+        { path: 'seeds', label: 'seeds (a sample each)', unit: 'list', value: '1', list: true },
+        { path: 'amplitudes', label: 'amplitudes CSR = q_cyc/(2 p0)', unit: 'list', value: '0.2, 0.25, 0.3', list: true, help: 'one cyclic undrained test per amplitude on each sample' },
+        { path: 'max_cycles', label: 'max cycles', unit: '', value: 100 },
+        { path: 'test.numerics.inertial_number', label: 'test inertial number', unit: '-', value: 0.005 },
+        { path: 'test.numerics.density_scale', label: 'test density scale', unit: '-', value: 100 },
+    ],
+    // The paper's liquefaction curve (section 6.3, Fig. 15): the loose Hostun RF sample of
+    // Table 1 at p0 = 300 kPa, amplitudes from a few cycles to some tens of cycles to liquefaction.
+    preset: {
+        label: "the paper's preset (Fig. 15)",
+        values: {
+            'sample.generate.target_porosity': 0.46, 'sample.generate.adhesion_kPa': 3000, 'sample.generate.p0_kPa': 300,
+            'amplitudes': '0.15, 0.2, 0.25, 0.3', 'seeds': '1, 2', 'max_cycles': 100, 'name': 'Fig. 15: loose Hostun RF',
+        },
+    },
+};
+
+const SWEEP = {
+    label: 'sweep',
+    fields: [NAME],
+    areas: [
+        { path: 'base', label: 'base job spec (JSON)', value: { kind: 'drained', sample: { job: 1 }, axial_strain_max: 0.02 } },
+        { path: 'rows', label: 'rows of overrides (JSON list)', value: [{ 'contact.mu_max': 0.5 }, { 'contact.mu_max': 0.8 }], compact: true },
+    ],
+};
+
+// Section 4.1: the generation's n_t (and sigma_A) that reach a wanted n0 (and z0 or zm0).
+const SAMPLE_TARGET = {
+    label: 'sample target (n0, z0)',
+    fields: [
+        NAME,
+        { path: 'generate.spheres', label: 'spheres', unit: '', value: 300 },
+        { path: 'generate.p0_kPa', label: 'confining p0', unit: 'kPa', value: 300 },
+        { path: 'generate.target_porosity', label: 'start n_t', unit: '-', value: 0.42, help: 'the first guess of the generation\'s target porosity (step 1)' },
+        { path: 'generate.adhesion_kPa', label: 'start σ_A (steps 1-2)', unit: 'kPa', value: 0, help: 'the adhesion of steps 1-2; searched too when z0 or zm0 is targeted' },
+        ...under('generate.numerics.', GENERATION_NUMERICS),
+        { path: 'target.n0', label: 'target n0', unit: '-', value: 0.40, help: 'the porosity after step 3, at p0' },
+        { path: 'target.n0_tolerance', label: 'n0 tolerance ±', unit: '-', value: 0.005 },
+        { path: 'target.z0', label: 'target z0 (optional)', unit: '-', value: '', help: 'coordination number after step 3; give it (or zm0) to search σ_A as well' },
+        { path: 'target.zm0', label: 'or target zm0 (optional)', unit: '-', value: '', help: "Thornton's mechanical coordination number (spheres with fewer than two contacts left out)" },
+        { path: 'target.z_tolerance', label: 'z tolerance ±', unit: '-', value: '' },
+        { path: 'draws', label: 'draws (seeds per probe)', unit: '', value: 1, help: 'each probe is generated over this many seeds; the mean is what must reach the target' },
+        { path: 'max_rounds', label: 'max rounds', unit: '', value: 6 },
+    ],
+    // docs/campaigns/sample_target_dense_1000.json (docs/calibration.md): Table 1's dense state.
+    preset: {
+        label: 'dense Hostun RF (docs/calibration.md)',
+        values: {
+            'name': 'dense Hostun RF, Table 1 (n0 = 0.369 at 350 kPa), 1000 spheres',
+            'generate.spheres': 1000, 'generate.p0_kPa': 350, 'generate.target_porosity': 0.40, 'generate.adhesion_kPa': 300,
+            'generate.numerics.inertial_number': 0.01, 'generate.numerics.density_scale': 100,
+            'target.n0': 0.369, 'target.n0_tolerance': 0.003, 'target.z0': '', 'target.zm0': '', 'target.z_tolerance': '',
+            'draws': 3, 'max_rounds': 6,
+        },
+    },
+};
+
+// Section 4.2: mu_min, mu_max, eta_r and each state's sigma_A fitted to stored references. The
+// first values are the service tests' reduced calibration (300 spheres, eta_r alone, budget 6).
+const CALIBRATION = {
+    label: 'calibration',
+    fields: [
+        NAME,
+        { path: 'budget', label: 'budget (evaluations)', unit: '', value: 6 },
+        { path: 'batch', label: 'batch (optimisers in parallel)', unit: '', value: 2 },
+        { path: 'draws', label: 'draws (seeds per reference)', unit: '', value: 1 },
+        { path: 'order', label: 'order', unit: '', value: '', placeholder: 'staged', help: 'staged: the paper\'s steps (eta_r, then mu_min and mu_max, then σ_A); joint: all at once on q and εv' },
+        { path: 'method', label: 'method (NLopt)', unit: '', value: '', placeholder: 'sbplx', help: 'sbplx, bobyqa, cobyla or neldermead' },
+    ],
+    areas: [
+        { path: 'states', label: 'states (JSON: name → generation)', value: { dense: { spheres: 300, target_porosity: 0.38, numerics: { inertial_number: 0.01, density_scale: 100 } } } },
+        { path: 'references', label: 'references (JSON list)', value: [{ id: 1, state: 'dense', p0_kPa: 300 }], compact: true, references: true },
+        { path: 'test', label: 'drained test (JSON)', value: { axial_strain_max: 0.02, numerics: { inertial_number: 0.005, records: 60 } }, compact: true },
+        { path: 'parameters', label: 'parameters (JSON: name → min, max, start)', value: { eta_r: { min: 0.05, max: 1, start: 0.8 } }, compact: true },
+    ],
+    // docs/calibration.md's spec (its references 1 and 2 must be stored ones with eps1, q_kPa
+    // and eps_v: the service says so beside the field otherwise).
+    preset: {
+        label: "docs/calibration.md's spec",
+        values: {
+            'name': '', 'budget': 40, 'batch': 4, 'draws': 1, 'order': '', 'method': '',
+            'states': { dense: { spheres: 1000, target_porosity: 0.37, adhesion_kPa: 300 }, loose: { spheres: 1000, target_porosity: 0.46, adhesion_kPa: 3000 } },
+            'references': [{ id: 1, state: 'dense', p0_kPa: 200 }, { id: 2, state: 'loose', p0_kPa: 300 }],
+            'test': { axial_strain_max: 0.2 },
+            'parameters': { mu_min: { min: 0.05, max: 1, start: 0.2 }, eta_r: { start: 0.5 } },
+        },
+    },
+};
+
+export const CAMPAIGN_KINDS = {
+    liquefaction_curve: LIQUEFACTION, sweep: SWEEP, sample_target: SAMPLE_TARGET, calibration: CALIBRATION,
+};
+
+/// The kinds whose next jobs depend on the last ones' (a batch at a time): a dry run counts
+/// only the first batch.
+export const ADAPTIVE_KINDS = ['sample_target', 'calibration'];
+
+/// An area's text: JSON, on one line when short (a list of overrides), else indented.
+export function areaText(area, value = area.value) {
+    return typeof value === 'string' ? value : JSON.stringify(value, null, area.compact ? undefined : 1);
+}
