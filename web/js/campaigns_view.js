@@ -1,11 +1,16 @@
 // Campaigns (GET /api/campaigns): their list, and one campaign's jobs, table and, for a
-// liquefaction campaign, its curve CSR = q_cyc / (2 p0) against N with the service's regression.
-// A service without the campaign routes (404) is told, not treated as an error.
+// liquefaction campaign, its curve CSR = q_cyc / (2 p0) against N with the service's regression;
+// a calibration's and a sample target's reports have views of their own. The open campaign is
+// polled while any campaign runs. A service without the campaign routes (404) is told, not
+// treated as an error.
 import { api, ApiError } from './api.js';
+import { CalibrationView } from './calibration_view.js';
 import { ChartView, colour } from './chart_view.js';
 import { download, el, fmt } from './dom.js';
 import { CampaignForm } from './campaign_form.js';
+import { ADAPTIVE_KINDS } from './campaign_kinds.js';
 import { lineOver } from './liquefaction.js';
+import { SampleTargetView } from './sample_target_view.js';
 
 const POLL_MS = 2000;
 const STATES = ['queued', 'running', 'done', 'failed', 'cancelled'];
@@ -33,8 +38,11 @@ export class CampaignsView {
         this.root = root;
         this.onPlotJobs = onPlotJobs;
         this.onLiquefaction = onLiquefaction;
-        this.current = null;
+        this.current = null; // the open campaign's view, as last fetched
+        this.currentId = null; // the one asked for last (a click, a submission)
+        this.opens = 0;
         this.timer = null;
+        this.refreshes = 0;
         root.replaceChildren(
             el('div', { id: 'campaign-form-box', class: 'card' }),
             el('div', { id: 'campaign-list', class: 'card scroll-x', tabindex: 0, role: 'region', 'aria-label': 'campaigns' }),
@@ -47,9 +55,13 @@ export class CampaignsView {
                     el('button', { class: 'small', id: 'campaign-png', onclick: () => download(`campaign-${this.current.id}-liquefaction.png`, this.chart.png()) }, 'Export PNG')),
                 el('div', { class: 'campaign-body' },
                     el('div', { id: 'campaign-tables' }),
-                    el('div', { class: 'chart-box small', id: 'campaign-chart-box' }, el('canvas', { id: 'campaign-chart' })))));
+                    el('div', { class: 'chart-box small', id: 'campaign-chart-box' }, el('canvas', { id: 'campaign-chart' }))),
+                el('div', { id: 'campaign-calibration', hidden: true }),
+                el('div', { id: 'campaign-sample-target', hidden: true })));
         this.chart = new ChartView(root.querySelector('#campaign-chart'));
-        this.form = new CampaignForm(root.querySelector('#campaign-form-box'), { onQueued: (id) => { this.current = { id }; this.refresh(); } });
+        this.calibration = new CalibrationView(root.querySelector('#campaign-calibration'));
+        this.sampleTarget = new SampleTargetView(root.querySelector('#campaign-sample-target'));
+        this.form = new CampaignForm(root.querySelector('#campaign-form-box'), { onQueued: (id) => { this.currentId = id; this.refresh(); } });
     }
 
     /// Its tests only (a generation job has no test curve); a liquefaction curve's open on it.
@@ -62,6 +74,10 @@ export class CampaignsView {
 
     async refresh() {
         clearTimeout(this.timer);
+        // a refresh asked while one is under way (a submission, a tab) takes over its polling:
+        // two would each set a timer, and the open campaign (a calibration is replayed on each
+        // GET) would be fetched twice as often from then on
+        const asked = ++this.refreshes;
         const list = this.root.querySelector('#campaign-list');
         let campaigns;
         try {
@@ -81,13 +97,18 @@ export class CampaignsView {
                     el('td', {}, el('span', { class: 'state ' + c.state }, c.state)), el('td', {}, countsText(c.counts)),
                     el('td', {}, el('button', { class: 'small', onclick: () => this.open(c.id) }, 'open'))))))
             : el('p', { class: 'note' }, 'No campaigns yet: start one above (or POST /api/campaigns).'));
-        if (this.current) await this.open(this.current.id);
+        if (this.currentId) await this.open(this.currentId);
         const active = campaigns.some((c) => c.state === 'queued' || c.state === 'running');
-        if (active) this.timer = setTimeout(() => this.refresh(), POLL_MS);
+        if (active && asked === this.refreshes) this.timer = setTimeout(() => this.refresh(), POLL_MS);
     }
 
     async open(id) {
+        // the campaign asked for last is shown: a poll's fetch of the one open before a click
+        // (slower: a calibration is replayed) must not land after the click's
+        this.currentId = id;
+        const asked = ++this.opens;
         const c = await api.campaign(id);
+        if (asked !== this.opens) return;
         this.current = c;
         const detail = this.root.querySelector('#campaign-detail');
         detail.hidden = false;
@@ -95,10 +116,20 @@ export class CampaignsView {
         this.root.querySelector('#campaign-summary').textContent = `${c.kind}, ${c.state}: ${countsText(c.counts)}`;
         this.root.querySelector('#campaign-cancel').hidden = !(c.state === 'queued' || c.state === 'running');
         const parts = [];
-        if (c.jobs?.length)
-            parts.push(el('h3', {}, 'jobs'), dataTable(['job', 'state', 'progress'],
-                c.jobs.map((j) => [j.id, j.state, `${Math.round(100 * (j.state === 'done' ? 1 : j.progress || 0))} %`])));
-        if (c.table?.columns?.length) parts.push(el('h3', {}, 'table'), dataTable(c.table.columns, c.table.rows));
+        // an adaptive campaign's table is its report's, which its own view shows; its jobs (a
+        // calibration runs hundreds) fold away
+        const adaptive = ADAPTIVE_KINDS.includes(c.kind);
+        if (c.jobs?.length) {
+            const jobs = dataTable(['job', 'state', 'progress'],
+                c.jobs.map((j) => [j.id, j.state, `${Math.round(100 * (j.state === 'done' ? 1 : j.progress || 0))} %`]));
+            if (adaptive) {
+                const wasOpen = this.root.querySelector('#campaign-jobs')?.open; // across polls
+                parts.push(el('details', { id: 'campaign-jobs', open: wasOpen }, el('summary', {}, `jobs (${c.jobs.length})`), jobs));
+            } else {
+                parts.push(el('h3', {}, 'jobs'), jobs);
+            }
+        }
+        if (c.table?.columns?.length && !adaptive) parts.push(el('h3', {}, 'table'), dataTable(c.table.columns, c.table.rows));
         const liq = c.liquefaction;
         if (liq) {
             parts.push(el('h3', {}, 'per amplitude'), dataTable(['amplitude q_cyc/(2p0)', 'runs', 'liquefied', 'mean N', 'min N', 'max N'],
@@ -114,6 +145,8 @@ export class CampaignsView {
         this.root.querySelector('#campaign-chart-box').hidden = !liq;
         this.root.querySelector('#campaign-png').hidden = !liq;
         if (liq) this.drawLiquefaction(liq);
+        this.calibration.show(c.kind === 'calibration' ? c : null);
+        this.sampleTarget.show(c.kind === 'sample_target' ? c : null);
     }
 
     /// The runs (liquefied: dots; finished without liquefying: triangles at the cycles they ran)

@@ -100,7 +100,7 @@ function describe(title, xLabel, yLabel, datasets) {
 /// The Chart.js configuration of a drawing; `scale` renders it at that many device pixels per
 /// CSS pixel (300 dpi exports).
 function config(spec, scale) {
-    const { title, subtitle, xLabel, yLabel, xLog = false, datasets, limits } = spec;
+    const { title, subtitle, xLabel, yLabel, xLog = false, xInteger = false, datasets, limits } = spec;
     const bounds = axisBounds(datasets, xLog, limits);
     return {
         type: 'scatter',
@@ -119,7 +119,7 @@ function config(spec, scale) {
             },
             scales: {
                 // bounds 'data': x spans the data; y gets round ends of its own (niceLinear)
-                x: { type: xLog ? 'logarithmic' : 'linear', bounds: 'data', title: { display: true, text: xLabel }, ticks: xLog ? { callback: logTick, autoSkip: true } : {}, ...bounds.x },
+                x: { type: xLog ? 'logarithmic' : 'linear', bounds: 'data', title: { display: true, text: xLabel }, ticks: xLog ? { callback: logTick, autoSkip: true } : xInteger ? { precision: 0 } : {}, ...bounds.x },
                 y: { type: 'linear', title: { display: true, text: yLabel }, ...bounds.y },
             },
         },
@@ -138,7 +138,8 @@ export class ChartView {
         window.vslCharts[canvas.id] = this;
     }
 
-    /// Replaces the chart: axes, titles, limits and datasets [{label, points: [{x, y}], colour, style}].
+    /// Replaces the chart: axes, titles, limits and datasets [{label, points: [{x, y}], colour, style}];
+    /// `xInteger` labels x at whole numbers only (a count: evaluations, cycles).
     draw(spec) {
         const { title, xLabel, yLabel, datasets } = spec;
         this.spec = spec;
