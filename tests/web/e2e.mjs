@@ -5,9 +5,11 @@
 // it in the curve viewer, checks that the chart holds every row of the job's series, overlays
 // uploaded references (one in %, converted) with their error metrics, exports its figure set
 // (SVG, 300-dpi PNG), checks the campaign's liquefaction curve against the API, draws a sample
-// in 3D (WebGL pixels), and checks every tab at phone and desktop width (no overflow, axe-core).
-// Fails on any page error, console error, error banner or empty chart. The checks of issue 23
-// are in e2e_checks.mjs.
+// in 3D (WebGL pixels), runs a reduced calibration and a small sample target from the campaign
+// form and checks their views against the API, and checks every tab at phone and desktop width
+// (no overflow, axe-core). Fails on any page error, console error, error banner or empty chart.
+// The checks of issue 23 are in e2e_checks.mjs, those of the adaptive campaigns in
+// e2e_adaptive.mjs.
 //
 //   node tests/web/e2e.mjs [--vsl build/vsl] [--web web] [--out build]
 import fs from 'node:fs';
@@ -18,6 +20,7 @@ import { check, getJson, log, startService, waitForJob } from './e2e_lib.mjs';
 import {
     checkCampaignCurve, checkFigureSet, checkLayoutAndAxe, checkPercentReference, checkSample3D, startCampaign, waitForCampaign,
 } from './e2e_checks.mjs';
+import { checkCalibration, checkSampleTarget, startCalibration, startSampleTarget } from './e2e_adaptive.mjs';
 
 const CHROMIUM = '/usr/bin/chromium';
 // Without these the closed network's refusals stall chromium's own background connections;
@@ -28,6 +31,7 @@ const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--enable-
 const WHOLE_TEST_S = 560;
 const JOB_DONE_S = 240;
 const CAMPAIGN_DONE_S = 420;
+const ADAPTIVE_DONE_S = 300;
 // 300 spheres to 2 % axial strain: the demo's drained test, smaller (well under a minute here).
 const FORM_VALUES = {
     'name': 'e2e drained',
@@ -182,6 +186,7 @@ async function run() {
     // watched from now on, while the drained test runs beside it (two workers)
     const campaignDone = waitForCampaign(base, campaignId, CAMPAIGN_DONE_S);
     campaignDone.catch(() => {}); // awaited below; a failure is reported there
+    const sampleTargetId = await startSampleTarget(page);
     await page.click('nav [data-tab="run"]');
 
     for (const [name, value] of Object.entries(FORM_VALUES)) await page.fill(`#job-form input[name="${name}"]`, value);
@@ -211,6 +216,11 @@ async function run() {
 
     await checkCurves(page, base, id, checkClean);
 
+    // against the drained job's curves (a reference uploaded after the curve viewer's, which
+    // compares with the first), running beside the next checks
+    const calibrationId = await startCalibration(page, base, id, (on) => { expect400 = on; });
+    await checkClean('calibration form');
+
     await checkFigureSet(page, id, outDir);
     await checkClean('figures');
 
@@ -219,6 +229,12 @@ async function run() {
     await checkClean('campaign curve');
     await checkSample3D(page, base, campaign.jobs.find((j) => j.kind === 'cyclic_undrained').id);
     await checkClean('3D view');
+
+    await checkSampleTarget(page, base, sampleTargetId, outDir, ADAPTIVE_DONE_S);
+    await checkClean('sample target');
+    // last, so that the layout and axe checks see the calibration's view on the campaigns tab
+    await checkCalibration(page, base, calibrationId, outDir, ADAPTIVE_DONE_S);
+    await checkClean('calibration');
 
     await checkLayoutAndAxe(page, outDir);
     await checkClean('layout and accessibility');
