@@ -288,8 +288,11 @@ json report_of(const Setup& s, const std::vector<Eval>& evals, const std::vector
                         {"note", e.note}});
         progress.push_back({e.index, e.objective, best_stage, e.overall, best_overall, e.ended_s});
     }
+    // The parameters of the evaluation the report names as best (its eval and objective), not
+    // the point the running stage started from: the two differ until the stage ends.
+    const std::vector<double>& best_at = best_eval ? best_eval->x : best_x;
     json best = json::object();
-    for (std::size_t k = 0; k < s.params.size(); ++k) best[s.params[k].name] = best_x[k];
+    for (std::size_t k = 0; k < s.params.size(); ++k) best[s.params[k].name] = best_at[k];
     json uncertainty = json::object();
     for (std::size_t si = 0; si < s.stages.size(); ++si)
         uncertainty.update(uncertainty_of(s, evals, si));
