@@ -24,16 +24,17 @@ def main(path):
         print(f"Reference: job {t.get('reference_job')}, {t.get('reference_wall_s', 0):.1f} s. "
               f"Errors in % ({second} at 5 % / 10 %: "
               f"{'absolute, in % strain' if drained else 'relative'}).\n")
-        head = ["setting", "value", "wall s", "speed-up", "q_peak", f"{second}@5%",
+        head = ["setting", "value", "steps", "wall s", "speed-up", "q_peak", f"{second}@5%",
                 f"{second}@10%", "q residual", "q RMS", f"{second} RMS", "below scatter"]
         print("| " + " | ".join(head) + " |")
         print("|" + "---|" * len(head))
         sc = t["scatter"]
-        print("| **seed scatter** | | | | " + " | ".join(
+        print("| **seed scatter** | | | | | " + " | ".join(
             pct(sc.get(m), drained and m.startswith("second_at")) for m in METRICS) + " | |")
         for r in t["runs"]:
             e = r.get("errors", {})
             cells = [r["factor"], json.dumps(r["value"]) if r["value"] is not None else "",
+                     f"{r['steps']:,}".replace(",", " ") if r.get("steps") else "-",
                      f"{r.get('wall_s', 0):.1f}",
                      f"{r['speedup']:.2f}" if r.get("speedup") else "",
                      *[pct(e.get(m), drained and m.startswith("second_at")) for m in METRICS],

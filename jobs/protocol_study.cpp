@@ -43,7 +43,18 @@ std::vector<Variant> variants(bool reduced, const Recipe& r) {
     return v;
 }
 
-json base_spec(bool reduced) {
+json base_spec(bool reduced, bool cyclic) {
+    if (cyclic)
+        // Fig. 15's middle amplitude, from the sample's p0; docs/liquefaction.md's 1000-sphere
+        // default recipe liquefied there in 4 to 17.5 cycles.
+        return {{"kind", "cyclic_undrained"},
+                {"sample",
+                 {{"generate",
+                   {{"spheres", reduced ? 300 : 2000},
+                    {"numerics", {{"inertial_number", 0.01}, {"density_scale", 100}}}}}}},
+                {"cyclic_stress_ratio", 0.1},
+                {"max_cycles", reduced ? 10 : 60},
+                {"numerics", {{"records", 100}}}};
     return {{"kind", "undrained"},
             {"sample",
              {{"generate",
@@ -64,6 +75,7 @@ constexpr std::pair<const char*, const char*> measures[] = {
     {"sample.microstructure.strong_contacts", "strong contacts"},
     {"sample.microstructure.fabric_anisotropy", "fabric anisotropy"},
     {"q_peak_kPa", "q_peak kPa"},
+    {"N_liq", "N_liq"},
 };
 
 std::string label_of(const std::string& recipe, const std::string& variant) {
@@ -72,26 +84,32 @@ std::string label_of(const std::string& recipe, const std::string& variant) {
 
 } // namespace
 
-json protocol_study_spec(bool reduced) {
+json protocol_study_spec(bool reduced, bool cyclic) {
     const std::vector<int> seeds = reduced ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 3};
     json rows = json::array();
     for (const Recipe& r : recipes)
-        for (const Variant& v : variants(reduced, r))
+        for (const Variant& v : variants(reduced, r)) {
+            // The cyclic part is the loose sample's, tested at the p0 it is made at.
+            if (cyclic && r.adhesion_kpa < 1000) continue;
             for (const int seed : seeds) {
                 json row = {{"name", label_of(r.name, v.label)},
                             {"sample.generate.seed", seed},
                             {"sample.generate.target_porosity", r.target_porosity},
                             {"sample.generate.adhesion_kPa", r.adhesion_kpa},
                             {"sample.generate.p0_kPa", r.made_at_kpa},
-                            {"p0_kPa", r.test_kpa}};
+                            {"p0_kPa", cyclic ? r.made_at_kpa : r.test_kpa}};
                 for (auto it = v.overrides.begin(); it != v.overrides.end(); ++it)
                     row[it.key()] = it.value();
+                // A sample made at the test's p0 is, in the cyclic part, tested there too.
+                if (cyclic && v.overrides.contains("sample.generate.p0_kPa"))
+                    row["p0_kPa"] = v.overrides["sample.generate.p0_kPa"];
                 rows.push_back(row);
             }
-    return {{"kind", "sweep"},
-            {"name", reduced ? "protocol study (reduced)" : "protocol study"},
-            {"base", base_spec(reduced)},
-            {"rows", rows}};
+        }
+    const std::string name =
+        std::string("protocol study") + (cyclic ? ", cyclic" : "") + (reduced ? " (reduced)" : "");
+    return {
+        {"kind", "sweep"}, {"name", name}, {"base", base_spec(reduced, cyclic)}, {"rows", rows}};
 }
 
 json summarise_protocol_study(const json& view) {
@@ -103,6 +121,7 @@ json summarise_protocol_study(const json& view) {
     };
     const int name_col = column("name"), state_col = column("state");
     const int p_min_col = column("p_min_kPa"), p0_col = column("p0_kPa");
+    const int liquefied_col = column("liquefied");
     // Rows in the order of the spec; groups in the order they first appear.
     std::vector<std::string> order;
     std::map<std::string, std::map<std::string, std::vector<double>>> values;
@@ -122,6 +141,9 @@ json summarise_protocol_study(const json& view) {
             const int c = column(key);
             if (c >= 0 && row[c].is_number()) v[name].push_back(row[c].get<double>());
         }
+        // The fraction of draws that liquefied within the cycles run (N_liq counts only those).
+        if (liquefied_col >= 0 && row[liquefied_col].is_boolean())
+            v["liquefied"].push_back(row[liquefied_col].get<bool>() ? 1.0 : 0.0);
         if (p_min_col >= 0 && p0_col >= 0 && row[p_min_col].is_number() && row[p0_col].is_number())
             v["lowest p'/p0"].push_back(row[p_min_col].get<double>() / row[p0_col].get<double>());
     }
@@ -147,6 +169,7 @@ json summarise_protocol_study(const json& view) {
     }
     json names = json::array();
     for (const auto& m : measures) names.push_back(m.second);
+    names.push_back("liquefied");
     names.push_back("lowest p'/p0");
     return {{"measures", names}, {"groups", groups}};
 }

@@ -12,10 +12,13 @@
 namespace vsl::jobs {
 
 /// The sweep campaign; reduced = 300 spheres, two variants and two draws per recipe, for CI.
-nlohmann::json protocol_study_spec(bool reduced);
+/// cyclic: the loose recipe's variants in a cyclic undrained test at q_cyc / (2 p0) = 0.1
+/// instead (N_liq), each draw made anew.
+nlohmann::json protocol_study_spec(bool reduced, bool cyclic = false);
 
 /// Per recipe and variant (`groups`): the number of draws that ran, and the mean and the spread
-/// (sample standard deviation over the draws) of every measure (`measures`, in table order). `view` is the campaign as served
+/// (sample standard deviation over the draws) of every measure (`measures`, in table order). `view`
+/// is the campaign as served
 /// (`table` with its columns and rows).
 nlohmann::json summarise_protocol_study(const nlohmann::json& view);
 

@@ -31,11 +31,12 @@ usage:
                                        error against wall time of cheaper settings, against
                                        the seed scatter (reduced by default; stored as a
                                        campaign, served by `vsl serve`)
-  vsl study protocol [--full] [--db PATH] [--workers K] [--json FILE] [--md FILE]
+  vsl study protocol [--full] [--cyclic] [--db PATH] [--workers K] [--json FILE] [--md FILE]
                                        the preparation's open choices, one at a time, for the
                                        dense and loose recipes over several draws: n0,
                                        connectivity, microstructure, the undrained response
-                                       (reduced by default; stored as a sweep campaign)
+                                       or with --cyclic the loose sample's N_liq (reduced by
+                                       default; stored as a sweep campaign)
   vsl regress SUITE_DIR [--update] [--only NAME,...] [--threads N] [--report FILE]
                                        run a suite of reference scenes and compare them with
                                        their baselines: a table of every drift, exit 1 on drift,
@@ -82,7 +83,7 @@ int cli_main(int argc, char** argv) {
         if (cmd == "study")
             return cmd_study(parse_args(argc, argv, 2,
                                         {"json", "svg", "md", "db", "workers", "steps", "case"},
-                                        {"full", "no-steps", "trials"}));
+                                        {"full", "no-steps", "trials", "cyclic"}));
         if (cmd == "regress")
             return cmd_regress(
                 parse_args(argc, argv, 2, {"only", "threads", "report"}, {"update"}));

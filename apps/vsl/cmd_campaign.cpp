@@ -249,7 +249,14 @@ json run_builtin_study(const Args& a, const json& spec, const char* what) {
 
 /// The protocol study's groups, one line each: mean +- spread of every measure.
 std::string protocol_markdown(const json& summary) {
-    const auto names = summary["measures"].get<std::vector<std::string>>();
+    // The measures that some group has (a cyclic part has N_liq, a monotonic one has not).
+    std::vector<std::string> names;
+    for (const auto& n : summary["measures"].get<std::vector<std::string>>())
+        for (const json& g : summary["groups"])
+            if (g["mean"].contains(n)) {
+                names.push_back(n);
+                break;
+            }
     std::string md = "| recipe | variant | draws |";
     for (const auto& n : names) md += " " + n + " |";
     md += "\n|---|---|---|";
@@ -287,8 +294,8 @@ int cmd_study_accuracy(const Args& a) {
 }
 
 int cmd_study_protocol(const Args& a) {
-    const json view =
-        run_builtin_study(a, jobs::protocol_study_spec(!a.has("full")), "protocol study");
+    const json view = run_builtin_study(
+        a, jobs::protocol_study_spec(!a.has("full"), a.has("cyclic")), "protocol study");
     if (view.is_null()) return 1;
     const json summary = jobs::summarise_protocol_study(view);
     const std::string md = protocol_markdown(summary);
