@@ -11,7 +11,14 @@ constexpr std::uint64_t magic_v1 = 0x31544b43'4c5356ULL; // "VSLCKT1"
 // Version 2 adds the time step's estimate (critical_step.hpp), so that a resumed run takes the
 // same steps; version 3 its Ritz vector, the next estimate's start.
 constexpr std::uint64_t magic_v2 = 0x32544b43'4c5356ULL; // "VSLCKT2"
-constexpr std::uint64_t magic = 0x33544b43'4c5356ULL;    // "VSLCKT3"
+// Version 4 adds the energy ledger's last step (the trapezoidal boundary work).
+constexpr std::uint64_t magic_v3 = 0x33544b43'4c5356ULL; // "VSLCKT3"
+constexpr std::uint64_t magic = 0x34544b43'4c5356ULL;    // "VSLCKT4"
+
+/// The energy ledger as versions 1 to 3 stored it.
+struct LedgerV3 {
+    double boundary_work, damping, sliding, rolling, broken, initial_elastic, initial_kinetic;
+};
 } // namespace
 
 struct SceneAccess {
@@ -63,7 +70,7 @@ struct SceneAccess {
 
     static Scene load(ByteReader& r) {
         const auto version = r.get<std::uint64_t>();
-        if (version != magic && version != magic_v2 && version != magic_v1)
+        if (version != magic && version != magic_v3 && version != magic_v2 && version != magic_v1)
             throw std::runtime_error("not a vsl engine checkpoint (bad magic or version)");
         Scene s;
         s.contact_ = r.get<ContactParams>();
@@ -79,7 +86,7 @@ struct SceneAccess {
             e.touching = r.get<std::uint64_t>();
             e.step = r.get<std::int64_t>();
             e.iterations = r.get<int>();
-            if (version == magic) e.ritz = r.get_vector<double>();
+            if (version == magic || version == magic_v3) e.ritz = r.get_vector<double>();
             s.guard_grew_ = r.get<bool>();
         }
         s.skin_ = r.get<double>();
@@ -91,7 +98,19 @@ struct SceneAccess {
         s.stiffness_step_ = r.get<std::int64_t>();
         s.cell = r.get<Cell>();
         s.controller = r.get<CellController>();
-        s.energy = r.get<EnergyLedger>();
+        if (version == magic) {
+            s.energy = r.get<EnergyLedger>();
+        } else {
+            // An older ledger: its next step's work is a left point (work_dt = 0).
+            const auto o = r.get<LedgerV3>();
+            s.energy.boundary_work = o.boundary_work;
+            s.energy.damping = o.damping;
+            s.energy.sliding = o.sliding;
+            s.energy.rolling = o.rolling;
+            s.energy.broken = o.broken;
+            s.energy.initial_elastic = o.initial_elastic;
+            s.energy.initial_kinetic = o.initial_kinetic;
+        }
         s.rng.set_state(r.get<std::array<std::uint64_t, 4>>());
         s.time = r.get<double>();
         s.step_count = r.get<std::int64_t>();

@@ -356,7 +356,17 @@ void Scene::integrate() {
         energy.damping += b.damping;
         energy.boundary_work += b.kinetic_work;
     }
-    if (energy_on) energy.boundary_work -= dt * (sums_.stress_sum.cwiseProduct(L)).sum();
+    if (energy_on) {
+        const Mat3& stress_sum = sums_.stress_sum;
+        energy.boundary_work -= dt * stress_sum.cwiseProduct(L).sum();
+        if (energy.work_dt > 0) // the last step's left point made a trapezoid
+            energy.boundary_work -=
+                0.5 * energy.work_dt *
+                (stress_sum - energy.work_stress).cwiseProduct(energy.work_grad).sum();
+        energy.work_stress = stress_sum;
+        energy.work_grad = L;
+        energy.work_dt = dt;
+    }
     C.touching_list_valid = true;
     max_drift_ = std::sqrt(max_drift2);
     last_move_ = std::sqrt(max_move2);

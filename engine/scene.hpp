@@ -27,6 +27,15 @@ struct EnergyLedger {
     double broken = 0;          ///< elastic energy lost when contacts open or adhesive bonds break
     double initial_elastic = 0; ///< stored energies when the budget was started
     double initial_kinetic = 0;
+    // The last step's stress sum, velocity gradient and step, for the trapezoidal boundary work:
+    // the step's work is dt (S_k + S_k+1) : L_k / 2, S_k+1 known one step later. The left-point
+    // rule alone (S_k : L_k) is off by dt dS : L / 2 a step, of one sign while the stress
+    // follows the strain: it cancels in a monotonic test but adds up over the cycles of a cyclic
+    // one (a 60-cycle undrained test broke its 5 % balance at cycle 26, at cycle 39 with a step
+    // 0.7/0.9 as long: the error grew with dt x cycles).
+    Mat3 work_stress = Mat3::Zero();
+    Mat3 work_grad = Mat3::Zero();
+    double work_dt = 0; ///< 0: no step yet since the budget started
 };
 
 /// What the last force computation saw, kept for measurements and the controller.

@@ -186,3 +186,30 @@ TEST_CASE("a test from an imported packing consolidates it to p0 first", "[jobs]
     // Its contacts' elastic energy at import is the budget's start, not a change.
     CHECK(std::abs(o.summary["consolidation_energy"]["relative_error"].get<double>()) < 0.05);
 }
+
+TEST_CASE("a long cyclic undrained test keeps its energy balance over 60 cycles",
+          "[jobs][cyclic][energy]") {
+    // The protocol study's loose sample read as number passing (docs/protocol.md): with the
+    // boundary work as a left point per step this test stopped at cycle 26 with its balance
+    // broken (-5.07 % against the 5 % tolerance), at cycle 39 with dt_safety 0.7; the error
+    // grew with dt x cycles. With the trapezoid it runs its 60 cycles.
+    const nlohmann::json spec = {
+        {"kind", "cyclic_undrained"},
+        {"sample",
+         {{"generate",
+           {{"spheres", 2000},
+            {"seed", 2},
+            {"target_porosity", 0.46},
+            {"adhesion_kPa", 3000},
+            {"p0_kPa", 300},
+            {"protocol", {{"grading", "number"}}},
+            {"numerics", {{"inertial_number", 0.01}, {"density_scale", 100}}}}}}},
+        {"p0_kPa", 300},
+        {"cyclic_stress_ratio", 0.1},
+        {"max_cycles", 60},
+        {"numerics", {{"records", 100}}}};
+    const JobOutput o = run(spec);
+    INFO(o.summary.dump());
+    CHECK(o.summary["cycles_run"].get<double>() == 60);
+    CHECK(std::abs(o.summary["energy"]["relative_error"].get<double>()) < 0.025);
+}
