@@ -34,9 +34,15 @@ export async function startCalibration(page, base, jobId, allow400) {
     await page.click('nav [data-tab="references"]');
     await page.fill('#ref-name', 'e2e lab: drained');
     await page.fill('#ref-text', 'eps1 [-],q_kPa [kPa],eps_v [-]\n' + s.data[0].map((e, i) => `${e},${s.data[1][i]},${s.data[2][i]}`).join('\n') + '\n');
+    // The status may still show an earlier upload's "stored as reference N" when it is read:
+    // the id is the one the service lists under this name (a CI run under load named the
+    // previous, unplottable reference).
+    const before = await page.textContent('#ref-status');
     await page.click('#ref-upload');
-    await page.locator('#ref-status', { hasText: /stored as reference \d+/ }).waitFor({ timeout: 10000 });
-    const ref = Number((await page.textContent('#ref-status')).match(/reference (\d+)/)[1]);
+    await page.locator('#ref-status', { hasText: /stored as reference \d+/ }).filter({ hasNotText: before || '\u0000' }).waitFor({ timeout: 10000 });
+    const named = (await getJson(base, '/api/references')).references.filter((r) => r.name === 'e2e lab: drained');
+    check(named.length === 1, `${named.length} references named "e2e lab: drained"`);
+    const ref = named[0].id;
 
     await page.click('nav [data-tab="campaigns"]');
     await page.selectOption('#c-kind', 'calibration');
