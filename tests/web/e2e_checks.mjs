@@ -62,6 +62,9 @@ export async function checkCampaignCurve(page, base, id) {
     check(liquefied >= 2 && liq.regression, `the campaign has ${liquefied} liquefied runs and no regression`);
     await page.click('nav [data-tab="campaigns"]');
     await page.click(`tr[data-campaign="${id}"] button`);
+    // The plot button is visible already if another campaign was open: wait until this one is
+    // shown, or a click under load plots the previous campaign's jobs.
+    await page.locator('#campaign-title', { hasText: `campaign ${id}:` }).waitFor({ timeout: 15000 });
     await page.locator('#campaign-plot').waitFor({ state: 'visible' });
     await page.click('#campaign-plot');
     await page.waitForFunction(() => JSON.parse(document.getElementById('curve-chart').dataset.points || '{}').liquefied > 0, null, { timeout: 15000 });
