@@ -15,15 +15,24 @@ double porosity(const Scene& s) {
     return 1.0 - solid_volume(s) / s.cell.volume();
 }
 
-Connectivity connectivity(const Scene& s) {
+namespace {
+/// Touching contacts per sphere.
+std::vector<int> contact_counts(const Scene& s) {
     std::vector<int> count(s.particles.size(), 0);
+    for (std::size_t k = 0; k < s.contacts.size(); ++k)
+        if (s.contacts.touching[k]) {
+            ++count[s.contacts.i[k]];
+            ++count[s.contacts.j[k]];
+        }
+    return count;
+}
+} // namespace
+
+Connectivity connectivity(const Scene& s) {
+    const std::vector<int> count = contact_counts(s);
     Connectivity c;
-    for (std::size_t k = 0; k < s.contacts.size(); ++k) {
-        if (!s.contacts.touching[k]) continue;
-        ++c.contacts;
-        ++count[s.contacts.i[k]];
-        ++count[s.contacts.j[k]];
-    }
+    for (std::size_t k = 0; k < s.contacts.size(); ++k)
+        c.contacts += s.contacts.touching[k] ? 1 : 0;
     const double n = static_cast<double>(s.particles.size());
     const double n0 = static_cast<double>(std::count(count.begin(), count.end(), 0));
     const double n1 = static_cast<double>(std::count(count.begin(), count.end(), 1));
@@ -37,13 +46,11 @@ Microstructure microstructure(const Scene& s) {
     const auto& C = s.contacts;
     const auto& P = s.particles;
     const auto shifts = s.cell.shift_vectors();
-    std::vector<int> count(P.size(), 0);
+    const std::vector<int> count = contact_counts(s);
     std::vector<double> fn;
     Mat3 fabric = Mat3::Zero();
     for (std::size_t k = 0; k < C.size(); ++k) {
         if (!C.touching[k]) continue;
-        ++count[C.i[k]];
-        ++count[C.j[k]];
         const Vec3 n = (P.pos[C.j[k]] - P.pos[C.i[k]] + shifts[C.shift[k]]).normalized();
         fabric += n * n.transpose();
         fn.push_back(std::abs(C.force_of(k).dot(n)));

@@ -44,25 +44,23 @@ std::vector<Variant> variants(bool reduced, const Recipe& r) {
 }
 
 json base_spec(bool reduced, bool cyclic) {
-    if (cyclic)
+    json spec = {{"sample",
+                  {{"generate",
+                    {{"spheres", reduced ? 300 : 2000},
+                     // Generation is fast and density-scaled, as in the accuracy study's setups.
+                     {"numerics", {{"inertial_number", 0.01}, {"density_scale", 100}}}}}}},
+                 {"numerics", {{"records", 100}}}};
+    if (cyclic) {
         // Fig. 15's middle amplitude, from the sample's p0; docs/liquefaction.md's 1000-sphere
         // default recipe liquefied there in 4 to 17.5 cycles.
-        return {{"kind", "cyclic_undrained"},
-                {"sample",
-                 {{"generate",
-                   {{"spheres", reduced ? 300 : 2000},
-                    {"numerics", {{"inertial_number", 0.01}, {"density_scale", 100}}}}}}},
-                {"cyclic_stress_ratio", 0.1},
-                {"max_cycles", reduced ? 10 : 60},
-                {"numerics", {{"records", 100}}}};
-    return {{"kind", "undrained"},
-            {"sample",
-             {{"generate",
-               {{"spheres", reduced ? 300 : 2000},
-                // Generation is fast and density-scaled, as in the accuracy study's setups.
-                {"numerics", {{"inertial_number", 0.01}, {"density_scale", 100}}}}}}},
-            {"axial_strain_max", reduced ? 0.01 : 0.05},
-            {"numerics", {{"records", 100}}}};
+        spec["kind"] = "cyclic_undrained";
+        spec["cyclic_stress_ratio"] = 0.1;
+        spec["max_cycles"] = reduced ? 10 : 60;
+    } else {
+        spec["kind"] = "undrained";
+        spec["axial_strain_max"] = reduced ? 0.01 : 0.05;
+    }
+    return spec;
 }
 
 /// The measures of a run, by their column in the sweep's table, and their names here.
