@@ -10,6 +10,7 @@ wall time of every run.
 Needs the built CLI (bash scripts/build.sh) and python3-matplotlib (Debian package).
 """
 import argparse
+import concurrent.futures
 import csv
 import io
 import json
@@ -70,16 +71,32 @@ def tests(numerics, quick):
     return t
 
 
+# CPU seconds of each job run by this script, by name (not known for --from-db)
+cpu_times = {}
+
+
 def run(vsl, db, spec, workdir, name):
+    spec = dict(spec, name=name)
     path = os.path.join(workdir, name.replace(" ", "_").replace("=", "") + ".json")
     with open(path, "w") as f:
         json.dump(spec, f, indent=1)
     t0 = time.time()
-    out = subprocess.run([vsl, "run", path, "--db", db], capture_output=True, text=True)
+    # os.wait4 gives this child's own CPU time, which the wall time of jobs run side by side on a
+    # shared machine does not
+    with open(path + ".out", "w+") as out, open(path + ".err", "w+") as err:
+        proc = subprocess.Popen([vsl, "run", path, "--db", db], stdout=out, stderr=err)
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        out.seek(0)
+        err.seek(0)
+        stdout, stderr = out.read(), err.read()
+    os.remove(path + ".out")
+    os.remove(path + ".err")
     wall = time.time() - t0
-    if out.returncode != 0:
-        raise RuntimeError("%s failed: %s" % (name, out.stderr.strip()[-2000:]))
-    job_id = int(out.stdout.strip().split()[-1])
+    if proc.returncode != 0:
+        raise RuntimeError("%s failed: %s" % (name, stderr.strip()[-2000:]))
+    job_id = int(stdout.strip().split()[-1])
+    cpu_times[name] = usage.ru_utime + usage.ru_stime
     return job_id, wall
 
 
@@ -122,6 +139,40 @@ def plot(name, kind, cols, outdir):
     fig.savefig(os.path.join(outdir, fname), dpi=90)
     plt.close(fig)
     return fname
+
+
+def cpu_of(name):
+    return "%.0f" % cpu_times[name] if name in cpu_times else "-"
+
+
+def steps_of(s):
+    return "{:,}".format(s["steps"]).replace(",", " ") if "steps" in s else "-"
+
+
+def job_named(db, name):
+    con = sqlite3.connect(db)
+    row = con.execute("select id from jobs where json_extract(spec, '$.name') = ? "
+                      "order by id desc limit 1", (name,)).fetchone()
+    con.close()
+    if not row:
+        raise RuntimeError("no job named %r in %s" % (name, db))
+    return row[0]
+
+
+def run_all(args, db, figdir, named_specs):
+    """Runs (name, spec) pairs, args.jobs at a time (each job on one thread), or finds them in
+    --from-db by name; returns {name: (job id, wall s)} and prints each as it ends."""
+    def one(item):
+        name, spec = item
+        if args.from_db:
+            job = job_named(db, name)
+            return name, (job, job_wall(db, job))
+        return name, run(args.vsl, db, spec, figdir, name)
+    done = {}
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        for name, result in pool.map(one, named_specs):
+            done[name] = result
+    return done
 
 
 def job_wall(db, job_id):
@@ -189,8 +240,10 @@ def main():
     ap.add_argument("--quick", action="store_true", help="shorter paths (5 %% strain, 20 cycles)")
     ap.add_argument("--vsl", default=os.path.join(ROOT, "build", "vsl"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
+    ap.add_argument("--jobs", type=int, default=2,
+                    help="jobs run at a time, each on one thread (default 2: this project's machines)")
     ap.add_argument("--from-db", help="write the page from the database of an earlier run of "
-                    "this script with the same arguments (its jobs in this script's order)")
+                    "this script with the same arguments (its jobs found by name)")
     args = ap.parse_args()
     figdir = os.path.join(args.out, "replication")
     os.makedirs(figdir, exist_ok=True)
@@ -199,27 +252,22 @@ def main():
         os.remove(db)
     numerics = {"inertial_number": args.inertial_number, "records": 200}
 
-    # jobs are numbered in the order this script runs them: the setups, then the tests
-    next_job = iter(range(1, 1000))
     samples = {}
-    for key, spec in setups(args.spheres, args.seed).items():
-        if args.from_db:
-            job = next(next_job)
-            wall = job_wall(db, job)
-        else:
-            job, wall = run(args.vsl, db, spec, figdir, "generate " + key)
+    made = run_all(args, db, figdir, [("generate " + key, spec) for key, spec in
+                                      setups(args.spheres, args.seed).items()])
+    for key in setups(args.spheres, args.seed):
+        job, wall = made["generate " + key]
         s = summary(db, job)
         samples[key] = (sample_of(db, job), s, wall)
         print("%s: n0 %.3f z0 %.2f zm0 %.2f (%.0f s)" % (key, s["n0"], s["z0"], s["zm0"], wall), flush=True)
 
-    results = []
-    for name, sample, spec in tests(numerics, args.quick):
+    planned = tests(numerics, args.quick)
+    for name, sample, spec in planned:
         spec["sample"] = {"id": samples[sample][0]}
-        if args.from_db:
-            job = next(next_job)
-            wall = job_wall(db, job)
-        else:
-            job, wall = run(args.vsl, db, spec, figdir, name)
+    ran = run_all(args, db, figdir, [(name, spec) for name, _, spec in planned])
+    results = []
+    for name, sample, spec in planned:
+        job, wall = ran[name]
         s = summary(db, job)
         fig = plot(name, spec["kind"], series(args.vsl, db, job), figdir)
         results.append((name, s, wall, fig))
@@ -230,16 +278,17 @@ def main():
               args.spheres, args.inertial_number, " --quick" if args.quick else "",
               time.strftime("%Y-%m-%d"), os.uname().machine), "",
           "The paper used 10 000 spheres; runs with fewer spheres scatter more and are cheaper. "
-          "Wall times are for one thread on this machine.", "",
+          "Wall times are for one thread per job on this machine, %d jobs at a time." % args.jobs, "",
           "## Initial states (Table 1)", "",
-          "| setup | n0 paper | n0 ours | z0 paper | z0 ours | zm0 paper | zm0 ours | wall (s) |",
-          "|---|---|---|---|---|---|---|---|"]
+          "| setup | n0 paper | n0 ours | z0 paper | z0 ours | zm0 paper | zm0 ours | steps | wall (s) | CPU (s) |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
     for key, (sid, s, wall) in samples.items():
         p = PAPER[key]
-        md.append("| %s (p0 = %d kPa) | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %.0f |" % (
-            key, p["p0_kPa"], p["n0"], s["n0"], p["z0"], s["z0"], p["zm0"], s["zm0"], wall))
-    md += ["", "## Tests", "", "| test | q peak (kPa) | eps1 at peak | eps_v end | p end (kPa) | notes | wall (s) |",
-           "|---|---|---|---|---|---|---|"]
+        md.append("| %s (p0 = %d kPa) | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %s | %.0f | %s |" % (
+            key, p["p0_kPa"], p["n0"], s["n0"], p["z0"], s["z0"], p["zm0"], s["zm0"],
+            steps_of(s), wall, cpu_of("generate " + key)))
+    md += ["", "## Tests", "", "| test | q peak (kPa) | eps1 at peak | eps_v end | p end (kPa) | notes | steps | wall (s) | CPU (s) |",
+           "|---|---|---|---|---|---|---|---|---|"]
     for name, s, wall, fig in results:
         note = ""
         if "N_liq" in s:
@@ -252,8 +301,9 @@ def main():
                 s["dilation_peak"]["p_kPa"], s["dilation_peak"]["eps_v"], s.get("collapsed"))
         if "max_i2_error" in s:
             note = "max abs(p - p0)/p0 = %.3g, max abs(I2 - I2t)/I2t = %.3g" % (s["max_p_error"], s["max_i2_error"])
-        md.append("| %s | %.1f | %.4f | %.4f | %.1f | %s | %.0f |" % (
-            name, s["q_peak_kPa"], s["eps1_at_q_peak"], s["eps_v_end"], s["p_end_kPa"], note, wall))
+        md.append("| %s | %.1f | %.4f | %.4f | %.1f | %s | %s | %.0f | %s |" % (
+            name, s["q_peak_kPa"], s["eps1_at_q_peak"], s["eps_v_end"], s["p_end_kPa"], note,
+            steps_of(s), wall, cpu_of(name)))
     md += ["", "## Curves", ""]
     for name, s, wall, fig in results:
         md.append("![%s](replication/%s)" % (name, fig))

@@ -31,7 +31,7 @@ struct Numerics {
     double inertial_number = 3e-3;
     double strain_rate = 0; ///< if > 0, 1/s, used instead of inertial_number
     double damping = 0.2;
-    double dt_safety = 0.9;
+    double dt_safety = 0.95;
     double density_scale = 1.0;
     double skin_factor = 0.3;
     int threads = 1;
