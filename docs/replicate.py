@@ -16,6 +16,7 @@ import io
 import json
 import os
 import sqlite3
+import statistics
 import subprocess
 import sys
 import time
@@ -37,11 +38,13 @@ PAPER = {
 
 
 def setups(spheres, seed):
+    """Section 4.1's recipes as sample_target generations: the start n_t is where the search
+    ended at 2000 spheres (docs/protocol/at_n0.md); draw d has seed `seed` + d."""
     gen_numerics = {"inertial_number": 0.01, "density_scale": 100}
     return {
-        "dense": {"kind": "generate", "spheres": spheres, "seed": seed, "target_porosity": 0.37,
+        "dense": {"spheres": spheres, "seed": seed, "target_porosity": 0.3709,
                   "adhesion_kPa": 300, "p0_kPa": 350, "numerics": gen_numerics},
-        "loose": {"kind": "generate", "spheres": spheres, "seed": seed, "target_porosity": 0.46,
+        "loose": {"spheres": spheres, "seed": seed, "target_porosity": 0.4465,
                   "adhesion_kPa": 3000, "p0_kPa": 300, "numerics": gen_numerics},
     }
 
@@ -77,7 +80,7 @@ cpu_times = {}
 
 def run(vsl, db, spec, workdir, name):
     spec = dict(spec, name=name)
-    path = os.path.join(workdir, name.replace(" ", "_").replace("=", "") + ".json")
+    path = os.path.join(workdir, slug(name) + ".json")
     with open(path, "w") as f:
         json.dump(spec, f, indent=1)
     t0 = time.time()
@@ -119,34 +122,103 @@ def series(vsl, db, job_id, name="main"):
     return cols
 
 
-def plot(name, kind, cols, outdir):
+def plot(name, kind, draws, outdir):
+    """One figure per test, every draw's curve overlaid."""
     fig, ax = plt.subplots(1, 2, figsize=(9, 3.6))
-    if kind in ("drained", "undrained", "q_constant"):
-        ax[0].plot(cols["eps1"], cols["q_kPa"]); ax[0].set_xlabel("eps1"); ax[0].set_ylabel("q (kPa)")
-        if kind == "drained":
-            ax[1].plot(cols["eps1"], cols["eps_v"]); ax[1].set_xlabel("eps1"); ax[1].set_ylabel("eps_v")
+    for d, cols in enumerate(draws):
+        lab = "draw %d" % (d + 1)
+        if kind in ("drained", "undrained", "q_constant"):
+            ax[0].plot(cols["eps1"], cols["q_kPa"], label=lab)
+            ax[0].set_xlabel("eps1"); ax[0].set_ylabel("q (kPa)")
+            if kind == "drained":
+                ax[1].plot(cols["eps1"], cols["eps_v"]); ax[1].set_xlabel("eps1"); ax[1].set_ylabel("eps_v")
+            else:
+                ax[1].plot(cols["p_kPa"], cols["q_kPa"]); ax[1].set_xlabel("p' (kPa)"); ax[1].set_ylabel("q (kPa)")
+        elif kind == "cyclic_undrained":
+            ax[0].plot(cols["p_kPa"], cols["q_kPa"], lw=0.6, label=lab)
+            ax[0].set_xlabel("p' (kPa)"); ax[0].set_ylabel("q (kPa)")
+            ax[1].plot(cols["cycle"], cols["du_kPa"], lw=0.6); ax[1].set_xlabel("cycles"); ax[1].set_ylabel("du (kPa)")
         else:
-            ax[1].plot(cols["p_kPa"], cols["q_kPa"]); ax[1].set_xlabel("p' (kPa)"); ax[1].set_ylabel("q (kPa)")
-    elif kind == "cyclic_undrained":
-        ax[0].plot(cols["p_kPa"], cols["q_kPa"], lw=0.6); ax[0].set_xlabel("p' (kPa)"); ax[0].set_ylabel("q (kPa)")
-        ax[1].plot(cols["cycle"], cols["du_kPa"], lw=0.6); ax[1].set_xlabel("cycles"); ax[1].set_ylabel("du (kPa)")
-    else:
-        ax[0].plot(cols["dev_x"], cols["dev_y"]); ax[0].set_xlabel("deviatoric strain x"); ax[0].set_ylabel("y")
-        ax[1].plot(cols["lode_deg"], cols["eps_v"], ".", ms=2); ax[1].set_xlabel("Lode angle (deg)"); ax[1].set_ylabel("eps_v")
+            ax[0].plot(cols["dev_x"], cols["dev_y"], label=lab)
+            ax[0].set_xlabel("deviatoric strain x"); ax[0].set_ylabel("y")
+            ax[1].plot(cols["lode_deg"], cols["eps_v"], ".", ms=2); ax[1].set_xlabel("Lode angle (deg)"); ax[1].set_ylabel("eps_v")
+    if len(draws) > 1:
+        ax[0].legend(fontsize=7)
     fig.suptitle(name)
     fig.tight_layout()
-    fname = name.replace(" ", "_").replace("=", "") + ".png"
+    fname = slug(name) + ".png"
     fig.savefig(os.path.join(outdir, fname), dpi=90)
     plt.close(fig)
     return fname
 
 
-def cpu_of(name):
-    return "%.0f" % cpu_times[name] if name in cpu_times else "-"
+def slug(name):
+    return name.replace(", ", "_").replace(" ", "_").replace("=", "")
 
 
-def steps_of(s):
-    return "{:,}".format(s["steps"]).replace(",", " ") if "steps" in s else "-"
+def mean_sd(values, fmt="%.4g"):
+    v = [x for x in values if x is not None]
+    if not v:
+        return "-"
+    if len(v) == 1:
+        return fmt % v[0]
+    return (fmt + " +- %.2g") % (statistics.mean(v), statistics.stdev(v))
+
+
+def mean(values):
+    v = [x for x in values if x is not None]
+    return statistics.mean(v) if v else None
+
+
+def cpu_of(names):
+    v = [cpu_times[n] for n in names if n in cpu_times]
+    return "%.0f" % statistics.mean(v) if v else "-"
+
+
+def steps_of(summaries):
+    v = [s["steps"] for s in summaries if "steps" in s]
+    return "{:,}".format(round(statistics.mean(v))).replace(",", " ") if v else "-"
+
+
+def find_states(args, db, figdir):
+    """Each Table 1 state by a sample_target campaign (n_t searched until n0 is within the
+    tolerance over the draws): {state: (sample ids per draw, generation summaries, report,
+    wall s)}. The campaign specs and reports are kept beside the page."""
+    found = {}
+    for key, gen in setups(args.spheres, args.seed).items():
+        spec = {"kind": "sample_target",
+                "name": "Table 1 %s state, %d spheres, %d draws" % (key, args.spheres, args.draws),
+                "generate": gen,
+                "target": {"n0": PAPER[key]["n0"], "n0_tolerance": args.tolerance},
+                "draws": args.draws, "max_rounds": 8}
+        path = os.path.join(figdir, "sample_target_%s.json" % key)
+        report_path = path.replace(".json", ".report.json")
+        t0 = time.time()
+        if not args.from_db:
+            with open(path, "w") as f:
+                json.dump(spec, f, indent=1)
+            r = subprocess.run([args.vsl, "campaign", path, "--db", db, "--workers",
+                                str(args.jobs), "--json", report_path],
+                               capture_output=True, text=True)
+            if not os.path.exists(report_path):
+                raise RuntimeError("%s: %s" % (path, r.stderr.strip()[-2000:]))
+        with open(report_path) as f:
+            report = json.load(f)
+        best = report["sample_target"]["best"]
+        gens = [summary(db, j) for j in best["jobs"]]
+        wall = sum(job_wall(db, j["id"] if isinstance(j, dict) else j)
+                   for j in jobs_of(report)) / max(1, args.jobs)
+        found[key] = ([sample_of(db, j) for j in best["jobs"]], gens, report,
+                      time.time() - t0 if not args.from_db else wall)
+        print("%s: n_t %.4f -> n0 %s (%s)" % (key, best["target_porosity"],
+                                            mean_sd([g["n0"] for g in gens]),
+                                            "reached" if report["sample_target"]["reached"]
+                                            else "NOT reached"), flush=True)
+    return found
+
+
+def jobs_of(report):
+    return [j for p in report["sample_target"]["points"] for j in p["jobs"]]
 
 
 def job_named(db, name):
@@ -190,52 +262,78 @@ def sample_of(db, job_id):
     return sample_id
 
 
-def reading_notes(args, samples, results):
+def reading_notes(args, found, results):
     """What the numbers mean, from the numbers."""
-    loose = samples["loose"][1]
     notes = ["## Reading these numbers", ""]
     notes.append(
-        "- Scale: %d spheres (the paper: 10 000) at inertial number %g; the project's default is "
-        "3e-3, the cheapest setting whose error stayed below the seed scatter in "
-        "[accuracy.md](accuracy.md). Samples are generated with density scaling 100; the tests "
-        "run without it. One seed (%d): the paper's spread between seeds is not reproduced here."
-        % (args.spheres, args.inertial_number, args.seed))
+        "- Scale: %d spheres (the paper: 10 000), %d draw%s, tests at inertial number %g; the "
+        "project's default is 3e-3, the cheapest setting whose error stayed below the seed "
+        "scatter in [accuracy.md](accuracy.md). Samples are generated with density scaling 100 "
+        "(the default protocol, docs/protocol.md); the tests run without it."
+        % (args.spheres, args.draws, "" if args.draws == 1 else "s", args.inertial_number))
     notes.append(
-        "- Wall time: one thread per run; the machine (%s) was shared with other work, so a run "
-        "may have had less than a core (load average %s at the end)." % (
-            os.uname().machine, " ".join("%.1f" % v for v in os.getloadavg())))
-    drained = [wall for name, s, wall, fig in results if name.startswith("drained")]
+        "- Initial states by construction: `sample_target` searched each state's n_t until n0 "
+        "over the draws was within %g of Table 1 (its campaign files and reports are in "
+        "replication/); the contact parameters are Table 1's throughout." % args.tolerance)
+    notes.append(
+        "- Wall time: one thread per job, %d jobs at a time on this machine (%s), which was "
+        "shared with other work (load average %s at the end): CPU time is the steadier figure."
+        % (args.jobs, os.uname().machine, " ".join("%.1f" % v for v in os.getloadavg())))
+    drained = [w for name, runs, fig in results if name.startswith("drained") for _, w, _ in runs]
     if drained:
         notes.append(
             "- Speed: the paper reports 2 to 4 hours per simulation on one 2.5 GHz core (section "
             "3, cyclic tests longer); here a drained test to %g %% axial strain took %.0f to %.0f s."
             % (5 if args.quick else 20, min(drained), max(drained)))
     notes.append(
-        "- Loose state: our loose recipe (n_t = 0.46, sigma_A = 3 MPa) gives n0 = %.3f against the "
-        "paper's 0.444; with n0 near 0.444 our undrained tests did not liquefy statically, so "
-        "the looser state is used. The contact parameters are Table 1's throughout." % loose["n0"])
+        "- Coordination: `z0` is 2C/N (every particle) and `zm0` Thornton's (rattlers and single "
+        "contacts out). Table 1's z0 is near our zm0 in both states with the default protocol, "
+        "and no protocol of docs/protocol.md gives both states' z0 as 2C/N; what the paper's "
+        "z0m (below its z0) counts remains open.")
     notes.append(
-        "- Coordination: our z0 counts every particle (2C/N) and zm0 is Thornton's (rattlers "
-        "out). The paper's z0 is close to our zm0 and its zm0 below its z0, which Thornton's "
-        "definition cannot give, so its columns may use the other convention. How z0 depends on "
-        "the adhesion of the compaction (Fig. 5) is in [fig5.md](fig5.md).")
-    for name, s, wall, fig in results:
-        if "N_liq" in s:
-            inst = s.get("instability") or {}
-            notes.append(
-                "- Cyclic test: N_liq = %s against the paper's 31 (22-43 over six seeds), one seed, "
-                "q_cyc = 60 kPa; the onset of instability came at p' = %s kPa, du = %s kPa (the "
-                "paper: about 100 and 100). The slope of the liquefaction curve over amplitudes "
-                "and seeds is a campaign: [liquefaction.md](liquefaction.md)." % (
-                    s.get("N_liq"), "%.0f" % inst["p_kPa"] if "p_kPa" in inst else "?",
-                    "%.0f" % inst["du_kPa"] if "du_kPa" in inst else "?"))
+        "- The slope of the liquefaction curve over amplitudes and draws is a campaign: "
+        "[liquefaction.md](liquefaction.md).")
     return notes
+
+
+def against_paper(found, results):
+    """The issue's comparison: paper value, ours (mean, spread over draws), difference."""
+    rows = ["## Against the paper", "",
+            "| quantity | paper | ours (mean +- sd over draws) | difference |", "|---|---|---|---|"]
+
+    def row(what, paper, values, fmt="%.4g"):
+        m = mean(values)
+        diff = "-" if m is None or paper is None else ("%+.3g" % (m - paper))
+        rows.append("| %s | %s | %s | %s |" % (what, "-" if paper is None else fmt % paper,
+                                               mean_sd(values, fmt), diff))
+    for key in ("dense", "loose"):
+        gens = found[key][1]
+        p = PAPER[key]
+        row("%s n0" % key, p["n0"], [g["n0"] for g in gens], "%.4f")
+        row("%s z0 read as 2C/N (`z0`)" % key, p["z0"], [g["z0"] for g in gens], "%.3g")
+        row("%s z0 read as Thornton's zm (`zm0`)" % key, p["z0"], [g["zm0"] for g in gens], "%.3g")
+    for name, runs, fig in results:
+        if not name.startswith("cyclic"):
+            continue
+        ss = [s for s, _, _ in runs]
+        n = [s.get("N_liq") for s in ss]
+        rows.append("| N_liq, %s | 31 (22-43) | %s (per draw: %s) | %s |" % (
+            name, mean_sd(n, "%.3g"), ", ".join("%g" % v if v is not None else "none in %g" %
+                                                s.get("cycles_run", 0) for v, s in zip(n, ss)),
+            "-" if mean(n) is None else "%+.3g" % (mean(n) - 31)))
+        inst = [s.get("instability") or {} for s in ss]
+        row("onset of instability: p' (kPa)", 100, [i.get("p_kPa") for i in inst], "%.0f")
+        row("onset of instability: du (kPa)", 100, [i.get("du_kPa") for i in inst], "%.0f")
+    rows.append("")
+    return rows
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--spheres", type=int, default=10000)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--draws", type=int, default=1, help="samples per state (seeds)")
+    ap.add_argument("--tolerance", type=float, default=0.003, help="on n0, over the draws")
     ap.add_argument("--inertial-number", type=float, default=3e-3)
     ap.add_argument("--quick", action="store_true", help="shorter paths (5 %% strain, 20 cycles)")
     ap.add_argument("--vsl", default=os.path.join(ROOT, "build", "vsl"))
@@ -252,62 +350,73 @@ def main():
         os.remove(db)
     numerics = {"inertial_number": args.inertial_number, "records": 200}
 
-    samples = {}
-    made = run_all(args, db, figdir, [("generate " + key, spec) for key, spec in
-                                      setups(args.spheres, args.seed).items()])
-    for key in setups(args.spheres, args.seed):
-        job, wall = made["generate " + key]
-        s = summary(db, job)
-        samples[key] = (sample_of(db, job), s, wall)
-        print("%s: n0 %.3f z0 %.2f zm0 %.2f (%.0f s)" % (key, s["n0"], s["z0"], s["zm0"], wall), flush=True)
-
+    found = find_states(args, db, figdir)
     planned = tests(numerics, args.quick)
-    for name, sample, spec in planned:
-        spec["sample"] = {"id": samples[sample][0]}
-    ran = run_all(args, db, figdir, [(name, spec) for name, _, spec in planned])
+
+    def draw_name(name, d):
+        return name if args.draws == 1 else "%s, draw %d" % (name, d + 1)
+    named = []
+    for name, state, spec in planned:
+        for d, sample_id in enumerate(found[state][0]):
+            named.append((draw_name(name, d), dict(spec, sample={"id": sample_id})))
+    ran = run_all(args, db, figdir, named)
     results = []
-    for name, sample, spec in planned:
-        job, wall = ran[name]
-        s = summary(db, job)
-        fig = plot(name, spec["kind"], series(args.vsl, db, job), figdir)
-        results.append((name, s, wall, fig))
-        print("%s: done in %.0f s" % (name, wall), flush=True)
+    for name, state, spec in planned:
+        runs = []
+        for d in range(len(found[state][0])):
+            job, wall = ran[draw_name(name, d)]
+            runs.append((summary(db, job), wall, draw_name(name, d)))
+        fig = plot(name, spec["kind"], [series(args.vsl, db, ran[n][0]) for _, _, n in runs], figdir)
+        results.append((name, runs, fig))
+        print("%s: done in %s s" % (name, mean_sd([w for _, w, _ in runs], "%.1f")), flush=True)
 
     md = ["# Replication of the reference paper's element tests", "",
-          "Produced by `docs/replicate.py --spheres %d --inertial-number %g%s` on %s (%s)." % (
-              args.spheres, args.inertial_number, " --quick" if args.quick else "",
-              time.strftime("%Y-%m-%d"), os.uname().machine), "",
-          "The paper used 10 000 spheres; runs with fewer spheres scatter more and are cheaper. "
-          "Wall times are for one thread per job on this machine, %d jobs at a time." % args.jobs, "",
-          "## Initial states (Table 1)", "",
-          "| setup | n0 paper | n0 ours | z0 paper | z0 ours | zm0 paper | zm0 ours | steps | wall (s) | CPU (s) |",
-          "|---|---|---|---|---|---|---|---|---|---|"]
-    for key, (sid, s, wall) in samples.items():
+          "Produced by `docs/replicate.py --spheres %d --draws %d --inertial-number %g%s` on %s "
+          "(%s)." % (args.spheres, args.draws, args.inertial_number, " --quick" if args.quick else "",
+                     time.strftime("%Y-%m-%d"), os.uname().machine), "",
+          "The paper used 10 000 spheres and six draws; runs with fewer spheres scatter more and "
+          "are cheaper. Wall and CPU times are per job (one thread), %d jobs at a time; with "
+          "several draws, the mean over them." % args.jobs, ""]
+    md += against_paper(found, results)
+    md += ["## Initial states (Table 1)", "",
+           "| setup | n_t found | n0 paper | n0 ours | z0 paper | z0 ours (2C/N) | zm0 ours (Thornton) "
+           "| zm0 paper | search: generations | search wall (s) |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
+    for key, (sids, gens, report, wall) in found.items():
         p = PAPER[key]
-        md.append("| %s (p0 = %d kPa) | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f | %s | %.0f | %s |" % (
-            key, p["p0_kPa"], p["n0"], s["n0"], p["z0"], s["z0"], p["zm0"], s["zm0"],
-            steps_of(s), wall, cpu_of("generate " + key)))
-    md += ["", "## Tests", "", "| test | q peak (kPa) | eps1 at peak | eps_v end | p end (kPa) | notes | steps | wall (s) | CPU (s) |",
+        st = report["sample_target"]
+        md.append("| %s (p0 = %d kPa) | %.4f%s | %.3f | %s | %.2f | %s | %s | %.2f | %d | %.0f |" % (
+            key, p["p0_kPa"], st["best"]["target_porosity"], "" if st["reached"] else " (not reached)",
+            p["n0"], mean_sd([g["n0"] for g in gens], "%.4f"), p["z0"],
+            mean_sd([g["z0"] for g in gens], "%.3g"), mean_sd([g["zm0"] for g in gens], "%.3g"),
+            p["zm0"], len(jobs_of(report)), wall))
+    md += ["", "## Tests", "",
+           "| test | q peak (kPa) | eps1 at peak | eps_v end | p end (kPa) | notes | steps | wall (s) | CPU (s) |",
            "|---|---|---|---|---|---|---|---|---|"]
-    for name, s, wall, fig in results:
+    for name, runs, fig in results:
+        ss = [s for s, _, _ in runs]
+        s = ss[0]
         note = ""
         if "N_liq" in s:
-            inst = s.get("instability") or {}
-            where = ", ".join("%s = %.3g" % (k, v) for k, v in sorted(inst.items())) or "none"
-            note = "N_liq = %s (paper: %d, %s); instability at %s (paper: %s)" % (
-                s.get("N_liq"), PAPER["N_liq"], PAPER["N_liq_spread"], where, PAPER["instability"])
+            note = "N_liq = %s (paper: %d, %s)" % (
+                ", ".join(str(x.get("N_liq")) for x in ss), PAPER["N_liq"], PAPER["N_liq_spread"])
         if "dilation_peak" in s:
-            note = "dilation peak at p = %.0f kPa, eps_v = %.4f; collapsed: %s" % (
-                s["dilation_peak"]["p_kPa"], s["dilation_peak"]["eps_v"], s.get("collapsed"))
+            note = "dilation peak at p = %s kPa; collapsed: %s" % (
+                mean_sd([x["dilation_peak"]["p_kPa"] for x in ss], "%.0f"),
+                ", ".join(str(x.get("collapsed")) for x in ss))
         if "max_i2_error" in s:
-            note = "max abs(p - p0)/p0 = %.3g, max abs(I2 - I2t)/I2t = %.3g" % (s["max_p_error"], s["max_i2_error"])
-        md.append("| %s | %.1f | %.4f | %.4f | %.1f | %s | %s | %.0f | %s |" % (
-            name, s["q_peak_kPa"], s["eps1_at_q_peak"], s["eps_v_end"], s["p_end_kPa"], note,
-            steps_of(s), wall, cpu_of(name)))
+            note = "max abs(p - p0)/p0 = %.3g, max abs(I2 - I2t)/I2t = %.3g" % (
+                max(x["max_p_error"] for x in ss), max(x["max_i2_error"] for x in ss))
+        md.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            name, mean_sd([x["q_peak_kPa"] for x in ss], "%.1f"),
+            mean_sd([x["eps1_at_q_peak"] for x in ss], "%.4f"),
+            mean_sd([x["eps_v_end"] for x in ss], "%.4f"), mean_sd([x["p_end_kPa"] for x in ss], "%.1f"),
+            note, steps_of(ss), mean_sd([w for _, w, _ in runs], "%.1f"),
+            cpu_of([n for _, _, n in runs])))
     md += ["", "## Curves", ""]
-    for name, s, wall, fig in results:
+    for name, runs, fig in results:
         md.append("![%s](replication/%s)" % (name, fig))
-    md += [""] + reading_notes(args, samples, results)
+    md += [""] + reading_notes(args, found, results)
     with open(os.path.join(args.out, "replication.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     print("wrote", os.path.join(args.out, "replication.md"))

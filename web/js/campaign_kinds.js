@@ -16,7 +16,7 @@ const LIQUEFACTION = {
     fields: [
         NAME,
         { path: 'sample.generate.spheres', label: 'spheres', unit: '', value: 1000 },
-        { path: 'sample.generate.target_porosity', label: 'target porosity n_t', unit: '-', value: 0.46, help: 'generation step 1 (section 4.1): lower is denser' },
+        { path: 'sample.generate.target_porosity', label: 'target porosity n_t', unit: '-', value: 0.4465, help: 'generation step 1 (section 4.1): lower is denser; 0.4465 gives Table 1\'s loose n0 = 0.444 at 2000 spheres' },
         { path: 'sample.generate.adhesion_kPa', label: 'adhesion σ_A (steps 1-2)', unit: 'kPa', value: 3000, help: 'a temporary adhesion that holds a loose structure while it forms' },
         { path: 'sample.generate.p0_kPa', label: 'confining p0', unit: 'kPa', value: 300 },
         ...under('sample.generate.numerics.', GENERATION_NUMERICS),
@@ -27,11 +27,12 @@ const LIQUEFACTION = {
         { path: 'test.numerics.density_scale', label: 'test density scale', unit: '-', value: 100 },
     ],
     // The paper's liquefaction curve (section 6.3, Fig. 15): the loose Hostun RF sample of
-    // Table 1 at p0 = 300 kPa, amplitudes from a few cycles to some tens of cycles to liquefaction.
+    // Table 1 at p0 = 300 kPa (n_t from sample_target, docs/protocol.md), amplitudes from a few
+    // cycles to some tens of cycles to liquefaction.
     preset: {
         label: "the paper's preset (Fig. 15)",
         values: {
-            'sample.generate.target_porosity': 0.46, 'sample.generate.adhesion_kPa': 3000, 'sample.generate.p0_kPa': 300,
+            'sample.generate.target_porosity': 0.4465, 'sample.generate.adhesion_kPa': 3000, 'sample.generate.p0_kPa': 300,
             'amplitudes': '0.15, 0.2, 0.25, 0.3', 'seeds': '1, 2', 'max_cycles': 100, 'name': 'Fig. 15: loose Hostun RF',
         },
     },
