@@ -40,12 +40,12 @@ json accuracy_study_spec(bool reduced) {
     // scatter at 1000 spheres (docs/accuracy.md). At I = 0.02 the 300-sphere q_peak moved by
     // 4.5 % against a single other seed's 2.4 % once the default step rose by 12 %.
     json ladders = reduced ? json{{"numerics.inertial_number", {0.01, 0.005}},
-                                  {"numerics.dt_safety", {0.9, 0.5}},
+                                  {"numerics.dt_safety", {0.95, 0.5}},
                                   {"sample.generate.spheres", {200, 300}},
                                   {"numerics.damping", {0.4, 0.2}},
                                   {"numerics.density_scale", {100, 1}}}
                            : json{{"numerics.inertial_number", {0.01, 0.003, 0.001}},
-                                  {"numerics.dt_safety", {0.9, 0.6, 0.3}},
+                                  {"numerics.dt_safety", {0.95, 0.6, 0.3}},
                                   {"sample.generate.spheres", {250, 500, 1000}},
                                   {"numerics.damping", {0.4, 0.3, 0.2}},
                                   {"numerics.density_scale", {100, 10, 1}}};
