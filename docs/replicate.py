@@ -76,6 +76,8 @@ def tests(numerics, quick):
 
 # CPU seconds of each job run by this script, by name (not known for --from-db)
 cpu_times = {}
+# The stored reason of each job that failed, by name
+failures = {}
 
 
 def run(vsl, db, spec, workdir, name):
@@ -97,7 +99,13 @@ def run(vsl, db, spec, workdir, name):
     os.remove(path + ".err")
     wall = time.time() - t0
     if proc.returncode != 0:
-        raise RuntimeError("%s failed: %s" % (name, stderr.strip()[-2000:]))
+        # A job that failed is stored with its reason: the page reports it and the run goes on.
+        try:
+            job_id = job_named(db, name)
+        except RuntimeError:
+            raise RuntimeError("%s failed: %s" % (name, stderr.strip()[-2000:]))
+        print("%s failed: %s" % (name, job_error(db, job_id)), flush=True)
+        return job_id, wall
     job_id = int(stdout.strip().split()[-1])
     cpu_times[name] = usage.ru_utime + usage.ru_stime
     return job_id, wall
@@ -194,7 +202,8 @@ def find_states(args, db, figdir):
         path = os.path.join(figdir, "sample_target_%s.json" % key)
         report_path = path.replace(".json", ".report.json")
         t0 = time.time()
-        if not args.from_db:
+        ran_now = not args.from_db and not (args.resume and os.path.exists(report_path))
+        if ran_now:
             with open(path, "w") as f:
                 json.dump(spec, f, indent=1)
             r = subprocess.run([args.vsl, "campaign", path, "--db", db, "--workers",
@@ -209,7 +218,7 @@ def find_states(args, db, figdir):
         wall = sum(job_wall(db, j["id"] if isinstance(j, dict) else j)
                    for j in jobs_of(report)) / max(1, args.jobs)
         found[key] = ([sample_of(db, j) for j in best["jobs"]], gens, report,
-                      time.time() - t0 if not args.from_db else wall)
+                      time.time() - t0 if ran_now else wall)
         print("%s: n_t %.4f -> n0 %s (%s)" % (key, best["target_porosity"],
                                             mean_sd([g["n0"] for g in gens]),
                                             "reached" if report["sample_target"]["reached"]
@@ -239,12 +248,33 @@ def run_all(args, db, figdir, named_specs):
         if args.from_db:
             job = job_named(db, name)
             return name, (job, job_wall(db, job))
+        if args.resume:
+            job = finished_job_named(db, name)
+            if job:
+                return name, (job, job_wall(db, job))
         return name, run(args.vsl, db, spec, figdir, name)
     done = {}
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         for name, result in pool.map(one, named_specs):
             done[name] = result
     return done
+
+
+def finished_job_named(db, name):
+    """The last job of that name that ended (done or failed), None if none did."""
+    con = sqlite3.connect(db)
+    row = con.execute("select id from jobs where json_extract(spec, '$.name') = ? and state in "
+                      "('done', 'failed') order by id desc limit 1", (name,)).fetchone()
+    con.close()
+    return row[0] if row else None
+
+
+def job_error(db, job_id):
+    """The stored reason of a failed job, None for one that did not fail."""
+    con = sqlite3.connect(db)
+    state, error = con.execute("select state, error from jobs where id = ?", (job_id,)).fetchone()
+    con.close()
+    return error if state == "failed" else None
 
 
 def job_wall(db, job_id):
@@ -290,6 +320,9 @@ def reading_notes(args, found, results):
         "contacts out). Table 1's z0 is near our zm0 in both states with the default protocol, "
         "and no protocol of docs/protocol.md gives both states' z0 as 2C/N; what the paper's "
         "z0m (below its z0) counts remains open.")
+    for name, error in sorted(failures.items()):
+        notes.append("- **%s failed** (stored with its reason, left out of the means): %s"
+                     % (name, error))
     notes.append(
         "- The slope of the liquefaction curve over amplitudes and draws is a campaign: "
         "[liquefaction.md](liquefaction.md).")
@@ -315,7 +348,7 @@ def against_paper(found, results):
     for name, runs, fig in results:
         if not name.startswith("cyclic"):
             continue
-        ss = [s for s, _, _ in runs]
+        ss = [s for s, _, _ in runs if s]
         n = [s.get("N_liq") for s in ss]
         rows.append("| N_liq, %s | 31 (22-43) | %s (per draw: %s) | %s |" % (
             name, mean_sd(n, "%.3g"), ", ".join("%g" % v if v is not None else "none in %g" %
@@ -340,14 +373,20 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
     ap.add_argument("--jobs", type=int, default=2,
                     help="jobs run at a time, each on one thread (default 2: this project's machines)")
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the database of an interrupted run with the same arguments and "
+                    "run only the jobs it has not ended")
     ap.add_argument("--from-db", help="write the page from the database of an earlier run of "
                     "this script with the same arguments (its jobs found by name)")
     args = ap.parse_args()
     figdir = os.path.join(args.out, "replication")
     os.makedirs(figdir, exist_ok=True)
     db = args.from_db or os.path.join(figdir, "replication.db")
-    if not args.from_db and os.path.exists(db):
+    if not args.from_db and not args.resume and os.path.exists(db):
         os.remove(db)
+        for f in os.listdir(figdir):
+            if f.endswith(".json") or f.endswith(".png"):
+                os.remove(os.path.join(figdir, f))
     numerics = {"inertial_number": args.inertial_number, "records": 200}
 
     found = find_states(args, db, figdir)
@@ -365,8 +404,12 @@ def main():
         runs = []
         for d in range(len(found[state][0])):
             job, wall = ran[draw_name(name, d)]
-            runs.append((summary(db, job), wall, draw_name(name, d)))
-        fig = plot(name, spec["kind"], [series(args.vsl, db, ran[n][0]) for _, _, n in runs], figdir)
+            error = job_error(db, job)
+            if error:
+                failures[draw_name(name, d)] = error
+            runs.append(({} if error else summary(db, job), wall, draw_name(name, d)))
+        fig = plot(name, spec["kind"], [series(args.vsl, db, ran[n][0]) for r, _, n in runs if r],
+                   figdir)
         results.append((name, runs, fig))
         print("%s: done in %s s" % (name, mean_sd([w for _, w, _ in runs], "%.1f")), flush=True)
 
@@ -394,7 +437,11 @@ def main():
            "| test | q peak (kPa) | eps1 at peak | eps_v end | p end (kPa) | notes | steps | wall (s) | CPU (s) |",
            "|---|---|---|---|---|---|---|---|---|"]
     for name, runs, fig in results:
-        ss = [s for s, _, _ in runs]
+        ss = [s for s, _, _ in runs if s]
+        failed = ["%s: %s" % (n, failures[n]) for _, _, n in runs if n in failures]
+        if not ss:
+            md.append("| %s | failed: %s | | | | | | | |" % (name, "; ".join(failed)))
+            continue
         s = ss[0]
         note = ""
         if "N_liq" in s:
@@ -407,6 +454,8 @@ def main():
         if "max_i2_error" in s:
             note = "max abs(p - p0)/p0 = %.3g, max abs(I2 - I2t)/I2t = %.3g" % (
                 max(x["max_p_error"] for x in ss), max(x["max_i2_error"] for x in ss))
+        if failed:
+            note = (note + "; " if note else "") + "failed: " + "; ".join(failed)
         md.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             name, mean_sd([x["q_peak_kPa"] for x in ss], "%.1f"),
             mean_sd([x["eps1_at_q_peak"] for x in ss], "%.4f"),

@@ -88,6 +88,32 @@ double unbalanced_force_ratio(const Scene& s) {
            (sum_contact / static_cast<double>(nc));
 }
 
+DeepestContact deepest_contact(const Scene& s) {
+    const auto& P = s.particles;
+    const auto& C = s.contacts;
+    const auto shifts = s.cell.shift_vectors();
+    DeepestContact d;
+    double force_sum = 0;
+    std::size_t touching = 0;
+    for (std::size_t k = 0; k < C.size(); ++k) {
+        if (!C.touching[k]) continue;
+        const double ri = P.radius[C.i[k]], rj = P.radius[C.j[k]];
+        const double delta = ri + rj - (P.pos[C.j[k]] - P.pos[C.i[k]] + shifts[C.shift[k]]).norm();
+        const double r_mean = 2 * ri * rj / (ri + rj);                 // Eq. 6
+        const double fn = s.contact_params().young_c * r_mean * delta; // Eqs. 1, 9
+        force_sum += std::abs(fn);
+        ++touching;
+        if (delta / r_mean > d.overlap_ratio) {
+            d.overlap_ratio = delta / r_mean;
+            d.r_small = std::min(ri, rj);
+            d.r_large = std::max(ri, rj);
+            d.normal_force = fn;
+        }
+    }
+    if (touching > 0) d.mean_normal_force = force_sum / static_cast<double>(touching);
+    return d;
+}
+
 double kinetic_energy(const Scene& s) {
     const auto& P = s.particles;
     double e = 0;

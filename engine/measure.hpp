@@ -23,6 +23,15 @@ struct Microstructure {
     double anisotropy = 0;
 };
 
+/// The touching contact of largest overlap / R_mean (Eq. 6), for a diagnosis: its spheres and
+/// its normal force against the network's mean.
+struct DeepestContact {
+    double overlap_ratio = 0;        ///< overlap / R_mean
+    double r_small = 0, r_large = 0; ///< its spheres' radii, m
+    double normal_force = 0;         ///< N (Eq. 1)
+    double mean_normal_force = 0;    ///< N, over the touching contacts
+};
+
 struct EnergyBudget {
     double boundary_work = 0;  ///< J, since start_energy_budget
     double elastic = 0;        ///< J, now
@@ -44,6 +53,7 @@ Connectivity connectivity(const Scene& s);
 Microstructure microstructure(const Scene& s);
 /// Mean |net force| on particles over mean |contact force| (0 at perfect equilibrium).
 double unbalanced_force_ratio(const Scene& s);
+DeepestContact deepest_contact(const Scene& s);
 double kinetic_energy(const Scene& s);
 double elastic_energy(const Scene& s);
 /// Mean pressure p = tr(sigma)/3 and deviator q = s1 - (s2 + s3)/2 in the axes (1 = x).

@@ -18,6 +18,9 @@ namespace {
 constexpr double overlap_limit = 0.25;    // fraction of R_mean (Eq. 6), the length kn scales with
 constexpr double energy_tolerance = 0.05; // |energy balance error| / work, once under way
 constexpr int energy_window = 20;         // chunks between energy-growth checks
+/// Kinetic over elastic energy below which a deep overlap is the stress's, not a blow-up's (a
+/// drained test at the default inertial number runs at about 1e-4).
+constexpr double quasi_static_kinetic = 0.01;
 
 /// An energy for a message, to three digits whatever its scale (a small sample's are uJ).
 std::string joules(double e) {
@@ -39,12 +42,31 @@ void watchdog(const Scene& s) {
                        std::to_string(s.contact_params().sigma_adhesion / 1e3) +
                        " kPa: the adhesive forces (Eq. 10) are too strong for these contacts: "
                        "reduce adhesion_kPa or raise Ec");
-    if (s.sums().max_overlap_ratio > overlap_limit)
-        throw JobError("diverged: a contact overlap reached " +
-                       std::to_string(s.sums().max_overlap_ratio) + " of R_mean (limit " +
-                       std::to_string(overlap_limit) +
-                       "); the loading is too fast or the contacts too soft for this pressure: "
-                       "reduce numerics.inertial_number / strain_rate, or raise Ec");
+    if (s.sums().max_overlap_ratio > overlap_limit) {
+        // A blow-up moves the spheres; a quasi-static network that carries one contact this
+        // deep is the stress's doing, and a slower loading would not help: say which it is.
+        const double kinetic = kinetic_energy(s), elastic = elastic_energy(s);
+        if (!(kinetic < quasi_static_kinetic * elastic))
+            throw JobError("diverged: a contact overlap reached " +
+                           std::to_string(s.sums().max_overlap_ratio) + " of R_mean (limit " +
+                           std::to_string(overlap_limit) +
+                           "); the loading is too fast or the contacts too soft for this "
+                           "pressure: reduce numerics.inertial_number / strain_rate, or raise Ec");
+        const DeepestContact d = deepest_contact(s);
+        char text[512];
+        std::snprintf(text, sizeof text,
+                      "a contact overlap reached %.3f of R_mean (limit %.2f, Eq. 6) in a "
+                      "quasi-static state (kinetic energy %.2g of the elastic): a sphere of "
+                      "radius %.3g mm against one of %.3g mm carries %.3g N, %.1f times the "
+                      "mean normal force, at a mean stress of %.0f kPa. The linear spring (Eqs. "
+                      "1, 9) is past its range there, and a slower loading would not change it: "
+                      "raise contact.Ec_MPa, or lower the stress",
+                      d.overlap_ratio, overlap_limit, kinetic / elastic, d.r_small * 1e3,
+                      d.r_large * 1e3, d.normal_force,
+                      d.normal_force / std::max(d.mean_normal_force, 1e-300),
+                      s.stress().trace() / 3 / 1e3);
+        throw JobError(text);
+    }
 }
 
 /// Divergence by energy: kinetic energy growing faster than the boundary and the contacts'

@@ -102,3 +102,15 @@ TEST_CASE("a job that fails while running says why", "[jobs][spec]") {
     g["equilibrium"] = {{"max_steps", 200000}};
     CHECK_THROWS_AS(run(g), JobError);
 }
+
+TEST_CASE("a contact carried past its range by the stress, not by a blow-up, is named so",
+          "[jobs][spec]") {
+    // Contacts 50 times softer than Table 1's: consolidation to 300 kPa pushes the deepest
+    // overlap past 0.25 R_mean while the sample is at rest; a slower loading would not help, and
+    // the message must not say it would.
+    auto g = generation(0.37, 0, 300, 300);
+    g["contact"] = {{"Ec_MPa", 10}};
+    CHECK_THROWS_WITH(run(g), Catch::Contains("quasi-static") &&
+                                  Catch::Contains("raise contact.Ec_MPa") &&
+                                  !Catch::Contains("inertial_number"));
+}
