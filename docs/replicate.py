@@ -384,8 +384,9 @@ def main():
     db = args.from_db or os.path.join(figdir, "replication.db")
     if not args.from_db and not args.resume and os.path.exists(db):
         os.remove(db)
+        # the job files of an earlier run (the figures are written again; fig5.png is not ours)
         for f in os.listdir(figdir):
-            if f.endswith(".json") or f.endswith(".png"):
+            if f.endswith(".json"):
                 os.remove(os.path.join(figdir, f))
     numerics = {"inertial_number": args.inertial_number, "records": 200}
 
