@@ -4,6 +4,8 @@
 # Usage: bench/service_load.sh [BUILD_DIR] [RESULTS_FILE]. Targets: zero dropped connections,
 # client p99 and health p99 below 50 ms. Writes the results (host, date, RSS before and after,
 # the kernel's listen overflows) to RESULTS_FILE, default bench/results/DATE-service-load-CPU.txt.
+# The load comes from BUILD_DIR/service_load_client (one epoll thread); LOAD_CLIENT=PATH takes
+# another build's, LOAD_CLIENT=python the older service_load.py (105 Python threads).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 build=$(realpath "${1:-build}")
@@ -30,7 +32,12 @@ ovf0=$(overflows || echo "?")
 done >health.txt) &
 prober=$!
 set +e
-python3 "$here/service_load.py" "$(cat port)" 2000 64 40 spec.json >load.txt
+client=${LOAD_CLIENT:-$build/service_load_client}
+if [ "$client" = python ]; then
+    python3 "$here/service_load.py" "$(cat port)" 2000 64 40 spec.json >load.txt
+else
+    "$client" "$(cat port)" 2000 64 40 spec.json >load.txt
+fi
 rc=$?
 set -e
 kill "$prober"
@@ -42,7 +49,8 @@ curl_failed=$(awk '$2 != 200' health.txt | wc -l)
     echo "# bench/service_load.sh $(date -u '+%Y-%m-%d %H:%M UTC') on $(hostname)"
     bash "$here/host_info.sh"
     echo "# $(lscpu | sed -n 's/^Model name: *//p' | head -1); load average $(cut -d' ' -f1-3 /proc/loadavg)"
-    echo "# vsl serve --workers 0 (submissions stay queued); RSS before $before, after $(rss)"
+    echo "# vsl serve --workers 0 (submissions stay queued) from $build; load from $client"
+    echo "# RSS before $before, after $(rss)"
     echo "# listen overflows (nstat TcpExtListenOverflows) during the run: $ovf0 -> $(overflows || echo '?')"
     cat load.txt
     echo "both phases: /api/health timed by curl: $curl_health; failed: $curl_failed"
