@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <optional>
 #include <span>
 #include <string>
@@ -45,6 +46,11 @@ class Store {
     std::vector<JobRow> list_jobs(const JobFilter& filter = {});
     /// Number of jobs matching the filter (offset and limit ignored).
     std::int64_t count_jobs(const JobFilter& filter = {});
+    /// Number of jobs in each state (states without jobs: 0), in one statement that reads the
+    /// jobs_queue index only: five count_jobs calls each read the whole table, specs and all
+    /// (4 MB at 4000 jobs), again after every write, as a write discards the other
+    /// connections' page caches.
+    std::map<JobState, std::int64_t> count_jobs_by_state();
 
     /// Atomically takes the next queued job of the local executor (highest priority, then
     /// oldest, then lowest id; jobs with a cancel request are skipped): sets it running with this

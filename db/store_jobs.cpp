@@ -132,6 +132,17 @@ std::int64_t Store::count_jobs(const JobFilter& filter) {
     return st->column<std::int64_t>(0);
 }
 
+std::map<JobState, std::int64_t> Store::count_jobs_by_state() {
+    std::map<JobState, std::int64_t> counts;
+    for (JobState s : {JobState::queued, JobState::running, JobState::done, JobState::failed,
+                       JobState::cancelled})
+        counts[s] = 0;
+    auto st = connection_.cached("SELECT state, count(*) FROM jobs GROUP BY state");
+    while (st->step())
+        counts[job_state_from_string(st->column<std::string>(0))] = st->column<std::int64_t>(1);
+    return counts;
+}
+
 std::optional<JobRow> Store::claim_next_job(const std::string& worker) {
     Transaction tx(connection_);
     std::optional<std::int64_t> id;

@@ -37,12 +37,8 @@ see <a href="/api/openapi.json">/api/openapi.json</a>, <a href="/api/jobs">/api/
 Response Api::Handlers::health(const Request&) const {
     auto store = stores.acquire();
     json counts = json::object();
-    for (auto s : {db::JobState::queued, db::JobState::running, db::JobState::done,
-                   db::JobState::failed, db::JobState::cancelled}) {
-        db::JobFilter f;
-        f.states = {s};
-        counts[std::string(db::to_string(s))] = store->count_jobs(f);
-    }
+    for (const auto& [state, n] : store->count_jobs_by_state())
+        counts[std::string(db::to_string(state))] = n;
     return json_response(
         200, {{"status", "ok"},
               {"version", service_version},

@@ -218,6 +218,12 @@ TEST_CASE("list_jobs filters by state, kind and campaign, with paging", "[db][jo
     CHECK(store.count_jobs({.states = {JobState::running, JobState::queued}}) == 10);
     CHECK(store.count_jobs({.kind = "oedometer"}) == 5);
     CHECK(store.count_jobs({.states = {JobState::queued}, .kind = "triaxial"}) == 4);
+    const auto by_state = store.count_jobs_by_state(); // every state, those without jobs too
+    CHECK(by_state == std::map<JobState, std::int64_t>{{JobState::queued, 9},
+                                                       {JobState::running, 1},
+                                                       {JobState::done, 0},
+                                                       {JobState::failed, 0},
+                                                       {JobState::cancelled, 0}});
     auto in_campaign = store.list_jobs({.campaign_id = camp});
     REQUIRE(in_campaign.size() == 4);
     CHECK(in_campaign.front().id == ids[0]);
