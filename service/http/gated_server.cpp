@@ -5,6 +5,7 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -228,6 +229,12 @@ void GatedServer::shut_down() {
 
 bool GatedServer::process_and_close_socket(socket_t sock) {
     ::fcntl(sock, F_SETFL, ::fcntl(sock, F_GETFL) | O_NONBLOCK);
+    // The library writes an answer's head and body in two sends: with Nagle's algorithm the
+    // body waited for the client's ACK of the head, which a kept-alive client delays by 40 ms
+    // (Linux's delayed ACK; a new connection acks at once), so every request after a
+    // connection's first took 40 ms more. Debian's compiled library has CPPHTTPLIB_TCP_NODELAY off.
+    int one = 1;
+    ::setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     if (open_.load() >= options_.max_connections) {
         refuse(sock, 503, "Service Unavailable", "unavailable",
                "the server has " + std::to_string(options_.max_connections) +
