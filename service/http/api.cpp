@@ -78,19 +78,20 @@ Response Api::Handlers::index(const Request&) const {
 
 Api::Api(ApiOptions options)
     : options_(std::move(options)), session_(random_hex(32)), stores_(options_.db_path),
-      handlers_(std::make_unique<Handlers>(Handlers{options_, stores_})) {
+      writes_(options_.db_path),
+      handlers_(std::make_unique<Handlers>(Handlers{options_, stores_, writes_})) {
     Handlers& h = *handlers_;
     auto add = [&](std::string method, std::string pattern,
-                   Response (Handlers::*fn)(const Request&) const) {
+                   Response (Handlers::*fn)(const Request&) const, bool batched = false) {
         const bool write = method != "GET";
         router_.add({std::move(method), std::move(pattern),
-                     [&h, fn](const Request& r) { return (h.*fn)(r); }, write});
+                     [&h, fn](const Request& r) { return (h.*fn)(r); }, write, batched});
     };
     add("GET", "/", &Handlers::index);
     add("GET", "/api/health", &Handlers::health);
     add("GET", "/api/openapi.json", &Handlers::openapi);
     add("GET", "/api/kinds", &Handlers::kinds);
-    add("POST", "/api/jobs", &Handlers::submit_job);
+    add("POST", "/api/jobs", &Handlers::submit_job, true);
     add("GET", "/api/jobs", &Handlers::list_jobs);
     add("GET", "/api/jobs/{id}", &Handlers::get_job);
     add("DELETE", "/api/jobs/{id}", &Handlers::cancel_job);
@@ -131,21 +132,16 @@ void Api::guard(const Route& route, const Request& r) const {
                        " on the server), or the page opened from the URL the service printed");
 }
 
-namespace {
-
-/// The request threads' writes, one at a time: SQLite lets one connection write, and the others'
-/// busy handler sleeps (1, 2, 5 ... 100 ms, and again), so 32 threads that meet at the lock wait
-/// far longer than the writes take (up to 1.8 s in bench/service_load.sh). Reads take no lock.
-std::mutex write_routes;
-
-} // namespace
-
 Response Api::handle(const Request& request) const {
-    std::unique_lock<std::mutex> writing(write_routes, std::defer_lock);
+    // SQLite lets one connection write, and the others' busy handler sleeps (1, 2, 5 ... 100 ms,
+    // and again), so 32 threads that met at its lock waited far longer than the writes take (up
+    // to 1.8 s in bench/service_load.sh): the write routes take the group commit's lock instead,
+    // after the checks (a refused request waits for none). Reads take no lock.
+    std::unique_lock<std::mutex> writing(writes_.lock(), std::defer_lock);
     Response res =
         router_.dispatch(request, [this, &writing](const Route& route, const Request& r) {
             guard(route, r);
-            if (route.write) writing.lock(); // after the checks: a refused request waits for none
+            if (route.write && !route.batched) writing.lock();
         });
     if (res.status == 401) res.headers["WWW-Authenticate"] = "Bearer";
     return res;

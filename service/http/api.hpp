@@ -1,6 +1,7 @@
 #pragma once
 // The REST API as plain functions from Request to Response (no sockets): jobs, series, samples,
 // references, comparisons, health and the OpenAPI document. http_server.cpp puts it on a port.
+#include "db/group_commit.hpp"
 #include "service/http/router.hpp"
 #include "service/queue/store_pool.hpp"
 
@@ -57,6 +58,9 @@ class Api {
     ApiOptions options_;
     std::string session_; ///< the session cookie's value (random, of this process)
     mutable StorePool stores_;
+    /// The process's writes to the store, one transaction at a time: POST /api/jobs hands its
+    /// insert in and the other write routes hold its lock while they run.
+    mutable db::GroupCommit writes_;
     std::unique_ptr<Handlers> handlers_;
     Router router_;
 };

@@ -49,6 +49,7 @@ void check_columns(const std::vector<std::string>& have, const std::vector<std::
 struct Api::Handlers {
     const ApiOptions& options;
     StorePool& stores;
+    db::GroupCommit& writes;
 
     // api.cpp
     Response health(const Request&) const;

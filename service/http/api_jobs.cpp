@@ -21,18 +21,21 @@ Response Api::Handlers::submit_job(const Request& r) const {
     const std::string executor = r.query_value("executor").value_or(options.default_executor);
     check_executor(executor);
     const json spec = body_json(r);
-    auto store = stores.acquire();
-    const auto submit = [&] {
-        std::vector<Problem> problems;
-        Submission s = check_submission(*store, spec, problems);
-        s.executor = executor;
+    std::vector<Problem> problems;
+    Submission s = parse_submission(spec, problems); // beside the other requests, no lock
+    s.executor = executor;
+    if (dry_run || !problems.empty()) {
+        check_stored(*stores.acquire(), spec, s, problems);
         if (!problems.empty()) throw invalid_spec("job", problems);
-        if (dry_run)
-            return json_response(200, {{"valid", true},
-                                       {"kind", s.spec.kind},
-                                       {"executor", s.executor},
-                                       {"spec", s.canonical}});
-        const std::int64_t id = queue_job(*store, s, priority);
+        return json_response(200, {{"valid", true},
+                                   {"kind", s.spec.kind},
+                                   {"executor", s.executor},
+                                   {"spec", s.canonical}});
+    }
+    const auto submit = [&](db::Store& writer) {
+        check_stored(writer, spec, s, problems); // in the insert's transaction: still true at it
+        if (!problems.empty()) throw invalid_spec("job", problems);
+        const std::int64_t id = queue_job(writer, s, priority);
         Response res = json_response(201, {{"id", id},
                                            {"state", "queued"},
                                            {"kind", s.spec.kind},
@@ -41,7 +44,12 @@ Response Api::Handlers::submit_job(const Request& r) const {
         res.headers["Location"] = "/api/jobs/" + std::to_string(id);
         return res;
     };
-    return dry_run ? submit() : idempotent(*store, r, "POST /api/jobs", submit);
+    // answered after the commit of the batch that holds the insert (db/group_commit.hpp)
+    Response res;
+    writes.run([&](db::Store& writer) {
+        res = idempotent(writer, r, "POST /api/jobs", [&] { return submit(writer); });
+    });
+    return res;
 }
 
 Response Api::Handlers::list_jobs(const Request& r) const {

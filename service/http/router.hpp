@@ -18,6 +18,9 @@ struct Route {
     std::string pattern; ///< "/api/jobs/{id}": a "{name}" segment matches one path segment
     Handler handler;
     bool write = false; ///< changes the store (needs the token when one is required)
+    /// A write route whose handler hands its writes to the group commit itself: it runs without
+    /// the write lock, so its parsing and checks run beside the other requests.
+    bool batched = false;
 };
 
 class Router {

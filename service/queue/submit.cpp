@@ -33,14 +33,20 @@ void check_sample_job(db::Store& store, Submission& s, std::vector<jobs::Problem
 
 } // namespace
 
-Submission check_submission(db::Store& store, const nlohmann::json& spec,
-                            std::vector<jobs::Problem>& problems) {
+Submission parse_submission(const nlohmann::json& spec, std::vector<jobs::Problem>& problems) {
     Submission s;
     if (!spec.is_object()) {
         problems.push_back({"", "the job spec must be a JSON object"});
         return s;
     }
     s.spec = jobs::parse_spec(spec, problems);
+    if (problems.empty()) s.canonical = jobs::canonical_spec(s.spec);
+    return s;
+}
+
+void check_stored(db::Store& store, const nlohmann::json& spec, Submission& s,
+                  std::vector<jobs::Problem>& problems) {
+    if (!spec.is_object()) return;
     if (s.spec.test && s.spec.test->sample.source == jobs::SampleSource::id &&
         !row_exists(store, "SELECT 1 FROM samples WHERE id = ?1", s.spec.test->sample.id)) {
         problems.push_back(
@@ -59,7 +65,12 @@ Submission check_submission(db::Store& store, const nlohmann::json& spec,
             s.campaign_id = it->get<std::int64_t>();
         }
     }
-    if (problems.empty()) s.canonical = jobs::canonical_spec(s.spec);
+}
+
+Submission check_submission(db::Store& store, const nlohmann::json& spec,
+                            std::vector<jobs::Problem>& problems) {
+    Submission s = parse_submission(spec, problems);
+    check_stored(store, spec, s, problems);
     return s;
 }
 

@@ -21,9 +21,19 @@ struct Submission {
     std::optional<std::int64_t> depends_on; ///< the job making the sample of {"job": N}
 };
 
-/// Every problem at once (empty: `Submission` is valid).
+/// Every problem at once (empty: `Submission` is valid): parse_submission, then check_stored.
 Submission check_submission(db::Store& store, const nlohmann::json& spec,
                             std::vector<jobs::Problem>& problems);
+
+/// The part of the check that needs no store: the spec parsed and, when it has no problem, made
+/// canonical. The service runs it on the request's thread, beside the other requests, and only
+/// check_stored and the insert one write at a time.
+Submission parse_submission(const nlohmann::json& spec, std::vector<jobs::Problem>& problems);
+
+/// What only the store can tell: the sample and the campaign the spec names exist, and the job
+/// that makes its sample can still make one (then `s` waits for it).
+void check_stored(db::Store& store, const nlohmann::json& spec, Submission& s,
+                  std::vector<jobs::Problem>& problems);
 
 /// Queues a checked submission; returns the job id.
 std::int64_t queue_job(db::Store& store, const Submission& s, std::int64_t priority = 0);
