@@ -35,6 +35,9 @@ struct NewJob {
     /// Not claimed before this job is done; failed when that job fails or is cancelled.
     std::optional<std::int64_t> depends_on{};
     std::string executor = "local"; ///< "local" or "slurm": who runs it
+    /// spec_json is canonical_json's text already: insert_job stores it as it is, instead of
+    /// parsing and dumping it again while it holds the write lock
+    bool spec_canonical = false;
 };
 
 struct JobRow {

@@ -98,8 +98,8 @@ std::int64_t Store::insert_job(const NewJob& job) {
     auto st = connection_.cached(
         "INSERT INTO jobs (kind, spec, priority, campaign_id, depends_on, created_ms, updated_ms, "
         "executor) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?6, ?7) RETURNING id");
-    st->bind_all(job.kind, canonical_json(job.spec_json), job.priority, job.campaign_id,
-                 job.depends_on, unix_now_ms(), job.executor);
+    st->bind_all(job.kind, job.spec_canonical ? job.spec_json : canonical_json(job.spec_json),
+                 job.priority, job.campaign_id, job.depends_on, unix_now_ms(), job.executor);
     st->step();
     const auto id = st->column<std::int64_t>(0);
     st->run();

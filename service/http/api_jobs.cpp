@@ -32,10 +32,12 @@ Response Api::Handlers::submit_job(const Request& r) const {
                                    {"executor", s.executor},
                                    {"spec", s.canonical}});
     }
-    const auto submit = [&](db::Store& writer) {
+    const auto insert = [&](db::Store& writer) {
         check_stored(writer, spec, s, problems); // in the insert's transaction: still true at it
         if (!problems.empty()) throw invalid_spec("job", problems);
-        const std::int64_t id = queue_job(writer, s, priority);
+        return queue_job(writer, s, priority);
+    };
+    const auto created = [&](std::int64_t id) {
         Response res = json_response(201, {{"id", id},
                                            {"state", "queued"},
                                            {"kind", s.spec.kind},
@@ -44,12 +46,18 @@ Response Api::Handlers::submit_job(const Request& r) const {
         res.headers["Location"] = "/api/jobs/" + std::to_string(id);
         return res;
     };
-    // answered after the commit of the batch that holds the insert (db/group_commit.hpp)
-    Response res;
+    // Answered after the commit of the batch that holds the insert (db/group_commit.hpp). The
+    // answer is made outside the batch, unless an Idempotency-Key stores it beside the job.
+    std::int64_t id = 0;
+    std::optional<Response> keyed;
     writes.run([&](db::Store& writer) {
-        res = idempotent(writer, r, "POST /api/jobs", [&] { return submit(writer); });
+        if (r.header("Idempotency-Key"))
+            keyed =
+                idempotent(writer, r, "POST /api/jobs", [&] { return created(insert(writer)); });
+        else
+            id = insert(writer);
     });
-    return res;
+    return keyed ? std::move(*keyed) : created(id);
 }
 
 Response Api::Handlers::list_jobs(const Request& r) const {

@@ -40,7 +40,10 @@ Submission parse_submission(const nlohmann::json& spec, std::vector<jobs::Proble
         return s;
     }
     s.spec = jobs::parse_spec(spec, problems);
-    if (problems.empty()) s.canonical = jobs::canonical_spec(s.spec);
+    if (problems.empty()) {
+        s.canonical = jobs::canonical_spec(s.spec);
+        s.canonical_text = s.canonical.dump(); // before the write lock: the insert stores it
+    }
     return s;
 }
 
@@ -77,7 +80,8 @@ Submission check_submission(db::Store& store, const nlohmann::json& spec,
 std::int64_t queue_job(db::Store& store, const Submission& s, std::int64_t priority) {
     db::NewJob job;
     job.kind = s.spec.kind;
-    job.spec_json = s.canonical.dump();
+    job.spec_json = s.canonical_text.empty() ? s.canonical.dump() : s.canonical_text;
+    job.spec_canonical = true; // nlohmann's dump sorts keys: canonical_json's text
     job.priority = priority;
     job.campaign_id = s.campaign_id;
     job.executor = s.executor;

@@ -15,7 +15,8 @@ namespace vsl::service {
 
 struct Submission {
     jobs::JobSpec spec;
-    nlohmann::json canonical; ///< canonical_spec(spec): what is stored and what runs
+    nlohmann::json canonical;   ///< canonical_spec(spec): what is stored and what runs
+    std::string canonical_text; ///< canonical dumped (the stored text), made with it
     std::optional<std::int64_t> campaign_id;
     std::string executor = "local";         ///< "local" or "slurm" (see slurm_executor.hpp)
     std::optional<std::int64_t> depends_on; ///< the job making the sample of {"job": N}
