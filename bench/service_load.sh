@@ -48,7 +48,7 @@ curl_failed=$(awk '$2 != 200' health.txt | wc -l)
 {
     echo "# bench/service_load.sh $(date -u '+%Y-%m-%d %H:%M UTC') on $(hostname)"
     bash "$here/host_info.sh"
-    echo "# $(lscpu | sed -n 's/^Model name: *//p' | head -1); load average $(cut -d' ' -f1-3 /proc/loadavg)"
+    echo "# $(lscpu | sed -n 's/^Model name: *//p' | head -1); load average $(cut -d' ' -f1-3 /proc/loadavg); nice $(nice)"
     echo "# vsl serve --workers 0 (submissions stay queued) from $build; load from $client"
     echo "# RSS before $before, after $(rss)"
     echo "# listen overflows (nstat TcpExtListenOverflows) during the run: $ovf0 -> $(overflows || echo '?')"

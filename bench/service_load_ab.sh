@@ -4,6 +4,7 @@
 # runs minutes apart, so only ratios of neighbouring runs mean something):
 #   bash bench/service_load_ab.sh OLD_BUILD NEW_BUILD [ROUNDS=3] [RESULTS_FILE]
 # Both servers get the same load client, NEW_BUILD's service_load_client (LOAD_CLIENT overrides).
+# OLD_LABEL and NEW_LABEL name the builds in the results (default: the commit above each).
 # Odd rounds run old first, even rounds new first. Prints each run's lines, then per metric each
 # build's median and the median over rounds of NEW/OLD, with the count of rounds NEW was better.
 set -euo pipefail
@@ -26,8 +27,8 @@ for r in $(seq "$rounds"); do
 done
 {
     echo "# bench/service_load_ab.sh $(date -u '+%Y-%m-%d %H:%M UTC') on $(hostname), $rounds rounds"
-    echo "# old: $old ($(git -C "$old/.." rev-parse --short HEAD 2>/dev/null || echo '?'))"
-    echo "# new: $new ($(git -C "$new/.." rev-parse --short HEAD 2>/dev/null || echo '?'))"
+    echo "# old: $old (${OLD_LABEL:-$(git -C "$old/.." rev-parse --short HEAD 2>/dev/null || echo '?')})"
+    echo "# new: $new (${NEW_LABEL:-$(git -C "$new/.." rev-parse --short HEAD 2>/dev/null || echo '?')})"
     for f in "$runs"/*.txt; do
         echo "## run $(basename "$f" .txt)"
         grep -v '^# CPU family' "$f"
