@@ -2,6 +2,7 @@
 #include "helpers.hpp"
 
 #include "engine/contact_kernel.hpp"
+#include "engine/measure.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -179,4 +180,18 @@ TEST_CASE("a rigid-body rotation of a loaded pair leaves force and moment magnit
     // The normal part is unchanged too; the tangential force turned with the pair.
     const Vec3 n_now = (s.particles.pos[1] - s.particles.pos[0]).normalized();
     CHECK(std::abs(s.contacts.ft_of(0).dot(n_now)) < 1e-9 * f0);
+}
+
+TEST_CASE("the deepest contact is found with its spheres and its force (Eqs. 1, 6, 9)",
+          "[engine][contact]") {
+    const double delta = 0.3 * 2 * r1 * r2 / (r1 + r2); // 0.3 R_mean
+    Scene s = two_spheres(r1, r2, r1 + r2 - delta, frictional(0.5, 0.5), fixed_step(1e-8));
+    s.compute_forces();
+    const DeepestContact d = deepest_contact(s);
+    CHECK(d.overlap_ratio == Approx(0.3));
+    CHECK(d.r_small == r1);
+    CHECK(d.r_large == r2);
+    const double kn = s.contact_params().young_c * 2 * r1 * r2 / (r1 + r2);
+    CHECK(d.normal_force == Approx(kn * delta));
+    CHECK(d.mean_normal_force == Approx(kn * delta));
 }

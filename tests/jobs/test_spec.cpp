@@ -103,14 +103,15 @@ TEST_CASE("a job that fails while running says why", "[jobs][spec]") {
     CHECK_THROWS_AS(run(g), JobError);
 }
 
-TEST_CASE("a contact carried past its range by the stress, not by a blow-up, is named so",
+TEST_CASE("a contact past 0.25 R_mean while the network moves is a divergence, with the remedy",
           "[jobs][spec]") {
-    // Contacts 50 times softer than Table 1's: consolidation to 300 kPa pushes the deepest
-    // overlap past 0.25 R_mean while the sample is at rest; a slower loading would not help, and
-    // the message must not say it would.
+    // Contacts 250 times softer than Table 1's, consolidated to 300 kPa at I = 0.01: the
+    // deepest overlap passes 0.25 R_mean while the spheres still move (kinetic energy above 1 %
+    // of the elastic). At rest the watchdog lets a contact go on to 0.5 R_mean and then names
+    // it (deepest_contact, tests/engine/test_contact_law.cpp), since a slower loading would not
+    // change a network at rest; here it must say that a slower loading would.
     auto g = generation(0.37, 0, 300, 300);
-    g["contact"] = {{"Ec_MPa", 10}};
-    CHECK_THROWS_WITH(run(g), Catch::Contains("quasi-static") &&
-                                  Catch::Contains("raise contact.Ec_MPa") &&
-                                  !Catch::Contains("inertial_number"));
+    g["contact"] = {{"Ec_MPa", 2}};
+    CHECK_THROWS_WITH(run(g), Catch::Contains("diverged") && Catch::Contains("in motion") &&
+                                  Catch::Contains("numerics.inertial_number"));
 }
