@@ -107,9 +107,9 @@ TEST_CASE("a contact past 0.25 R_mean while the network moves is a divergence, w
           "[jobs][spec]") {
     // Contacts 250 times softer than Table 1's, consolidated to 300 kPa at I = 0.01: the
     // deepest overlap passes 0.25 R_mean while the spheres still move (kinetic energy above 1 %
-    // of the elastic). At rest the watchdog lets a contact go on to 0.5 R_mean and then names
-    // it (deepest_contact, tests/engine/test_contact_law.cpp), since a slower loading would not
-    // change a network at rest; here it must say that a slower loading would.
+    // of the elastic). At rest the watchdog names the deepest contact instead (deepest_contact,
+    // tests/engine/test_contact_law.cpp) and says that a slower loading would not help; here it
+    // must say that one would.
     auto g = generation(0.37, 0, 300, 300);
     g["contact"] = {{"Ec_MPa", 2}};
     CHECK_THROWS_WITH(run(g), Catch::Contains("diverged") && Catch::Contains("in motion") &&
