@@ -3,6 +3,7 @@
 #include "engine/byte_stream.hpp"
 
 #include <algorithm>
+#include <cstddef>
 
 namespace vsl {
 
@@ -11,9 +12,18 @@ constexpr std::uint64_t magic_v1 = 0x31544b43'4c5356ULL; // "VSLCKT1"
 // Version 2 adds the time step's estimate (critical_step.hpp), so that a resumed run takes the
 // same steps; version 3 its Ritz vector, the next estimate's start.
 constexpr std::uint64_t magic_v2 = 0x32544b43'4c5356ULL; // "VSLCKT2"
-// Version 4 adds the energy ledger's last step (the trapezoidal boundary work).
+// Version 4 adds the energy ledger's last step (the trapezoidal boundary work); version 5 the
+// contacts' bond states (ContactParams::adhesion_lost_at_slip, in a byte that was padding).
 constexpr std::uint64_t magic_v3 = 0x33544b43'4c5356ULL; // "VSLCKT3"
-constexpr std::uint64_t magic = 0x34544b43'4c5356ULL;    // "VSLCKT4"
+constexpr std::uint64_t magic_v4 = 0x34544b43'4c5356ULL; // "VSLCKT4"
+constexpr std::uint64_t magic = 0x35544b43'4c5356ULL;    // "VSLCKT5"
+
+// Versions 1 to 4 stored ContactParams with the byte after use_constant_mu as padding: the
+// struct's size and the other fields' places are unchanged, and that byte is read as false.
+static_assert(sizeof(ContactParams) == 80 && offsetof(ContactParams, use_constant_mu) == 64 &&
+                  offsetof(ContactParams, adhesion_lost_at_slip) == 65 &&
+                  offsetof(ContactParams, constant_mu) == 72,
+              "ContactParams' layout is part of the checkpoint format");
 
 /// The energy ledger as versions 1 to 3 stored it.
 struct LedgerV3 {
@@ -66,14 +76,17 @@ struct SceneAccess {
         w.put_vector(c.per_pair(&ContactList::force_of));
         w.put_vector(c.per_pair(&ContactList::torque_i_of));
         w.put_vector(c.per_pair(&ContactList::torque_j_of));
+        w.put_vector(c.bond_lost);
     }
 
     static Scene load(ByteReader& r) {
         const auto version = r.get<std::uint64_t>();
-        if (version != magic && version != magic_v3 && version != magic_v2 && version != magic_v1)
+        if (version != magic && version != magic_v4 && version != magic_v3 && version != magic_v2 &&
+            version != magic_v1)
             throw std::runtime_error("not a vsl engine checkpoint (bad magic or version)");
         Scene s;
         s.contact_ = r.get<ContactParams>();
+        if (version != magic) s.contact_.adhesion_lost_at_slip = false;
         s.integrator_ = r.get<IntegratorParams>();
         s.track_energy_ = r.get<bool>();
         s.dt_ = r.get<double>();
@@ -86,7 +99,8 @@ struct SceneAccess {
             e.touching = r.get<std::uint64_t>();
             e.step = r.get<std::int64_t>();
             e.iterations = r.get<int>();
-            if (version == magic || version == magic_v3) e.ritz = r.get_vector<double>();
+            if (version == magic || version == magic_v4 || version == magic_v3)
+                e.ritz = r.get_vector<double>();
             s.guard_grew_ = r.get<bool>();
         }
         s.skin_ = r.get<double>();
@@ -98,7 +112,7 @@ struct SceneAccess {
         s.stiffness_step_ = r.get<std::int64_t>();
         s.cell = r.get<Cell>();
         s.controller = r.get<CellController>();
-        if (version == magic) {
+        if (version == magic || version == magic_v4) {
             s.energy = r.get<EnergyLedger>();
         } else {
             // An older ledger: its next step's work is a left point (work_dt = 0).
@@ -127,6 +141,7 @@ struct SceneAccess {
         const auto ft = r.get_vector<Vec3>(), mr = r.get_vector<Vec3>();
         const auto force = r.get_vector<Vec3>(), torque_i = r.get_vector<Vec3>(),
                    torque_j = r.get_vector<Vec3>();
+        if (version == magic) c.bond_lost = r.get_vector<std::uint8_t>();
         if (!r.at_end()) throw std::runtime_error("checkpoint has trailing bytes");
         const std::size_t n = p.radius.size();
         for (auto sz : {p.pos.size(), p.vel.size(), p.angvel.size(), p.inv_mass.size()})
@@ -136,6 +151,8 @@ struct SceneAccess {
             if (sz != c.i.size()) throw std::runtime_error("checkpoint contact arrays disagree");
         if (!mr.empty() && mr.size() != c.i.size())
             throw std::runtime_error("checkpoint contact arrays disagree");
+        if (c.bond_lost.size() != (s.contact_.fragile_bonds() ? c.i.size() : 0))
+            throw std::runtime_error("checkpoint bond states disagree with its contact law");
         for (std::size_t k = 0; k < c.i.size(); ++k)
             if (c.i[k] < 0 || c.j[k] < 0 || static_cast<std::size_t>(c.i[k]) >= n ||
                 static_cast<std::size_t>(c.j[k]) >= n || c.shift[k] > 26)
@@ -181,6 +198,7 @@ std::uint64_t state_hash(const Scene& s) {
         const auto mr = s.contacts.per_pair(&ContactList::mr_of);
         mix(mr.data(), mr.size() * sizeof(Vec3));
     }
+    mix(s.contacts.bond_lost.data(), s.contacts.bond_lost.size());
     mix(s.cell.h.data(), sizeof(double) * 9);
     mix(&s.time, sizeof(double));
     return h;

@@ -38,6 +38,9 @@ struct ContactList {
     std::vector<Index> i, j;
     std::vector<std::uint8_t> shift;    ///< image of j: Cell::shift_index of k in {-1,0,1}^3
     std::vector<std::uint8_t> touching; ///< 1 while the contact exists (overlap, or adhesive)
+    /// Per pair, 1 once its adhesive bond is lost (ContactParams::adhesion_lost_at_slip); empty
+    /// in a scene without fragile bonds, so that the others neither store nor read it.
+    std::vector<std::uint8_t> bond_lost;
     // Per-pair constants, derived from the radii at each rebuild (and on checkpoint load), so
     // the kernel does not divide for them every step.
     std::vector<double> r_mean; ///< R_mean = 2 R_i R_j / (R_i + R_j), Eq. 6
@@ -221,9 +224,10 @@ struct ContactList {
         set_slot(s, c, radius);
     }
     /// Pair c no longer touches: it keeps its entries in the touching lists until the next
-    /// rebuild, with the zero outputs of zero_slot.
+    /// rebuild, with the zero outputs of zero_slot, and a bond again if it forms again.
     void leave(std::size_t c) {
         touching[c] = 0;
+        if (!bond_lost.empty()) bond_lost[c] = 0; // a contact that forms again is bonded
         slot_of[c] = zero_slot();
         refresh_touching_out(c);
     }

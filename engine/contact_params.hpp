@@ -18,11 +18,18 @@ struct ContactParams {
     /// When set, mu = constant_mu for every contact instead of Eq. 4 (sample preparation phases,
     /// or a calibration with constant friction).
     bool use_constant_mu = false;
+    /// When set, an adhesive contact loses its bond (both forces of Eq. 10) the first time it
+    /// slides (its tangential force at the limit of Eq. 12), as YADE's CohFrictMat with
+    /// fragile = True does; a contact that opens and forms again is bonded again. Unset, the
+    /// bond holds until Eq. 11 opens the contact (the paper's text read literally).
+    bool adhesion_lost_at_slip = false;
     double constant_mu = 0.5;
 
     bool rolling() const { return alpha_r > 0 && eta_r > 0; }
     bool stress_dependent_friction() const { return !use_constant_mu && mu_min != mu_max; }
     bool adhesion() const { return sigma_adhesion > 0; }
+    /// Whether contacts keep a bond state (adhesion on, lost at the first slip).
+    bool fragile_bonds() const { return adhesion() && adhesion_lost_at_slip; }
     /// mu for constant-friction kernels (Eq. 4 reduces to mu_max = mu_min when they are equal).
     double constant_friction() const { return use_constant_mu ? constant_mu : mu_min; }
 

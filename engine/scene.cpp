@@ -109,6 +109,7 @@ Scene::Scene(const Cell& c, std::vector<Vec3> positions, std::vector<double> rad
     particles.set_masses(integrator_.density, integrator_.density_scale);
     select_kernel();
     update_neighbours(true);
+    size_bond_states();
 }
 
 void Scene::check_inputs() const {
@@ -137,7 +138,16 @@ void Scene::set_contact_params(const ContactParams& p) {
     check_inputs();
     select_kernel();
     if (contact_.rolling() && !had_rolling) contacts.clear_rolling_history();
+    size_bond_states();
     refresh_time_step();
+}
+
+void Scene::size_bond_states() {
+    // Every bond starts whole when fragile bonds are switched on; sigma_A changing keeps them.
+    if (!contact_.fragile_bonds())
+        contacts.bond_lost.clear();
+    else if (contacts.bond_lost.size() != contacts.size())
+        contacts.bond_lost.assign(contacts.size(), 0);
 }
 
 void Scene::set_integrator_params(const IntegratorParams& p) {

@@ -165,6 +165,8 @@ class Scene {
 
   private:
     void select_kernel();
+    /// Sizes or clears the contacts' bond states for the contact law (ContactList::bond_lost).
+    void size_bond_states();
     void check_inputs() const;
     /// The contact kernel over all blocks of pairs, and the sums of its blocks in block order.
     void run_contact_kernel(bool skip_by_deadline);

@@ -35,6 +35,7 @@ void make_cloud(JobContext& c, const GenerationSpec& g) {
     cp.use_constant_mu = true; // step 1: mu = 0
     cp.constant_mu = 0.0;
     cp.sigma_adhesion = g.adhesion;
+    cp.adhesion_lost_at_slip = g.protocol.adhesion_lost_at_first_slip;
     if (!g.protocol.rolling_in_steps_1_2) cp.alpha_r = cp.eta_r = 0; // Eqs. 7-8 off until step 3
     try {
         c.st.scene =

@@ -34,6 +34,8 @@ std::vector<Variant> variants(bool reduced, const Recipe& r) {
     v.push_back({"step 3 at constant mu 0.35", {{g + "protocol.step3_constant_mu", 0.35}}});
     v.push_back({"step 3 at constant mu 0.5", {{g + "protocol.step3_constant_mu", 0.5}}});
     v.push_back({"adhesion ramp 5x slower", {{g + "protocol.adhesion_ramp_strain", 0.1}}});
+    v.push_back(
+        {"adhesion lost at the first slip", {{g + "protocol.adhesion_lost_at_first_slip", true}}});
     v.push_back({"generation at I = 0.003", {{g + "numerics.inertial_number", 0.003}}});
     // The two that moved the dense connectivity most, together.
     v.push_back({"number passing and I = 0.003",

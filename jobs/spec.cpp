@@ -117,6 +117,8 @@ PreparationProtocol read_protocol(SpecReader r) {
     if (r.has("step3_constant_mu")) p.step3_constant_mu = r.number("step3_constant_mu", 0.5, 0, 10);
     p.adhesion_ramp_strain =
         r.number("adhesion_ramp_strain", p.adhesion_ramp_strain, 1e-4, 1, false, false);
+    p.adhesion_lost_at_first_slip =
+        r.boolean("adhesion_lost_at_first_slip", p.adhesion_lost_at_first_slip);
     r.finish();
     return p;
 }
@@ -410,6 +412,8 @@ nlohmann::json generation_json(const GenerationSpec& g) {
                          {"rolling_in_steps_1_2", p.rolling_in_steps_1_2},
                          {"adhesion_ramp_strain", p.adhesion_ramp_strain}};
         if (p.step3_constant_mu) j["protocol"]["step3_constant_mu"] = *p.step3_constant_mu;
+        // Written only when set, for the same reason.
+        if (p.adhesion_lost_at_first_slip) j["protocol"]["adhesion_lost_at_first_slip"] = true;
     }
     if (!g.psd.empty()) {
         j["psd"] = nlohmann::json::array();

@@ -65,9 +65,12 @@ struct PreparationProtocol {
     /// Step 2's adhesion ramp lasts the time that straining the sample by this much takes at
     /// the reference rate.
     double adhesion_ramp_strain = 0.02;
+    /// An adhesive contact loses its bond at its first slip (YADE's CohFrictMat with fragile =
+    /// True) instead of keeping it until Eq. 11 opens it (ContactParams::adhesion_lost_at_slip).
+    bool adhesion_lost_at_first_slip = false;
     bool is_default() const {
         return grading == GradingReading::mass && rolling_in_steps_1_2 && !step3_constant_mu &&
-               adhesion_ramp_strain == 0.02;
+               adhesion_ramp_strain == 0.02 && !adhesion_lost_at_first_slip;
     }
 };
 

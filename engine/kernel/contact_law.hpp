@@ -98,10 +98,10 @@ struct Coulomb {
     double dt;
     static Coulomb from(const ContactParams& p, double dt) { return {Mu::from(p), dt}; }
     /// The new tangential force from the old one; adds the energy lost to sliding in the first
-    /// `count` lanes to `sliding`.
+    /// `count` lanes to `sliding`, and marks the lanes that slid in `slid`.
     template <bool Energy>
     [[gnu::always_inline]] PV evaluate(const LawPack& c, const PV& ft_old, int count,
-                                       double& sliding) const {
+                                       double& sliding, Pm& slid) const {
         const Pd kt = c.kt;
         // Eq. 2: incremental tangential spring in the rotated frame.
         PV ft = rotate_history(ft_old, c.n, c.twist) + (kt * dt) * c.vt;
@@ -110,6 +110,7 @@ struct Coulomb {
         const Pd limit = pmax0(trial);
         const Pd ft2 = dot(ft, ft);
         const Pm slide = ft2 > limit * limit;
+        slid = slide;
         if (any(slide)) {
             const Pd scale = limit / psqrt(ft2);
             // Energy lost to sliding: stored before plus the work of the rotated force over the
@@ -173,24 +174,43 @@ struct RollingResistance {
 
 /// No adhesion: no adhesive force, and a contact opens as soon as it stops overlapping.
 struct NoAdhesion {
+    static constexpr bool on = false, fragile = false;
     static NoAdhesion from(const ContactParams&) { return {}; }
     template <class T>
     [[gnu::always_inline]] T force(T) const {
         return T{};
     }
-    [[gnu::always_inline]] bool holds(double, double) const { return false; }
+    [[gnu::always_inline]] bool holds(double, double, bool) const { return false; }
 };
 /// Eq. 10: the adhesive force sigma_a r_min^2; Eq. 11: a contact beyond contact holds while
-/// the normal force stays above -f_adh.
+/// the normal force stays above -f_adh. With fragile bonds (ContactParams::
+/// adhesion_lost_at_slip) a contact that has slid has neither force.
 struct Adhesive {
+    static constexpr bool on = true;
     double sigma_a;
-    static Adhesive from(const ContactParams& p) { return {p.sigma_adhesion}; }
+    bool fragile;
+    static Adhesive from(const ContactParams& p) {
+        return {p.sigma_adhesion, p.adhesion_lost_at_slip};
+    }
     template <class T>
     [[gnu::always_inline]] T force(T r_min) const {
         return sigma_a * r_min * r_min; // Eq. 10
     }
-    [[gnu::always_inline]] bool holds(double fn, double r_min) const {
-        return fn > -force(r_min); // Eq. 11
+    [[gnu::always_inline]] bool holds(double fn, double r_min, bool bond_lost) const {
+        return !bond_lost && fn > -force(r_min); // Eq. 11
+    }
+    /// Fragile bonds, pass 2: the pack's contacts whose bond is lost get no adhesive force (Eq.
+    /// 12's limit is mu fn alone); `pair` are the pack's pairs.
+    [[gnu::always_inline]] void drop_lost(Pd& f_adh, const std::uint8_t* bond_lost,
+                                          const Index* pair, int count) const {
+        for (int l = 0; l < count; ++l)
+            if (bond_lost[pair[l]]) f_adh[l] = 0.0;
+    }
+    /// Fragile bonds, pass 2: the contacts that slid at this step lose their bond from the next.
+    [[gnu::always_inline]] void break_slid(const Pm& slid, std::uint8_t* bond_lost,
+                                           const Index* pair, int count) const {
+        for (int l = 0; l < count; ++l)
+            if (slid[l]) bond_lost[pair[l]] = 1;
     }
 };
 
@@ -202,6 +222,7 @@ struct ContactLaw {
     [[no_unique_address]] Rolling rolling;
     [[no_unique_address]] Adhesion adhesive;
     static constexpr bool rolling_on = Rolling::on;
+    static constexpr bool adhesion_on = Adhesion::on;
     static ContactLaw from(const ContactParams& p, double dt) {
         return {Normal::from(p), Friction::from(p, dt), Rolling::from(p, dt), Adhesion::from(p)};
     }
@@ -273,6 +294,8 @@ template <bool Energy, class Law>
     const LawSlots slots{C.slot_ri.data(), C.slot_rj.data(), C.slot_r_mean.data(), C.history.data(),
                          C.outputs.data()};
     const std::size_t base = b * slot_stride;
+    std::uint8_t* const bond_lost = C.bond_lost.data();
+    const Index* const slot_pair = C.slot_pair.data();
     constexpr int stress_packs = 8 / W;
     Pd stress[stress_packs][3][3] = {};
     Pd max_overlap{};
@@ -283,8 +306,16 @@ template <bool Energy, class Law>
         const PV ft_old = load_rows(slots.hist, s0, 0);
         PV mr_old{};
         if constexpr (Law::rolling_on) mr_old = load_rows(slots.hist, s0, 3);
-        const LawPack c = contact_pack(law, a, slots, k0, s0, L, dt);
-        const PV ft = law.friction.template evaluate<Energy>(c, ft_old, count, acc.sliding);
+        LawPack c = contact_pack(law, a, slots, k0, s0, L, dt);
+        // Fragile bonds (a run-time switch of adhesive scenes only, which are sample
+        // preparation's steps 1-2): pairs by slot, as the pack's slots hold them.
+        const bool fragile = law.adhesive.fragile;
+        if constexpr (Law::adhesion_on)
+            if (fragile) law.adhesive.drop_lost(c.f_adh, bond_lost, slot_pair + s0, count);
+        Pm slid;
+        const PV ft = law.friction.template evaluate<Energy>(c, ft_old, count, acc.sliding, slid);
+        if constexpr (Law::adhesion_on)
+            if (fragile) law.adhesive.break_slid(slid, bond_lost, slot_pair + s0, count);
 
         const PV f = (-c.fn) * c.n + ft; // on i
         const PV nxft = cross(c.n, ft);

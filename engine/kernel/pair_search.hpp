@@ -24,7 +24,8 @@ struct Opening {
         const double kn = law.normal.stiffness(e.r_mean); // Eq. 9
         const double fn = kn * delta;                     // Eq. 1
         const double r_min = std::min(e.ri, e.rj);
-        if (law.adhesive.holds(fn, r_min)) return false; // Eqs. 10-11
+        const bool lost = !contacts.bond_lost.empty() && contacts.bond_lost[e.c];
+        if (law.adhesive.holds(fn, r_min, lost)) return false; // Eqs. 10-11
         if constexpr (Energy) {
             const double kt = law.normal.tangential(kn);
             double en = 0.5 * fn * fn / kn + 0.5 * history_vec(hist, e.from, 0).squaredNorm() / kt;

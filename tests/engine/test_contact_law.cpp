@@ -133,6 +133,40 @@ TEST_CASE("adhesion: tensile limit of Eq. 11 and shear limit of Eq. 12", "[engin
         load_kinematically(s, Vec3(0, 0.5, 0), Vec3::Zero(), 3000);
         CHECK(s.contacts.ft_of(0).norm() == Approx(0.4 * fn + fa).epsilon(1e-9));
     }
+    SECTION("a fragile bond is lost at the first slip: the shear limit drops to mu Fn and "
+            "the contact no longer holds tension, until it opens and forms again") {
+        ContactParams fragile = cp;
+        fragile.adhesion_lost_at_slip = true;
+        const double fn = 0.5 * fa;
+        Scene s = two_spheres(r1, r2, r1 + r2 - fn / kn, fragile, fixed_step(1e-7));
+        s.compute_forces();
+        REQUIRE(s.contacts.bond_lost.size() == 1);
+        // Before it slides: the same shear spring as a kept bond, and the bond stays.
+        load_kinematically(s, Vec3(0, 0.5, 0), Vec3::Zero(), 5);
+        CHECK(s.contacts.bond_lost[0] == 0);
+        load_kinematically(s, Vec3(0, 0.5, 0), Vec3::Zero(), 3000);
+        CHECK(s.contacts.bond_lost[0] == 1);
+        CHECK(s.contacts.ft_of(0).norm() == Approx(0.4 * fn).epsilon(1e-9)); // Eq. 3 alone
+        // A stretch that a whole bond holds (0.9 F_A) opens it.
+        s.particles.vel[1].setZero();
+        s.particles.pos[1].x() = s.particles.pos[0].x() + r1 + r2 + 0.9 * fa / kn;
+        s.compute_forces();
+        CHECK(s.contacts.touching[0] == 0);
+        CHECK(s.contacts.bond_lost[0] == 0);
+        // Formed again on overlap, it is bonded: it holds that stretch.
+        s.particles.pos[1].x() = s.particles.pos[0].x() + r1 + r2 - 1e-7;
+        s.compute_forces();
+        REQUIRE(s.contacts.touching[0] == 1);
+        s.particles.pos[1].x() = s.particles.pos[0].x() + r1 + r2 + 0.9 * fa / kn;
+        s.compute_forces();
+        CHECK(s.contacts.touching[0] == 1);
+        CHECK(s.contacts.force_of(0).x() == Approx(0.9 * fa));
+    }
+    SECTION("a scene without fragile bonds keeps no bond states") {
+        Scene s = two_spheres(r1, r2, r1 + r2 - 1e-7, cp, fixed_step(1e-7));
+        s.compute_forces();
+        CHECK(s.contacts.bond_lost.empty());
+    }
     SECTION("without adhesion a separated pair carries nothing") {
         ContactParams dry = cp;
         dry.sigma_adhesion = 0;

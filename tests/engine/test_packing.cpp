@@ -126,6 +126,52 @@ TEST_CASE("the kernel of each instruction set gives bit-identical states",
     }
 }
 
+TEST_CASE("fragile adhesive bonds: lost by sliding contacts, carried by rebuilds and "
+          "checkpoints, the same for any thread count",
+          "[engine][checkpoint][adhesion]") {
+    // Sample preparation's step 1 (mu = 0, sigma_A on) with bonds lost at the first slip.
+    const auto run = [](int threads) {
+        Scene s = loaded_scene(300, threads, true);
+        ContactParams cp = s.contact_params();
+        cp.use_constant_mu = true;
+        cp.constant_mu = 0;
+        cp.sigma_adhesion = 300e3;
+        cp.adhesion_lost_at_slip = true;
+        s.set_contact_params(cp);
+        s.run(600);
+        return s;
+    };
+    Scene a = run(1);
+    REQUIRE(a.contacts.bond_lost.size() == a.contacts.size());
+    REQUIRE(a.rebuild_count > 1);
+    const auto lost = [](const Scene& s) {
+        return std::count(s.contacts.bond_lost.begin(), s.contacts.bond_lost.end(), 1);
+    };
+    CHECK(lost(a) > 0);
+    CHECK(lost(a) < std::count(a.contacts.touching.begin(), a.contacts.touching.end(), 1));
+    for (std::size_t c = 0; c < a.contacts.size(); ++c)
+        if (a.contacts.bond_lost[c]) REQUIRE(a.contacts.touching[c] == 1);
+    const std::string snap = save_checkpoint(a);
+    Scene b = load_checkpoint(snap);
+    CHECK(b.contacts.bond_lost == a.contacts.bond_lost);
+    CHECK(b.contact_params().adhesion_lost_at_slip);
+    a.run(400);
+    b.run(400);
+    CHECK(state_hash(a) == state_hash(b));
+    CHECK(a.contacts.bond_lost == b.contacts.bond_lost);
+    Scene two = run(2);
+    two.run(400);
+    CHECK(state_hash(two) == state_hash(a));
+    SECTION("switched off, the bond states go") {
+        ContactParams cp = a.contact_params();
+        cp.sigma_adhesion = 0;
+        a.set_contact_params(cp);
+        CHECK(a.contacts.bond_lost.empty());
+        a.run(50);
+        CHECK(a.contacts.bond_lost.empty());
+    }
+}
+
 TEST_CASE("checkpoint then restore continues bit-identically", "[engine][checkpoint]") {
     Scene a = loaded_scene(300, 1, true);
     a.run(700);

@@ -53,7 +53,10 @@ TEST_CASE("the preparation protocol is read, checked and kept in the canonical s
     CHECK(names(p, "protocol.adhesion_ramp_strain", ", 1]"));
     j["protocol"] = {
         {"grading", "number"}, {"rolling_in_steps_1_2", false}, {"step3_constant_mu", 0.5}};
+    CHECK_FALSE(canonical_spec(parse_ok(j))["protocol"].contains("adhesion_lost_at_first_slip"));
+    j["protocol"]["adhesion_lost_at_first_slip"] = true;
     const auto c = canonical_spec(parse_ok(j));
+    CHECK(c["protocol"]["adhesion_lost_at_first_slip"] == true);
     CHECK(c["protocol"]["grading"] == "number");
     CHECK(c["protocol"]["rolling_in_steps_1_2"] == false);
     CHECK(c["protocol"]["step3_constant_mu"] == 0.5);
