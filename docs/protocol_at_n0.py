@@ -33,6 +33,11 @@ VARIANTS = {
     "default (mass passing, I = 0.01)": {},
     "grading as number passing": {"protocol": {"grading": "number"}},
     "generation at I = 0.003": {"numerics": {"inertial_number": 0.003}},
+    "adhesion lost at the first slip": {"protocol": {"adhesion_lost_at_first_slip": True}},
+    # What a YADE script gets by default: makeCloud reads psdCumm as number passing unless
+    # distributeMass is set, and CohFrictMat's bonds are fragile.
+    "YADE's defaults (number passing, adhesion lost at the first slip)":
+        {"protocol": {"grading": "number", "adhesion_lost_at_first_slip": True}},
 }
 SAMPLE_MEASURES = [("n0", "n0"), ("z0", "z (2C/N)"), ("zm0", "zm (Thornton)"),
                    ("microstructure.rattlers", "rattlers"),
