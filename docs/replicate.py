@@ -19,6 +19,7 @@ import sqlite3
 import statistics
 import subprocess
 import sys
+import threading
 import time
 
 import matplotlib
@@ -76,6 +77,9 @@ def tests(numerics, quick):
 
 # CPU seconds of each job run by this script, by name (not known for --from-db)
 cpu_times = {}
+cpu_lock = threading.Lock()
+# CPU seconds per test, the mean over its draws
+cpu_by_test = {}
 # The stored reason of each job that failed, by name
 failures = {}
 
@@ -178,9 +182,34 @@ def mean(values):
     return statistics.mean(v) if v else None
 
 
-def cpu_of(names):
+def cpu_of(names, test=None):
     v = [cpu_times[n] for n in names if n in cpu_times]
+    if v:
+        cpu_by_test[test] = statistics.mean(v)
+    elif test in cpu_by_test:
+        return "%.0f" % cpu_by_test[test]
     return "%.0f" % statistics.mean(v) if v else "-"
+
+
+def cpu_path(figdir):
+    """CPU seconds per job name, beside the database: the database keeps wall times only, and
+    a page written again with --from-db or --resume takes the CPU times of the run that ran
+    the jobs from here."""
+    return os.path.join(figdir, "cpu_s.json")
+
+
+def load_cpu(figdir):
+    if os.path.exists(cpu_path(figdir)):
+        with open(cpu_path(figdir)) as f:
+            stored = json.load(f)
+        cpu_times.update(stored.get("jobs", {}))
+        cpu_by_test.update(stored.get("tests", {}))
+
+
+def save_cpu(figdir):
+    """Per job, and per test the mean over its draws (what the page shows)."""
+    with open(cpu_path(figdir), "w") as f:
+        json.dump({"jobs": cpu_times, "tests": cpu_by_test}, f, indent=1, sort_keys=True)
 
 
 def steps_of(summaries):
@@ -252,7 +281,10 @@ def run_all(args, db, figdir, named_specs):
             job = finished_job_named(db, name)
             if job:
                 return name, (job, job_wall(db, job))
-        return name, run(args.vsl, db, spec, figdir, name)
+        result = run(args.vsl, db, spec, figdir, name)
+        with cpu_lock:
+            save_cpu(figdir)
+        return name, result
     done = {}
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         for name, result in pool.map(one, named_specs):
@@ -323,10 +355,93 @@ def reading_notes(args, found, results):
     for name, error in sorted(failures.items()):
         notes.append("- **%s failed** (stored with its reason, left out of the means): %s"
                      % (name, error))
-    notes.append(
-        "- The slope of the liquefaction curve over amplitudes and draws is a campaign: "
-        "[liquefaction.md](liquefaction.md).")
+    if not os.path.exists(args.liquefaction):
+        notes.append(
+            "- The slope of the liquefaction curve over amplitudes and draws is a campaign "
+            "(--liquefaction-spec), not run for this page.")
     return notes
+
+
+def store_long_cyclic(args):
+    """The smallest amplitude's job, from the database it ran in, as the page reads it."""
+    with open(args.long_cyclic_spec) as f:
+        spec = json.load(f)
+    job = finished_job_named(args.long_cyclic_db, spec["name"])
+    if not job:
+        raise RuntimeError("no ended job named %r in %s" % (spec["name"], args.long_cyclic_db))
+    with open(args.long_cyclic, "w") as f:
+        json.dump({"cyclic_stress_ratio": spec["cyclic_stress_ratio"],
+                   "seed": spec["sample"]["generate"]["seed"], "spec_file": args.long_cyclic_spec,
+                   "wall_s": job_wall(args.long_cyclic_db, job), "error": job_error(args.long_cyclic_db, job),
+                   "summary": summary(args.long_cyclic_db, job)}, f, indent=1)
+
+
+def liquefaction_curve(args):
+    """Fig. 15 and the smallest amplitude, run by their own files (a liquefaction_curve
+    campaign and one long cyclic job, their reports kept beside them): (rows for the table
+    against the paper, the page's section), or ([], []) when they have not been run."""
+    if not os.path.exists(args.liquefaction):
+        return [], []
+    with open(args.liquefaction) as f:
+        report = json.load(f)
+    liq = report["liquefaction"]
+    reg = liq.get("regression") or {}
+    spec = report["spec"]
+    seeds = spec["seeds"]
+    by = {(r["amplitude"], r["seed"]): r for r in liq["runs"]}
+    rel = os.path.relpath(os.path.dirname(args.liquefaction), args.out)
+
+    def cell(r):
+        if r is None:
+            return "-"
+        if r.get("state") != "done":
+            return r.get("state", "-")
+        if r.get("liquefied"):
+            return "%g" % r["N_liq"]
+        return "none in %g" % r.get("cycles_run", spec["max_cycles"])
+    sec = ["## The liquefaction curve (Fig. 15)", "",
+           "`vsl campaign %s` (%d seeds, the loose state's generation at n_t %.4f, up to %d "
+           "cycles, liquefaction at p'/p0 < 0.05): N_liq per seed and amplitude." % (
+               os.path.relpath(args.liquefaction_spec, ROOT), len(seeds),
+               spec["sample"]["generate"]["target_porosity"], spec["max_cycles"]), "",
+           "| q_cyc/(2 p0) | " + " | ".join("seed %d" % x for x in seeds) + " | mean N |",
+           "|---|" + "---|" * (len(seeds) + 1)]
+    for a in spec["amplitudes"]:
+        runs = [by.get((a, x)) for x in seeds]
+        n = [r["N_liq"] for r in runs if r and r.get("liquefied")]
+        sec.append("| %g | %s | %s |" % (a, " | ".join(cell(r) for r in runs), mean_sd(n, "%.3g")))
+    rows = []
+    if reg:
+        sec += ["", "Regression over the %d runs that liquefied: q_cyc/(2 p0) = %.4f %+.4f log10 N "
+                "(r2 %.2f); the paper: slope -0.0365 (its model), -0.0299 (experiments)."
+                % (reg["points"], reg["intercept"], reg["slope"], reg["r2"]), ""]
+        rows.append("| liquefaction curve slope (Fig. 15) | -0.0365 | %.4f (%d runs, %d seeds) | "
+                    "%+.0f %% |" % (reg["slope"], reg["points"], len(seeds),
+                                    100 * (reg["slope"] / -0.0365 - 1)))
+    svg = os.path.join(os.path.dirname(args.liquefaction), "curve.svg")
+    if os.path.exists(svg):
+        sec += ["![liquefaction curve](%s)" % os.path.join(rel, "curve.svg"), ""]
+    if os.path.exists(args.long_cyclic):
+        with open(args.long_cyclic) as f:
+            long_run = json.load(f)
+        s = long_run["summary"]
+        if long_run.get("error"):
+            s = {"p_min_kPa": float("nan"), "p0_kPa": 1, "steps": 0}
+            result = "failed: " + long_run["error"]
+        elif s.get("liquefied"):
+            result = "liquefied at N = %g" % s["N_liq"]
+        else:
+            result = "no liquefaction in %g cycles" % s.get("cycles_run")
+        sec += ["The smallest amplitude, q_cyc/(2 p0) = %g, on seed %d's sample (`vsl run %s`): "
+                "%s; lowest p'/p0 %.3f; %s steps, %.0f min of wall time on one thread." % (
+                    long_run["cyclic_stress_ratio"], long_run["seed"],
+                    os.path.relpath(long_run["spec_file"], ROOT), result,
+                    s["p_min_kPa"] / s["p0_kPa"], "{:,}".format(s["steps"]).replace(",", " "),
+                    long_run["wall_s"] / 60), ""]
+        rows.append("| q_cyc/(2 p0) = %g | no liquefaction in 10 000 cycles | %s (seed %d) | %s |"
+                    % (long_run["cyclic_stress_ratio"], result, long_run["seed"],
+                       "agrees within the cycles run" if not s.get("liquefied") else "differs"))
+    return rows, sec
 
 
 def against_paper(found, results):
@@ -378,7 +493,24 @@ def main():
                     "run only the jobs it has not ended")
     ap.add_argument("--from-db", help="write the page from the database of an earlier run of "
                     "this script with the same arguments (its jobs found by name)")
+    ap.add_argument("--liquefaction-spec",
+                    default=os.path.join(ROOT, "docs", "campaigns", "liquefaction_n0_10000.json"),
+                    help="the Fig. 15 campaign file (run apart: vsl campaign FILE --json REPORT)")
+    ap.add_argument("--liquefaction",
+                    default=os.path.join(ROOT, "docs", "liquefaction_n0_10000", "campaign.json"),
+                    help="that campaign's report; the page has the section when it exists")
+    ap.add_argument("--long-cyclic",
+                    default=os.path.join(ROOT, "docs", "liquefaction_n0_10000",
+                                         "csr0.05_seed1.summary.json"),
+                    help="the smallest amplitude's job: its summary, seed, wall time and file")
+    ap.add_argument("--long-cyclic-spec",
+                    default=os.path.join(ROOT, "docs", "liquefaction_n0_10000", "csr0.05_seed1.json"))
+    ap.add_argument("--long-cyclic-db",
+                    help="the database `vsl run LONG_CYCLIC_SPEC --db DB` stored that job in: "
+                    "its summary is written to --long-cyclic first")
     args = ap.parse_args()
+    if args.long_cyclic_db:
+        store_long_cyclic(args)
     figdir = os.path.join(args.out, "replication")
     os.makedirs(figdir, exist_ok=True)
     db = args.from_db or os.path.join(figdir, "replication.db")
@@ -390,6 +522,8 @@ def main():
                 os.remove(os.path.join(figdir, f))
     numerics = {"inertial_number": args.inertial_number, "records": 200}
 
+    if args.from_db or args.resume:
+        load_cpu(figdir)
     found = find_states(args, db, figdir)
     planned = tests(numerics, args.quick)
 
@@ -421,7 +555,8 @@ def main():
           "The paper used 10 000 spheres and six draws; runs with fewer spheres scatter more and "
           "are cheaper. Wall and CPU times are per job (one thread), %d jobs at a time; with "
           "several draws, the mean over them." % args.jobs, ""]
-    md += against_paper(found, results)
+    liquefaction_rows, liquefaction_section = liquefaction_curve(args)
+    md += against_paper(found, results)[:-1] + liquefaction_rows + [""]
     md += ["## Initial states (Table 1)", "",
            "| setup | n_t found | n0 paper | n0 ours | z0 paper | z0 ours (2C/N) | zm0 ours (Thornton) "
            "| zm0 paper | search: generations | search wall (s) |",
@@ -462,11 +597,14 @@ def main():
             mean_sd([x["eps1_at_q_peak"] for x in ss], "%.4f"),
             mean_sd([x["eps_v_end"] for x in ss], "%.4f"), mean_sd([x["p_end_kPa"] for x in ss], "%.1f"),
             note, steps_of(ss), mean_sd([w for _, w, _ in runs], "%.1f"),
-            cpu_of([n for _, _, n in runs])))
-    md += ["", "## Curves", ""]
+            cpu_of([n for _, _, n in runs], name)))
+    md += [""] + liquefaction_section
+    md += ["## Curves", ""]
     for name, runs, fig in results:
         md.append("![%s](replication/%s)" % (name, fig))
     md += [""] + reading_notes(args, found, results)
+    if not args.from_db:
+        save_cpu(figdir)
     with open(os.path.join(args.out, "replication.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     print("wrote", os.path.join(args.out, "replication.md"))
