@@ -88,12 +88,12 @@ double unbalanced_force_ratio(const Scene& s) {
            (sum_contact / static_cast<double>(nc));
 }
 
-DeepestContact deepest_contact(const Scene& s) {
+DeepestContact deepest_contact(const Scene& s, double limit) {
     const auto& P = s.particles;
     const auto& C = s.contacts;
     const auto shifts = s.cell.shift_vectors();
     DeepestContact d;
-    double force_sum = 0;
+    double force_sum = 0, overlap_sum = 0;
     std::size_t touching = 0;
     for (std::size_t k = 0; k < C.size(); ++k) {
         if (!C.touching[k]) continue;
@@ -102,7 +102,9 @@ DeepestContact deepest_contact(const Scene& s) {
         const double r_mean = 2 * ri * rj / (ri + rj);                 // Eq. 6
         const double fn = s.contact_params().young_c * r_mean * delta; // Eqs. 1, 9
         force_sum += std::abs(fn);
+        overlap_sum += delta / r_mean;
         ++touching;
+        d.beyond += delta / r_mean > limit ? 1 : 0;
         if (delta / r_mean > d.overlap_ratio) {
             d.overlap_ratio = delta / r_mean;
             d.r_small = std::min(ri, rj);
@@ -110,7 +112,11 @@ DeepestContact deepest_contact(const Scene& s) {
             d.normal_force = fn;
         }
     }
-    if (touching > 0) d.mean_normal_force = force_sum / static_cast<double>(touching);
+    d.touching = touching;
+    if (touching > 0) {
+        d.mean_normal_force = force_sum / static_cast<double>(touching);
+        d.mean_overlap_ratio = overlap_sum / static_cast<double>(touching);
+    }
     return d;
 }
 

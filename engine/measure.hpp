@@ -30,6 +30,9 @@ struct DeepestContact {
     double r_small = 0, r_large = 0; ///< its spheres' radii, m
     double normal_force = 0;         ///< N (Eq. 1)
     double mean_normal_force = 0;    ///< N, over the touching contacts
+    double mean_overlap_ratio = 0;   ///< overlap / R_mean, over the touching contacts
+    std::size_t touching = 0;        ///< touching contacts
+    std::size_t beyond = 0;          ///< of them, those deeper than `limit` (the argument)
 };
 
 struct EnergyBudget {
@@ -53,7 +56,9 @@ Connectivity connectivity(const Scene& s);
 Microstructure microstructure(const Scene& s);
 /// Mean |net force| on particles over mean |contact force| (0 at perfect equilibrium).
 double unbalanced_force_ratio(const Scene& s);
-DeepestContact deepest_contact(const Scene& s);
+/// The deepest contact (overlap / R_mean, Eq. 6), the network's mean overlap and force, and how
+/// many contacts are deeper than `limit` R_mean.
+DeepestContact deepest_contact(const Scene& s, double limit = 0.25);
 double kinetic_energy(const Scene& s);
 double elastic_energy(const Scene& s);
 /// Mean pressure p = tr(sigma)/3 and deviator q = s1 - (s2 + s3)/2 in the axes (1 = x).

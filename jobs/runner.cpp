@@ -15,7 +15,6 @@ namespace vsl::jobs {
 
 namespace {
 
-constexpr double overlap_limit = 0.25;    // fraction of R_mean (Eq. 6), the length kn scales with
 constexpr double energy_tolerance = 0.05; // |energy balance error| / work, once under way
 constexpr int energy_window = 20;         // chunks between energy-growth checks
 /// Kinetic over elastic energy below which a deep overlap is the stress's, not a blow-up's (a
@@ -44,9 +43,8 @@ void watchdog(const Scene& s) {
                        "reduce adhesion_kPa or raise Ec");
     if (s.sums().max_overlap_ratio > overlap_limit) {
         // A blow-up moves the spheres; a network at rest that carries a contact this deep is
-        // the stress's doing (Table 1's law puts small spheres of a dense sample at 0.25 R_mean
-        // under 1 MPa, in one draw of the paper's drained test at 500 kPa), and a slower
-        // loading would not help: say which it is.
+        // the stress's doing, and a slower loading would not help: stop only when the whole
+        // network is too soft (contacts_too_soft), and say which it is.
         const double kinetic = kinetic_energy(s), elastic = elastic_energy(s);
         if (!(kinetic < quasi_static_kinetic * elastic))
             throw JobError("diverged: a contact overlap reached " +
@@ -55,22 +53,32 @@ void watchdog(const Scene& s) {
                            " in motion); the loading is too fast or the contacts too soft for "
                            "this pressure: reduce numerics.inertial_number / strain_rate, or "
                            "raise Ec");
-        const DeepestContact d = deepest_contact(s);
-        char text[512];
+        const DeepestContact d = deepest_contact(s, overlap_limit);
+        if (!contacts_too_soft(d)) return;
+        char text[640];
         std::snprintf(text, sizeof text,
                       "a contact overlap reached %.3f of R_mean (limit %.2f, Eq. 6) in a "
                       "quasi-static state (kinetic energy %.2g of the elastic): a sphere of "
                       "radius %.3g mm against one of %.3g mm carries %.3g N, %.1f times the "
-                      "mean normal force, at a mean stress of %.0f kPa: the contacts too soft for "
+                      "mean normal force (%zu of %zu contacts past the limit, mean overlap "
+                      "%.3g R_mean), at a mean stress of %.0f kPa: the contacts too soft for "
                       "this pressure (the linear spring of Eqs. 1, 9 past its range), which a "
                       "slower loading would not change: raise contact.Ec_MPa, or lower the stress",
                       d.overlap_ratio, overlap_limit, kinetic / elastic, d.r_small * 1e3,
                       d.r_large * 1e3, d.normal_force,
-                      d.normal_force / std::max(d.mean_normal_force, 1e-300),
-                      s.stress().trace() / 3 / 1e3);
+                      d.normal_force / std::max(d.mean_normal_force, 1e-300), d.beyond, d.touching,
+                      d.mean_overlap_ratio, s.stress().trace() / 3 / 1e3);
         throw JobError(text);
     }
 }
+
+} // namespace
+
+bool contacts_too_soft(const DeepestContact& d) {
+    return d.mean_overlap_ratio > overlap_limit / 5 || d.overlap_ratio > 2 * overlap_limit;
+}
+
+namespace {
 
 /// Divergence by energy: kinetic energy growing faster than the boundary and the contacts'
 /// springs feed it, or a budget that no longer balances, means the integration is creating

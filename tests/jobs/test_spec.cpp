@@ -106,6 +106,25 @@ TEST_CASE("a job that fails while running says why", "[jobs][spec]") {
     CHECK_THROWS_AS(run(g), JobError);
 }
 
+TEST_CASE("at rest, one deep contact among shallow ones goes on and a deep network stops",
+          "[jobs][spec]") {
+    // The two cases measured on 2026-12-22 (runner.hpp): one draw of the paper's drained test
+    // at 500 kPa, 10 000 spheres, and the stability study's consolidation to 20 MPa.
+    vsl::DeepestContact one_deep;
+    one_deep.overlap_ratio = 0.252;
+    one_deep.mean_overlap_ratio = 0.0123;
+    one_deep.touching = 14370;
+    one_deep.beyond = 1;
+    CHECK_FALSE(contacts_too_soft(one_deep));
+    vsl::DeepestContact deep_network = one_deep;
+    deep_network.overlap_ratio = 0.265;
+    deep_network.mean_overlap_ratio = 0.0891;
+    CHECK(contacts_too_soft(deep_network));
+    // A sphere half inside another stops the job whatever the rest of the network does.
+    one_deep.overlap_ratio = 0.51;
+    CHECK(contacts_too_soft(one_deep));
+}
+
 TEST_CASE("a contact past 0.25 R_mean while the network moves is a divergence, with the remedy",
           "[jobs][spec]") {
     // Contacts 250 times softer than Table 1's, consolidated to 300 kPa at I = 0.01: the
