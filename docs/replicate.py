@@ -355,6 +355,12 @@ def reading_notes(args, found, results):
     for name, error in sorted(failures.items()):
         notes.append("- **%s failed** (stored with its reason, left out of the means): %s"
                      % (name, error))
+    notes.append(
+        "- The cyclic numbers against the paper (N_liq, the onset, the curve's slope) are what "
+        "the preparation's open choices move at a fixed n0 and contact law: "
+        "[protocol.md](protocol.md) measures each (at 2000 spheres the paper's N_liq lies "
+        "between the kept bond of Eqs. 10-12, this page's protocol, and the bond lost at the "
+        "first slip).")
     if not os.path.exists(args.liquefaction):
         notes.append(
             "- The slope of the liquefaction curve over amplitudes and draws is a campaign "
