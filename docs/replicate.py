@@ -377,7 +377,7 @@ def store_long_cyclic(args):
         raise RuntimeError("no ended job named %r in %s" % (spec["name"], args.long_cyclic_db))
     with open(args.long_cyclic, "w") as f:
         json.dump({"cyclic_stress_ratio": spec["cyclic_stress_ratio"],
-                   "seed": spec["sample"]["generate"]["seed"], "spec_file": args.long_cyclic_spec,
+                   "seed": spec["sample"]["generate"]["seed"], "spec_file": os.path.relpath(args.long_cyclic_spec, ROOT),
                    "wall_s": job_wall(args.long_cyclic_db, job), "error": job_error(args.long_cyclic_db, job),
                    "summary": summary(args.long_cyclic_db, job)}, f, indent=1)
 
@@ -441,7 +441,7 @@ def liquefaction_curve(args):
         sec += ["The smallest amplitude, q_cyc/(2 p0) = %g, on seed %d's sample (`vsl run %s`): "
                 "%s; lowest p'/p0 %.3f; %s steps, %.0f min of wall time on one thread." % (
                     long_run["cyclic_stress_ratio"], long_run["seed"],
-                    os.path.relpath(long_run["spec_file"], ROOT), result,
+                    os.path.relpath(os.path.join(ROOT, long_run["spec_file"]), ROOT), result,
                     s["p_min_kPa"] / s["p0_kPa"], "{:,}".format(s["steps"]).replace(",", " "),
                     long_run["wall_s"] / 60), ""]
         rows.append("| q_cyc/(2 p0) = %g | no liquefaction in 10 000 cycles | %s (seed %d) | %s |"
