@@ -12,6 +12,7 @@ Needs the built CLI (bash scripts/build.sh) and python3-matplotlib (Debian packa
 import argparse
 import concurrent.futures
 import csv
+import glob
 import io
 import json
 import os
@@ -368,18 +369,31 @@ def reading_notes(args, found, results):
     return notes
 
 
-def store_long_cyclic(args):
-    """The smallest amplitude's job, from the database it ran in, as the page reads it."""
-    with open(args.long_cyclic_spec) as f:
-        spec = json.load(f)
-    job = finished_job_named(args.long_cyclic_db, spec["name"])
-    if not job:
-        raise RuntimeError("no ended job named %r in %s" % (spec["name"], args.long_cyclic_db))
-    with open(args.long_cyclic, "w") as f:
-        json.dump({"cyclic_stress_ratio": spec["cyclic_stress_ratio"],
-                   "seed": spec["sample"]["generate"]["seed"], "spec_file": os.path.relpath(args.long_cyclic_spec, ROOT),
-                   "wall_s": job_wall(args.long_cyclic_db, job), "error": job_error(args.long_cyclic_db, job),
-                   "summary": summary(args.long_cyclic_db, job)}, f, indent=1)
+def long_cyclic_specs(args):
+    """The smallest amplitude's job files, one per seed (csr*_seed*.json)."""
+    return sorted(glob.glob(os.path.join(args.long_cyclic_dir, "csr*_seed*.json")))
+
+
+def summary_path(spec_path):
+    return spec_path.replace(".json", ".summary.json")
+
+
+def store_long_cyclic(args, db):
+    """The smallest amplitude's jobs found in the database they ran in (by name), as the page
+    reads them: a summary file beside each job file."""
+    for path in long_cyclic_specs(args):
+        if path.endswith(".summary.json"):
+            continue
+        with open(path) as f:
+            spec = json.load(f)
+        job = finished_job_named(db, spec["name"])
+        if not job:
+            continue
+        with open(summary_path(path), "w") as f:
+            json.dump({"cyclic_stress_ratio": spec["cyclic_stress_ratio"],
+                       "seed": spec["sample"]["generate"]["seed"],
+                       "spec_file": os.path.relpath(path, ROOT), "wall_s": job_wall(db, job),
+                       "error": job_error(db, job), "summary": summary(db, job)}, f, indent=1)
 
 
 def liquefaction_curve(args):
@@ -427,9 +441,14 @@ def liquefaction_curve(args):
     svg = os.path.join(os.path.dirname(args.liquefaction), "curve.svg")
     if os.path.exists(svg):
         sec += ["![liquefaction curve](%s)" % os.path.join(rel, "curve.svg"), ""]
-    if os.path.exists(args.long_cyclic):
-        with open(args.long_cyclic) as f:
-            long_run = json.load(f)
+    long_runs = []
+    for path in long_cyclic_specs(args):
+        if path.endswith(".summary.json") or not os.path.exists(summary_path(path)):
+            continue
+        with open(summary_path(path)) as f:
+            long_runs.append(json.load(f))
+    results = []
+    for long_run in long_runs:
         s = long_run["summary"]
         if long_run.get("error"):
             s = {"p_min_kPa": float("nan"), "p0_kPa": 1, "steps": 0}
@@ -438,15 +457,18 @@ def liquefaction_curve(args):
             result = "liquefied at N = %g" % s["N_liq"]
         else:
             result = "no liquefaction in %g cycles" % s.get("cycles_run")
-        sec += ["The smallest amplitude, q_cyc/(2 p0) = %g, on seed %d's sample (`vsl run %s`): "
+        results.append((long_run["seed"], result, bool(s.get("liquefied"))))
+        sec += ["- The smallest amplitude, q_cyc/(2 p0) = %g, on seed %d's sample (`vsl run %s`): "
                 "%s; lowest p'/p0 %.3f; %s steps, %.0f min of wall time on one thread." % (
-                    long_run["cyclic_stress_ratio"], long_run["seed"],
-                    os.path.relpath(os.path.join(ROOT, long_run["spec_file"]), ROOT), result,
-                    s["p_min_kPa"] / s["p0_kPa"], "{:,}".format(s["steps"]).replace(",", " "),
-                    long_run["wall_s"] / 60), ""]
-        rows.append("| q_cyc/(2 p0) = %g | no liquefaction in 10 000 cycles | %s (seed %d) | %s |"
-                    % (long_run["cyclic_stress_ratio"], result, long_run["seed"],
-                       "agrees within the cycles run" if not s.get("liquefied") else "differs"))
+                    long_run["cyclic_stress_ratio"], long_run["seed"], long_run["spec_file"],
+                    result, s["p_min_kPa"] / s["p0_kPa"],
+                    "{:,}".format(s["steps"]).replace(",", " "), long_run["wall_s"] / 60)]
+    if long_runs:
+        sec.append("")
+        rows.append("| q_cyc/(2 p0) = %g | no liquefaction in 10 000 cycles | %s | %s |" % (
+            long_runs[0]["cyclic_stress_ratio"],
+            "; ".join("seed %d: %s" % (seed, r) for seed, r, _ in results),
+            "agrees within the cycles run" if not any(l for _, _, l in results) else "differs"))
     return rows, sec
 
 
@@ -505,18 +527,15 @@ def main():
     ap.add_argument("--liquefaction",
                     default=os.path.join(ROOT, "docs", "liquefaction_n0_10000", "campaign.json"),
                     help="that campaign's report; the page has the section when it exists")
-    ap.add_argument("--long-cyclic",
-                    default=os.path.join(ROOT, "docs", "liquefaction_n0_10000",
-                                         "csr0.05_seed1.summary.json"),
-                    help="the smallest amplitude's job: its summary, seed, wall time and file")
-    ap.add_argument("--long-cyclic-spec",
-                    default=os.path.join(ROOT, "docs", "liquefaction_n0_10000", "csr0.05_seed1.json"))
-    ap.add_argument("--long-cyclic-db",
-                    help="the database `vsl run LONG_CYCLIC_SPEC --db DB` stored that job in: "
-                    "its summary is written to --long-cyclic first")
+    ap.add_argument("--long-cyclic-dir", default=os.path.join(ROOT, "docs", "liquefaction_n0_10000"),
+                    help="the smallest amplitude's job files (csr*_seed*.json), run apart, and "
+                    "their summaries beside them (*.summary.json)")
+    ap.add_argument("--long-cyclic-db", action="append", default=[],
+                    help="a database that `vsl run FILE --db DB` stored such jobs in: their "
+                    "summaries are written first (repeatable)")
     args = ap.parse_args()
-    if args.long_cyclic_db:
-        store_long_cyclic(args)
+    for db in args.long_cyclic_db:
+        store_long_cyclic(args, db)
     figdir = os.path.join(args.out, "replication")
     os.makedirs(figdir, exist_ok=True)
     db = args.from_db or os.path.join(figdir, "replication.db")
