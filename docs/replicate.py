@@ -68,6 +68,11 @@ def tests(numerics, quick):
                   {"kind": "q_constant", "q_kPa": q, "axial_strain_max": 0.1}))
     t.append(("cyclic undrained loose q_cyc=60", "loose",
               {"kind": "cyclic_undrained", "q_cyc_kPa": 60, "max_cycles": 20 if quick else 200}))
+    # Fig. 13 as its onset reads (docs/protocol.md: p0 = p' + du - q/3 ~ 200 kPa at CSR 0.1),
+    # on the sample made at 300 kPa and unloaded, as Fig. 11's undrained tests
+    t.append(("cyclic undrained loose p0=200 q_cyc=40", "loose",
+              {"kind": "cyclic_undrained", "p0_kPa": 200, "q_cyc_kPa": 40,
+               "max_cycles": 20 if quick else 200}))
     t.append(("circular dense p0=500 I2=420", "dense",
               {"kind": "circular", "p0_kPa": 500, "I2_kPa": 420,
                "lode_end_deg": 240 if quick else 600}))
@@ -498,8 +503,10 @@ def against_paper(found, results):
                                                 s.get("cycles_run", 0) for v, s in zip(n, ss)),
             "-" if mean(n) is None else "%+.3g" % (mean(n) - 31)))
         inst = [s.get("instability") or {} for s in ss]
-        row("onset of instability: p' (kPa)", 100, [i.get("p_kPa") for i in inst], "%.0f")
-        row("onset of instability: du (kPa)", 100, [i.get("du_kPa") for i in inst], "%.0f")
+        row("onset of instability, %s: p' (kPa)" % name, 100, [i.get("p_kPa") for i in inst],
+            "%.0f")
+        row("onset of instability, %s: du (kPa)" % name, 100, [i.get("du_kPa") for i in inst],
+            "%.0f")
     rows.append("")
     return rows
 
