@@ -188,13 +188,13 @@ def mean(values):
     return statistics.mean(v) if v else None
 
 
-def cpu_of(names, test=None):
+def cpu_of(names, test):
+    """The test's mean CPU seconds over its draws: of this run's jobs when it ran them (kept
+    for the next page), else as stored beside the database."""
     v = [cpu_times[n] for n in names if n in cpu_times]
     if v:
         cpu_by_test[test] = statistics.mean(v)
-    elif test in cpu_by_test:
-        return "%.0f" % cpu_by_test[test]
-    return "%.0f" % statistics.mean(v) if v else "-"
+    return "%.0f" % cpu_by_test[test] if test in cpu_by_test else "-"
 
 
 def cpu_path(figdir):
@@ -375,8 +375,9 @@ def reading_notes(args, found, results):
 
 
 def long_cyclic_specs(args):
-    """The smallest amplitude's job files, one per seed (csr*_seed*.json)."""
-    return sorted(glob.glob(os.path.join(args.long_cyclic_dir, "csr*_seed*.json")))
+    """The smallest amplitude's job files, one per seed (csr*_seed*.json, not their summaries)."""
+    return sorted(p for p in glob.glob(os.path.join(args.long_cyclic_dir, "csr*_seed*.json"))
+                  if not p.endswith(".summary.json"))
 
 
 def summary_path(spec_path):
@@ -387,8 +388,6 @@ def store_long_cyclic(args, db):
     """The smallest amplitude's jobs found in the database they ran in (by name), as the page
     reads them: a summary file beside each job file."""
     for path in long_cyclic_specs(args):
-        if path.endswith(".summary.json"):
-            continue
         with open(path) as f:
             spec = json.load(f)
         job = finished_job_named(db, spec["name"])
@@ -448,26 +447,26 @@ def liquefaction_curve(args):
         sec += ["![liquefaction curve](%s)" % os.path.join(rel, "curve.svg"), ""]
     long_runs = []
     for path in long_cyclic_specs(args):
-        if path.endswith(".summary.json") or not os.path.exists(summary_path(path)):
+        if not os.path.exists(summary_path(path)):
             continue
         with open(summary_path(path)) as f:
             long_runs.append(json.load(f))
     results = []
     for long_run in long_runs:
         s = long_run["summary"]
+        run = "- The smallest amplitude, q_cyc/(2 p0) = %g, on seed %d's sample (`vsl run %s`): " % (
+            long_run["cyclic_stress_ratio"], long_run["seed"], long_run["spec_file"])
         if long_run.get("error"):
-            s = {"p_min_kPa": float("nan"), "p0_kPa": 1, "steps": 0}
             result = "failed: " + long_run["error"]
-        elif s.get("liquefied"):
-            result = "liquefied at N = %g" % s["N_liq"]
+            sec.append(run + result + ".")
         else:
-            result = "no liquefaction in %g cycles" % s.get("cycles_run")
+            result = ("liquefied at N = %g" % s["N_liq"] if s.get("liquefied")
+                      else "no liquefaction in %g cycles" % s.get("cycles_run"))
+            sec.append(run + "%s; lowest p'/p0 %.3f; %s steps, %.0f min of wall time on one "
+                       "thread." % (result, s["p_min_kPa"] / s["p0_kPa"],
+                                    "{:,}".format(s["steps"]).replace(",", " "),
+                                    long_run["wall_s"] / 60))
         results.append((long_run["seed"], result, bool(s.get("liquefied"))))
-        sec += ["- The smallest amplitude, q_cyc/(2 p0) = %g, on seed %d's sample (`vsl run %s`): "
-                "%s; lowest p'/p0 %.3f; %s steps, %.0f min of wall time on one thread." % (
-                    long_run["cyclic_stress_ratio"], long_run["seed"], long_run["spec_file"],
-                    result, s["p_min_kPa"] / s["p0_kPa"],
-                    "{:,}".format(s["steps"]).replace(",", " "), long_run["wall_s"] / 60)]
     if long_runs:
         sec.append("")
         rows.append("| q_cyc/(2 p0) = %g | no liquefaction in 10 000 cycles | %s | %s |" % (

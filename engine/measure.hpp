@@ -58,7 +58,7 @@ Microstructure microstructure(const Scene& s);
 double unbalanced_force_ratio(const Scene& s);
 /// The deepest contact (overlap / R_mean, Eq. 6), the network's mean overlap and force, and how
 /// many contacts are deeper than `limit` R_mean.
-DeepestContact deepest_contact(const Scene& s, double limit = 0.25);
+DeepestContact deepest_contact(const Scene& s, double limit);
 double kinetic_energy(const Scene& s);
 double elastic_energy(const Scene& s);
 /// Mean pressure p = tr(sigma)/3 and deviator q = s1 - (s2 + s3)/2 in the axes (1 = x).

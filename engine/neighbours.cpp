@@ -112,8 +112,7 @@ void Scene::update_neighbours(bool force) {
     next.touching.assign(m, 0);
     std::vector<Vec3> ft(m, Vec3::Zero()), mr;
     if (rolling) mr.assign(m, Vec3::Zero());
-    const bool bonds = contact_.fragile_bonds();
-    const bool had_bonds = contacts.bond_lost.size() == contacts.size();
+    const bool bonds = contact_.fragile_bonds(); // then prev's are sized (size_bond_states)
     if (bonds) next.bond_lost.assign(m, 0);
     std::size_t old = 0;
     const ContactList& prev = contacts;
@@ -127,7 +126,7 @@ void Scene::update_neighbours(bool force) {
             next.touching[c] = 1;
             ft[c] = prev.ft_of(old);
             if (rolling) mr[c] = prev.mr_of(old);
-            if (bonds && had_bonds) next.bond_lost[c] = prev.bond_lost[old];
+            if (bonds) next.bond_lost[c] = prev.bond_lost[old];
         }
     }
     // A touching pair that left the list has opened (its distance exceeds the cutoff) unless it

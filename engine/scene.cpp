@@ -109,7 +109,6 @@ Scene::Scene(const Cell& c, std::vector<Vec3> positions, std::vector<double> rad
     particles.set_masses(integrator_.density, integrator_.density_scale);
     select_kernel();
     update_neighbours(true);
-    size_bond_states();
 }
 
 void Scene::check_inputs() const {

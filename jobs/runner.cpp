@@ -13,6 +13,10 @@
 
 namespace vsl::jobs {
 
+bool contacts_too_soft(const DeepestContact& d) {
+    return d.mean_overlap_ratio > overlap_limit / 5 || d.overlap_ratio > 2 * overlap_limit;
+}
+
 namespace {
 
 constexpr double energy_tolerance = 0.05; // |energy balance error| / work, once under way
@@ -71,14 +75,6 @@ void watchdog(const Scene& s) {
         throw JobError(text);
     }
 }
-
-} // namespace
-
-bool contacts_too_soft(const DeepestContact& d) {
-    return d.mean_overlap_ratio > overlap_limit / 5 || d.overlap_ratio > 2 * overlap_limit;
-}
-
-namespace {
 
 /// Divergence by energy: kinetic energy growing faster than the boundary and the contacts'
 /// springs feed it, or a budget that no longer balances, means the integration is creating

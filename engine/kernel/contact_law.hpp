@@ -174,19 +174,20 @@ struct RollingResistance {
 
 /// No adhesion: no adhesive force, and a contact opens as soon as it stops overlapping.
 struct NoAdhesion {
-    static constexpr bool on = false, fragile = false;
+    static constexpr bool fragile = false;
     static NoAdhesion from(const ContactParams&) { return {}; }
     template <class T>
     [[gnu::always_inline]] T force(T) const {
         return T{};
     }
     [[gnu::always_inline]] bool holds(double, double, bool) const { return false; }
+    void drop_lost(Pd&, const std::uint8_t*, const Index*, int) const {}
+    void break_slid(const Pm&, std::uint8_t*, const Index*, int) const {}
 };
 /// Eq. 10: the adhesive force sigma_a r_min^2; Eq. 11: a contact beyond contact holds while
 /// the normal force stays above -f_adh. With fragile bonds (ContactParams::
 /// adhesion_lost_at_slip) a contact that has slid has neither force.
 struct Adhesive {
-    static constexpr bool on = true;
     double sigma_a;
     bool fragile;
     static Adhesive from(const ContactParams& p) {
@@ -222,7 +223,6 @@ struct ContactLaw {
     [[no_unique_address]] Rolling rolling;
     [[no_unique_address]] Adhesion adhesive;
     static constexpr bool rolling_on = Rolling::on;
-    static constexpr bool adhesion_on = Adhesion::on;
     static ContactLaw from(const ContactParams& p, double dt) {
         return {Normal::from(p), Friction::from(p, dt), Rolling::from(p, dt), Adhesion::from(p)};
     }
@@ -308,14 +308,12 @@ template <bool Energy, class Law>
         if constexpr (Law::rolling_on) mr_old = load_rows(slots.hist, s0, 3);
         LawPack c = contact_pack(law, a, slots, k0, s0, L, dt);
         // Fragile bonds (a run-time switch of adhesive scenes only, which are sample
-        // preparation's steps 1-2): pairs by slot, as the pack's slots hold them.
-        const bool fragile = law.adhesive.fragile;
-        if constexpr (Law::adhesion_on)
-            if (fragile) law.adhesive.drop_lost(c.f_adh, bond_lost, slot_pair + s0, count);
+        // preparation's steps 1-2; NoAdhesion's is false at compile time): pairs by slot, as
+        // the pack's slots hold them.
+        if (law.adhesive.fragile) law.adhesive.drop_lost(c.f_adh, bond_lost, slot_pair + s0, count);
         Pm slid;
         const PV ft = law.friction.template evaluate<Energy>(c, ft_old, count, acc.sliding, slid);
-        if constexpr (Law::adhesion_on)
-            if (fragile) law.adhesive.break_slid(slid, bond_lost, slot_pair + s0, count);
+        if (law.adhesive.fragile) law.adhesive.break_slid(slid, bond_lost, slot_pair + s0, count);
 
         const PV f = (-c.fn) * c.n + ft; // on i
         const PV nxft = cross(c.n, ft);

@@ -221,7 +221,7 @@ TEST_CASE("the deepest contact is found with its spheres and its force (Eqs. 1, 
     const double delta = 0.3 * 2 * r1 * r2 / (r1 + r2); // 0.3 R_mean
     Scene s = two_spheres(r1, r2, r1 + r2 - delta, frictional(0.5, 0.5), fixed_step(1e-8));
     s.compute_forces();
-    const DeepestContact d = deepest_contact(s);
+    const DeepestContact d = deepest_contact(s, 0.25);
     CHECK(d.overlap_ratio == Approx(0.3));
     CHECK(d.r_small == r1);
     CHECK(d.r_large == r2);
