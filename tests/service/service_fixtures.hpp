@@ -124,6 +124,19 @@ inline double least_progress(vsl::db::Store& store, std::int64_t job, std::int64
     return st.column_double(0);
 }
 
+/// Every progress write of a job, a line each (attempt, progress, stage, ms), for a failure's
+/// message.
+inline std::string progress_history(vsl::db::Store& store, std::int64_t job) {
+    auto st = store.connection().prepare(
+        "SELECT attempt, progress, stage, at_ms FROM progress_log WHERE job = ?1 ORDER BY rowid");
+    st.bind_all(job);
+    std::string out;
+    while (st.step())
+        out += std::to_string(st.column_int64(0)) + " " + std::to_string(st.column_double(1)) +
+               " " + st.column_text(2) + " " + std::to_string(st.column_int64(3)) + "\n";
+    return out;
+}
+
 /// Polls `pred` every `every` until it holds or `timeout` passes; returns its last value.
 inline bool wait_until(const std::function<bool()>& pred, std::chrono::milliseconds timeout,
                        std::chrono::milliseconds every = std::chrono::milliseconds(20)) {
@@ -191,6 +204,39 @@ class Client {
     }
     httplib::Client cli_;
 };
+
+/// When the job's checkpoint was last stored (ms since the epoch; -1 before the first).
+inline std::int64_t checkpoint_ms(vsl::db::Store& store, std::int64_t job) {
+    auto st = store.connection().prepare(
+        "SELECT coalesce(max(updated_ms), -1) FROM checkpoints WHERE job_id = ?1");
+    st.bind_all(job);
+    st.step();
+    return st.column_int64(0);
+}
+
+/// Waits until the job runs at `progress` or beyond and then until a checkpoint is stored after
+/// that was seen; returns the job as it stands then (its progress is where a kill lands). A
+/// job's loop writes progress before it serialises the next checkpoint, so that checkpoint is at
+/// least as far on. Waiting for "has a checkpoint" alone is not enough: the progress jumps from
+/// generation's end (0.27) to the test's start (0.405) in one write, and a kill between that
+/// write and the next checkpoint resumes from the generation's last one.
+inline json wait_checkpointed(Client& c, vsl::db::Store& store, std::int64_t id, double progress) {
+    json job;
+    const bool reached = wait_until(
+        [&] {
+            job = c.job(id);
+            return job["state"] == "running" && job["progress"].get<double>() >= progress;
+        },
+        std::chrono::seconds(60), std::chrono::milliseconds(10));
+    INFO("the job when the wait ended: " << job.dump());
+    REQUIRE(reached);
+    const std::int64_t seen = checkpoint_ms(store, id);
+    REQUIRE(wait_until([&] { return checkpoint_ms(store, id) > seen; }, std::chrono::seconds(30),
+                       std::chrono::milliseconds(5)));
+    job = c.job(id);
+    REQUIRE(job["state"] == "running");
+    return job;
+}
 
 /// The one error shape: {"error": {"code", "message", "problems": [{field, message}]}} and
 /// nothing else.

@@ -250,13 +250,10 @@ TEST_CASE("kill -9 of a worker mid-job: the job resumes and ends bit-identical",
     const auto whole = c.submit(checkpointed_spec(0.05, 1000));  // runs through
     const auto killed = c.submit(checkpointed_spec(0.05, 1000)); // its worker is killed part way
     json job;
-    REQUIRE(wait_until(
-        [&] {
-            job = c.job(killed);
-            return job["state"] == "running" && job["has_checkpoint"] == true &&
-                   job["progress"].get<double>() >= 0.3;
-        },
-        60s, 10ms));
+    {
+        auto store = service.store();
+        job = wait_checkpointed(c, store, killed, 0.3);
+    }
     const pid_t pid = local_worker_pid(job["worker"].get<std::string>());
     REQUIRE(pid > 0);
     REQUIRE(::kill(pid, SIGKILL) == 0);
@@ -275,6 +272,7 @@ TEST_CASE("kill -9 of a worker mid-job: the job resumes and ends bit-identical",
     // is at about 0.15, below 0.7 x 0.3
     const double second = least_progress(store, killed, 2);
     INFO("least progress written by the second attempt: " << second);
+    INFO("progress writes (attempt, progress, stage, ms):\n" << progress_history(store, killed));
     CHECK(second >= 0.7 * killed_at);
     CHECK(same_series_bits(store, whole, killed));
     CHECK(store.get_summary(whole) == store.get_summary(killed));
@@ -305,15 +303,10 @@ TEST_CASE("kill -9 of the server: truthful states after restart, queued work goe
         interrupted = c.submit(checkpointed_spec(0.05, 1000));
         for (int i = 0; i < 2; ++i) waiting.push_back(c.submit(small_spec()));
         json job;
-        const bool caught = wait_until(
-            [&] {
-                job = c.job(interrupted);
-                return job["state"] == "running" && job["has_checkpoint"] == true &&
-                       job["progress"].get<double>() >= 0.3;
-            },
-            60s, 10ms);
-        INFO("the interrupted job when the wait ended: " << job.dump());
-        REQUIRE(caught);
+        {
+            vsl::db::Store store(db);
+            job = wait_checkpointed(c, store, interrupted, 0.3);
+        }
         dead_worker = job["worker"];
         killed_at = job["progress"];
         server.kill9();
@@ -343,6 +336,8 @@ TEST_CASE("kill -9 of the server: truthful states after restart, queued work goe
     CHECK(resumed["attempts"] == 2);
     {
         vsl::db::Store store(db);
+        INFO("progress writes (attempt, progress, stage, ms):\n"
+             << progress_history(store, interrupted));
         CHECK(least_progress(store, interrupted, 2) >= 0.7 * killed_at); // from its checkpoint
     }
     for (auto id : waiting) CHECK(c.wait_finished(id, 60s)["state"] == "done");
