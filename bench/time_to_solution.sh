@@ -17,7 +17,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
-vsl="$root/build/vsl"
+vsl="${VSL:-$root/build/vsl}" # VSL: another build, e.g. a copy that a rebuild leaves alone
 [ -x "$vsl" ] || { echo "build first: bash scripts/build.sh" >&2; exit 2; }
 command -v yade >/dev/null || { echo "yade missing: bash bench/peers/install.sh" >&2; exit 2; }
 packings=("$@")

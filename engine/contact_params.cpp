@@ -33,6 +33,10 @@ std::vector<std::string> IntegratorParams::validate() const {
     need(p, std::isfinite(damping) && damping >= 0 && damping < 1, "damping", "in [0, 1)");
     need(p, std::isfinite(density_scale) && density_scale >= 1 && density_scale <= 1e12,
          "density_scale", "in [1, 1e12]");
+    need(p,
+         std::isfinite(rotational_inertia_scale) && rotational_inertia_scale >= 1 &&
+             rotational_inertia_scale <= 1e6,
+         "rotational_inertia_scale", "in [1, 1e6]");
     need(p, std::isfinite(dt_safety) && dt_safety > 0 && dt_safety <= 1, "dt_safety", "in (0, 1]");
     need(p, std::isfinite(fixed_dt) && fixed_dt >= 0, "fixed_dt", ">= 0 s (0: use the estimate)");
     need(p, std::isfinite(skin_factor) && skin_factor > 0 && skin_factor <= 2, "skin_factor",

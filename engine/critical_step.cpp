@@ -128,21 +128,15 @@ std::vector<double> first_vector(std::size_t n, const LanczosStart& start) {
     return q;
 }
 
-} // namespace
-
-NetworkOmega2 network_omega2(const Particles& p, const ContactList& c, const Cell& cell,
-                             const ContactParams& cp, const LanczosStart& start, int max_iterations,
-                             double rel_tol) {
+/// Lanczos on M^-1/2 K M^-1/2 with the mass scalings sm (translations) and si (rotations); a
+/// zero scaling holds that freedom (its rows and columns vanish).
+NetworkOmega2 lanczos(const std::vector<Link>& links, const std::vector<double>& sm,
+                      const std::vector<double>& si, const LanczosStart& start, int max_iterations,
+                      double rel_tol) {
     NetworkOmega2 out;
-    const std::vector<Link> links = links_of(p, c, cell, cp);
     out.contacts = links.size();
     if (links.empty()) return out;
-    const std::size_t n = p.size();
-    std::vector<double> sm(n), si(n);
-    for (std::size_t k = 0; k < n; ++k) {
-        sm[k] = std::sqrt(p.inv_mass[k]);
-        si[k] = std::sqrt(p.inv_inertia[k]);
-    }
+    const std::size_t n = sm.size();
     std::vector<double> q = first_vector(n, start), q_prev(6 * n, 0.0), w(6 * n);
     std::vector<double> basis; // the Lanczos vectors, for the Ritz vector
     std::vector<double> alpha, beta;
@@ -186,6 +180,39 @@ NetworkOmega2 network_omega2(const Particles& p, const ContactList& c, const Cel
             for (double& v : y) v /= norm;
     }
     return out;
+}
+
+/// The mass scalings of the particles: sqrt(1/m) and sqrt(1/I), or zero for a held freedom.
+void mass_scalings(const Particles& p, bool translations, bool rotations, std::vector<double>& sm,
+                   std::vector<double>& si) {
+    const std::size_t n = p.size();
+    sm.assign(n, 0.0);
+    si.assign(n, 0.0);
+    for (std::size_t k = 0; k < n; ++k) {
+        if (translations) sm[k] = std::sqrt(p.inv_mass[k]);
+        if (rotations) si[k] = std::sqrt(p.inv_inertia[k]);
+    }
+}
+
+} // namespace
+
+NetworkOmega2 network_omega2(const Particles& p, const ContactList& c, const Cell& cell,
+                             const ContactParams& cp, const LanczosStart& start, int max_iterations,
+                             double rel_tol) {
+    std::vector<double> sm, si;
+    mass_scalings(p, true, true, sm, si);
+    return lanczos(links_of(p, c, cell, cp), sm, si, start, max_iterations, rel_tol);
+}
+
+double rotational_inertia_balance(const Particles& p, const ContactList& c, const Cell& cell,
+                                  const ContactParams& cp) {
+    const std::vector<Link> links = links_of(p, c, cell, cp);
+    std::vector<double> sm, si;
+    mass_scalings(p, true, false, sm, si);
+    const double translations = lanczos(links, sm, si, {}, 60, 1e-3).value;
+    mass_scalings(p, false, true, sm, si);
+    const double rotations = lanczos(links, sm, si, {}, 60, 1e-3).value;
+    return translations > 0 ? std::max(1.0, rotations / translations) : 1.0;
 }
 
 } // namespace vsl

@@ -59,6 +59,15 @@ NetworkOmega2 network_omega2(const Particles& p, const ContactList& c, const Cel
                              const ContactParams& cp, const LanczosStart& start = {},
                              int max_iterations = 60, double rel_tol = 1e-3);
 
+/// The factor on the moments of inertia that makes the network's stiffest rotational mode no
+/// faster than its stiffest translational one: lambda_max of the rotations alone (translations
+/// held) over lambda_max of the translations alone (rotations held), at least 1 (1 without
+/// contacts), both by Lanczos from the fixed start. With Table 1's law the rolling spring of
+/// Eq. 9 (k_r = alpha_r R1 R2 k_t, alpha_r = 5) makes rotations about 13 times stiffer than
+/// translations in a dense packing, and the step 3.7 times shorter than the translations need.
+double rotational_inertia_balance(const Particles& p, const ContactList& c, const Cell& cell,
+                                  const ContactParams& cp);
+
 /// What the scene keeps between estimates (saved with checkpoints: a resumed run takes the
 /// same steps).
 struct StepEstimate {

@@ -33,13 +33,14 @@ struct Particles {
         inv_inertia.resize(n);
     }
 
-    /// Solid sphere masses and moments of inertia (2/5 m r^2) from a density and a scale factor.
-    void set_masses(double density, double scale) {
+    /// Solid sphere masses and moments of inertia (2/5 m r^2, times `rotational_scale`) from a
+    /// density and a scale factor of both.
+    void set_masses(double density, double scale, double rotational_scale) {
         for (std::size_t k = 0; k < size(); ++k) {
             const double r = radius[k];
             const double m = scale * density * 4.0 / 3.0 * pi * r * r * r;
             inv_mass[k] = 1.0 / m;
-            inv_inertia[k] = 1.0 / (0.4 * m * r * r);
+            inv_inertia[k] = 1.0 / (rotational_scale * 0.4 * m * r * r);
         }
     }
 

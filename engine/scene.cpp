@@ -106,7 +106,8 @@ Scene::Scene(const Cell& c, std::vector<Vec3> positions, std::vector<double> rad
         sum_r += r;
     }
     skin_ = integrator_.skin_factor * sum_r / static_cast<double>(particles.size());
-    particles.set_masses(integrator_.density, integrator_.density_scale);
+    particles.set_masses(integrator_.density, integrator_.density_scale,
+                         integrator_.rotational_inertia_scale);
     select_kernel();
     update_neighbours(true);
 }
@@ -150,11 +151,14 @@ void Scene::size_bond_states() {
 }
 
 void Scene::set_integrator_params(const IntegratorParams& p) {
-    const bool masses_change =
-        p.density != integrator_.density || p.density_scale != integrator_.density_scale;
+    const bool masses_change = p.density != integrator_.density ||
+                               p.density_scale != integrator_.density_scale ||
+                               p.rotational_inertia_scale != integrator_.rotational_inertia_scale;
     integrator_ = p;
     check_inputs();
-    if (masses_change) particles.set_masses(integrator_.density, integrator_.density_scale);
+    if (masses_change)
+        particles.set_masses(integrator_.density, integrator_.density_scale,
+                             integrator_.rotational_inertia_scale);
     refresh_time_step();
 }
 

@@ -71,7 +71,7 @@ void ElementTest::after_sample_acquired() {
     // generation's.
     if (!v.sample_p0) v.sample_p0 = c_.generation().p0;
     if (t.contact) s.set_contact_params(*t.contact);
-    s.set_integrator_params(integrator_from(t.numerics));
+    c_.st.summary["rotational_inertia_scale"] = set_test_integrator(s, t.numerics);
     c_.start_budget();
     const double p0 = t.p0.value_or(*v.sample_p0);
     v.p0 = p0;

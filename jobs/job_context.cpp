@@ -1,5 +1,6 @@
 #include "jobs/job_context.hpp"
 
+#include "engine/critical_step.hpp"
 #include "engine/measure.hpp"
 
 #include <cmath>
@@ -17,9 +18,21 @@ IntegratorParams integrator_from(const Numerics& n) {
     ip.damping = n.damping;
     ip.dt_safety = n.dt_safety;
     ip.density_scale = n.density_scale;
+    ip.rotational_inertia_scale = n.rotational_inertia_scale > 0 ? n.rotational_inertia_scale : 1;
     ip.skin_factor = n.skin_factor;
     ip.threads = n.threads;
     return ip;
+}
+
+double set_test_integrator(Scene& s, const Numerics& n) {
+    IntegratorParams ip = integrator_from(n);
+    s.set_integrator_params(ip);
+    if (n.rotational_inertia_scale == 0) {
+        ip.rotational_inertia_scale =
+            rotational_inertia_balance(s.particles, s.contacts, s.cell, s.contact_params());
+        s.set_integrator_params(ip);
+    }
+    return ip.rotational_inertia_scale;
 }
 
 double reference_rate(const Numerics& n, const Scene& s, double p) {

@@ -29,7 +29,13 @@ enum Phase : int {
 constexpr double kPa = 1e3;
 
 double mean_diameter(const Scene& s);
+/// The integrator of the numerics; rotational_inertia_scale 0 (derived) is 1 here.
 IntegratorParams integrator_from(const Numerics& n);
+/// Gives a test's scene its integrator. A derived rotational_inertia_scale (0, the default) is
+/// rotational_inertia_balance() of the network the test starts from, fixed for the rest of the
+/// test (checkpoints carry it): a quasi-static test's answer does not feel the rolling spring's
+/// fast spin modes (docs/time_step.md), which would otherwise set the step. Returns the factor.
+double set_test_integrator(Scene& s, const Numerics& n);
 /// Strain rate of the loading: given, or from the inertial number at pressure p.
 double reference_rate(const Numerics& n, const Scene& s, double p);
 /// True when every principal stress is within tol * p0 of p0.

@@ -49,6 +49,22 @@ double read_rate(SpecReader& r, const std::string& key, double hi, double sign =
     return x;
 }
 
+double read_rotational_inertia_scale(SpecReader& r) {
+    const std::string key = "rotational_inertia_scale";
+    r.describe(key, {{"type", "number"},
+                     {"default", 0},
+                     {"anyOf", {{{"enum", {0}}}, {{"minimum", 1}, {"maximum", 1e6}}}},
+                     {"description", "factor on the moments of inertia; 0: derived at a test's "
+                                     "start so that spins are no stiffer than translations (1 in "
+                                     "generation)"}});
+    const double x = r.number(key, 0, 0, 1e6);
+    if (x != 0 && x < 1) {
+        r.problem(key, "must be 0 (derived) or in [1, 1e6]");
+        return 0;
+    }
+    return x;
+}
+
 Numerics read_numerics(SpecReader r) {
     Numerics n;
     n.inertial_number = r.number("inertial_number", n.inertial_number, min_rate, 1);
@@ -56,6 +72,7 @@ Numerics read_numerics(SpecReader r) {
     n.damping = r.number("damping", n.damping, 0, 1, false, true);
     n.dt_safety = r.number("dt_safety", n.dt_safety, 0, 1, true);
     n.density_scale = r.number("density_scale", n.density_scale, 1, 1e12);
+    n.rotational_inertia_scale = read_rotational_inertia_scale(r);
     n.skin_factor = r.number("skin_factor", n.skin_factor, 0, 2, true);
     n.threads = static_cast<int>(r.integer("threads", n.threads, 1, 256));
     n.records = static_cast<int>(r.integer("records", n.records, 10, 1000000));
@@ -380,6 +397,7 @@ nlohmann::json numerics_json(const Numerics& n) {
             {"damping", n.damping},
             {"dt_safety", n.dt_safety},
             {"density_scale", n.density_scale},
+            {"rotational_inertia_scale", n.rotational_inertia_scale},
             {"skin_factor", n.skin_factor},
             {"threads", n.threads},
             {"records", n.records},

@@ -33,6 +33,7 @@ struct Numerics {
     double damping = 0.2;
     double dt_safety = 0.95;
     double density_scale = 1.0;
+    double rotational_inertia_scale = 0; ///< 0: derived at a test's start (set_test_integrator)
     double skin_factor = 0.3;
     int threads = 1;
     int records = 400;              ///< rows of the main series over the test
