@@ -16,7 +16,10 @@ constexpr std::uint64_t magic_v2 = 0x32544b43'4c5356ULL; // "VSLCKT2"
 // contacts' bond states (ContactParams::adhesion_lost_at_slip, in a byte that was padding).
 constexpr std::uint64_t magic_v3 = 0x33544b43'4c5356ULL; // "VSLCKT3"
 constexpr std::uint64_t magic_v4 = 0x34544b43'4c5356ULL; // "VSLCKT4"
-constexpr std::uint64_t magic = 0x35544b43'4c5356ULL;    // "VSLCKT5"
+// Version 6 adds IntegratorParams::rotational_inertia_scale (at the struct's end) and the pairs'
+// ContactList::estimated.
+constexpr std::uint64_t magic_v5 = 0x35544b43'4c5356ULL; // "VSLCKT5"
+constexpr std::uint64_t magic = 0x36544b43'4c5356ULL;    // "VSLCKT6"
 
 // Versions 1 to 4 stored ContactParams with the byte after use_constant_mu as padding: the
 // struct's size and the other fields' places are unchanged, and that byte is read as false.
@@ -24,6 +27,15 @@ static_assert(sizeof(ContactParams) == 80 && offsetof(ContactParams, use_constan
                   offsetof(ContactParams, adhesion_lost_at_slip) == 65 &&
                   offsetof(ContactParams, constant_mu) == 72,
               "ContactParams' layout is part of the checkpoint format");
+
+/// IntegratorParams as versions 1 to 5 stored it (moments of inertia unscaled).
+struct IntegratorV5 {
+    double density, damping, density_scale, dt_safety, fixed_dt, skin_factor;
+    int threads;
+};
+static_assert(offsetof(IntegratorParams, threads) == offsetof(IntegratorV5, threads) &&
+                  offsetof(IntegratorParams, skin_factor) == offsetof(IntegratorV5, skin_factor),
+              "IntegratorParams' layout is part of the checkpoint format");
 
 /// The energy ledger as versions 1 to 3 stored it.
 struct LedgerV3 {
@@ -77,17 +89,25 @@ struct SceneAccess {
         w.put_vector(c.per_pair(&ContactList::torque_i_of));
         w.put_vector(c.per_pair(&ContactList::torque_j_of));
         w.put_vector(c.bond_lost);
+        w.put_vector(c.estimated);
     }
 
     static Scene load(ByteReader& r) {
         const auto version = r.get<std::uint64_t>();
-        if (version != magic && version != magic_v4 && version != magic_v3 && version != magic_v2 &&
-            version != magic_v1)
+        if (version != magic && version != magic_v5 && version != magic_v4 && version != magic_v3 &&
+            version != magic_v2 && version != magic_v1)
             throw std::runtime_error("not a vsl engine checkpoint (bad magic or version)");
         Scene s;
         s.contact_ = r.get<ContactParams>();
-        if (version != magic) s.contact_.adhesion_lost_at_slip = false;
-        s.integrator_ = r.get<IntegratorParams>();
+        if (version != magic && version != magic_v5) s.contact_.adhesion_lost_at_slip = false;
+        if (version == magic) {
+            s.integrator_ = r.get<IntegratorParams>();
+        } else {
+            const auto o = r.get<IntegratorV5>();
+            s.integrator_ =
+                IntegratorParams{o.density,  o.damping,     o.density_scale, o.dt_safety,
+                                 o.fixed_dt, o.skin_factor, o.threads,       1.0};
+        }
         s.track_energy_ = r.get<bool>();
         s.dt_ = r.get<double>();
         if (version != magic_v1) {
@@ -99,7 +119,8 @@ struct SceneAccess {
             e.touching = r.get<std::uint64_t>();
             e.step = r.get<std::int64_t>();
             e.iterations = r.get<int>();
-            if (version == magic || version == magic_v4 || version == magic_v3)
+            if (version == magic || version == magic_v5 || version == magic_v4 ||
+                version == magic_v3)
                 e.ritz = r.get_vector<double>();
             s.guard_grew_ = r.get<bool>();
         }
@@ -112,7 +133,7 @@ struct SceneAccess {
         s.stiffness_step_ = r.get<std::int64_t>();
         s.cell = r.get<Cell>();
         s.controller = r.get<CellController>();
-        if (version == magic || version == magic_v4) {
+        if (version == magic || version == magic_v5 || version == magic_v4) {
             s.energy = r.get<EnergyLedger>();
         } else {
             // An older ledger: its next step's work is a left point (work_dt = 0).
@@ -141,13 +162,18 @@ struct SceneAccess {
         const auto ft = r.get_vector<Vec3>(), mr = r.get_vector<Vec3>();
         const auto force = r.get_vector<Vec3>(), torque_i = r.get_vector<Vec3>(),
                    torque_j = r.get_vector<Vec3>();
-        if (version == magic) c.bond_lost = r.get_vector<std::uint8_t>();
+        if (version == magic || version == magic_v5) c.bond_lost = r.get_vector<std::uint8_t>();
+        // Older files: every pair counts with the guard when it forms, as they did.
+        if (version == magic)
+            c.estimated = r.get_vector<std::uint8_t>();
+        else
+            c.estimated.assign(c.i.size(), 0);
         if (!r.at_end()) throw std::runtime_error("checkpoint has trailing bytes");
         const std::size_t n = p.radius.size();
         for (auto sz : {p.pos.size(), p.vel.size(), p.angvel.size(), p.inv_mass.size()})
             if (sz != n) throw std::runtime_error("checkpoint particle arrays disagree");
-        for (auto sz : {c.j.size(), c.shift.size(), c.touching.size(), ft.size(), force.size(),
-                        torque_i.size(), torque_j.size()})
+        for (auto sz : {c.j.size(), c.shift.size(), c.touching.size(), c.estimated.size(),
+                        ft.size(), force.size(), torque_i.size(), torque_j.size()})
             if (sz != c.i.size()) throw std::runtime_error("checkpoint contact arrays disagree");
         if (!mr.empty() && mr.size() != c.i.size())
             throw std::runtime_error("checkpoint contact arrays disagree");
@@ -199,6 +225,7 @@ std::uint64_t state_hash(const Scene& s) {
         mix(mr.data(), mr.size() * sizeof(Vec3));
     }
     mix(s.contacts.bond_lost.data(), s.contacts.bond_lost.size());
+    mix(s.contacts.estimated.data(), s.contacts.estimated.size());
     mix(s.cell.h.data(), sizeof(double) * 9);
     mix(&s.time, sizeof(double));
     return h;

@@ -41,6 +41,10 @@ struct ContactList {
     /// Per pair, 1 once its adhesive bond is lost (ContactParams::adhesion_lost_at_slip); empty
     /// in a scene without fragile bonds, so that the others neither store nor read it.
     std::vector<std::uint8_t> bond_lost;
+    /// Per pair, 1 while its springs are in the step estimate (critical_step.hpp): touching at
+    /// the last estimate, or counted by the guard since it formed. A contact that opens and forms
+    /// again between estimates (a chattering one) is then counted once, not at each closing.
+    std::vector<std::uint8_t> estimated;
     // Per-pair constants, derived from the radii at each rebuild (and on checkpoint load), so
     // the kernel does not divide for them every step.
     std::vector<double> r_mean; ///< R_mean = 2 R_i R_j / (R_i + R_j), Eq. 6

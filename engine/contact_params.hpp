@@ -42,11 +42,11 @@ struct IntegratorParams {
     double density = 2650.0;    ///< grain density, kg/m^3
     double damping = 0.2;       ///< Cundall local non-viscous damping coefficient, in [0, 1)
     double density_scale = 1.0; ///< multiplies masses and inertias (quasi-static speed-up), >= 1
+    double dt_safety = 0.95;    ///< time step = dt_safety * critical estimate, in (0, 1]
+    double fixed_dt = 0.0;      ///< if > 0, used instead of the estimate
+    double skin_factor = 0.3;   ///< Verlet skin as a fraction of the mean radius
+    int threads = 1;            ///< OpenMP threads; results do not depend on it
     double rotational_inertia_scale = 1.0; ///< multiplies the moments of inertia alone, >= 1
-    double dt_safety = 0.95;               ///< time step = dt_safety * critical estimate, in (0, 1]
-    double fixed_dt = 0.0;                 ///< if > 0, used instead of the estimate
-    double skin_factor = 0.3;              ///< Verlet skin as a fraction of the mean radius
-    int threads = 1;                       ///< OpenMP threads; results do not depend on it
 
     std::vector<std::string> validate() const;
 };

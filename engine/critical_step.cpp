@@ -42,12 +42,12 @@ struct Link {
 };
 
 std::vector<Link> links_of(const Particles& p, const ContactList& c, const Cell& cell,
-                           const ContactParams& cp) {
+                           const ContactParams& cp, const std::vector<std::uint8_t>& springs) {
     const auto shifts = cell.shift_vectors();
     const bool rolling = cp.rolling();
     std::vector<Link> links;
     for (std::size_t k = 0; k < c.size(); ++k) {
-        if (!c.touching[k]) continue;
+        if (!springs[k]) continue;
         const Index i = c.i[k], j = c.j[k];
         const Vec3 d = p.pos[j] - p.pos[i] + shifts[c.shift[k]];
         const double dist = d.norm();
@@ -201,12 +201,13 @@ NetworkOmega2 network_omega2(const Particles& p, const ContactList& c, const Cel
                              double rel_tol) {
     std::vector<double> sm, si;
     mass_scalings(p, true, true, sm, si);
-    return lanczos(links_of(p, c, cell, cp), sm, si, start, max_iterations, rel_tol);
+    return lanczos(links_of(p, c, cell, cp, start.springs ? *start.springs : c.touching), sm, si,
+                   start, max_iterations, rel_tol);
 }
 
 double rotational_inertia_balance(const Particles& p, const ContactList& c, const Cell& cell,
                                   const ContactParams& cp) {
-    const std::vector<Link> links = links_of(p, c, cell, cp);
+    const std::vector<Link> links = links_of(p, c, cell, cp, c.touching);
     std::vector<double> sm, si;
     mass_scalings(p, true, false, sm, si);
     const double translations = lanczos(links, sm, si, {}, 60, 1e-3).value;

@@ -54,6 +54,9 @@ struct NetworkOmega2 {
 struct LanczosStart {
     const std::vector<double>* warm = nullptr;
     std::vector<double>* ritz_vector = nullptr;
+    /// The pairs whose springs count (one flag per pair; pairs apart count with the levers of
+    /// their gap); the touching ones when null.
+    const std::vector<std::uint8_t>* springs = nullptr;
 };
 NetworkOmega2 network_omega2(const Particles& p, const ContactList& c, const Cell& cell,
                              const ContactParams& cp, const LanczosStart& start = {},

@@ -110,6 +110,7 @@ void Scene::update_neighbours(bool force) {
     next.j.resize(m);
     next.shift.resize(m);
     next.touching.assign(m, 0);
+    next.estimated.assign(m, 0);
     std::vector<Vec3> ft(m, Vec3::Zero()), mr;
     if (rolling) mr.assign(m, Vec3::Zero());
     const bool bonds = contact_.fragile_bonds(); // then prev's are sized (size_bond_states)
@@ -121,8 +122,9 @@ void Scene::update_neighbours(bool force) {
         next.j[c] = static_cast<Index>(cand[c].key & 0xffffffffu);
         next.shift[c] = cand[c].shift;
         while (old < prev.size() && pair_key(prev.i[old], prev.j[old]) < cand[c].key) ++old;
-        if (old < prev.size() && pair_key(prev.i[old], prev.j[old]) == cand[c].key &&
-            prev.touching[old]) {
+        const bool kept = old < prev.size() && pair_key(prev.i[old], prev.j[old]) == cand[c].key;
+        if (kept && !prev.estimated.empty()) next.estimated[c] = prev.estimated[old];
+        if (kept && prev.touching[old]) {
             next.touching[c] = 1;
             ft[c] = prev.ft_of(old);
             if (rolling) mr[c] = prev.mr_of(old);

@@ -170,6 +170,8 @@ class Scene {
     void check_inputs() const;
     /// The contact kernel over all blocks of pairs, and the sums of its blocks in block order.
     void run_contact_kernel(bool skip_by_deadline);
+    /// ContactList::estimated at an estimate: the touching pairs and those about to touch.
+    void mark_estimated_springs();
     /// At a neighbour rebuild: a new estimate when the network has changed enough, else the
     /// step of the last one with the contacts formed since.
     void refresh_time_step_at_rebuild();

@@ -58,6 +58,31 @@ void Scene::set_dt_from_estimate() {
     dt_ = ramp ? std::min(target, dt_ * (1 + dt_rise)) : target;
 }
 
+void Scene::mark_estimated_springs() {
+    ContactList& c = contacts;
+    c.estimated = c.touching;
+    if (dt_ <= 0) return;
+    // The pairs apart that their approach speed closes before about the next estimate (twice
+    // the fewest steps to it, at twice the speed) count as touching: when they form, the guard
+    // has nothing to add. Those that close unforeseen go to the guard as before; counting one
+    // that does not close only lowers the estimate's step a little.
+    const double horizon =
+        4.0 * static_cast<double>(steps_per_iteration * std::max(step_estimate_.iterations, 1)) *
+        dt_;
+    const Particles& P = particles;
+    const auto shifts = cell.shift_vectors();
+    for (std::size_t k = 0; k < c.size(); ++k) {
+        if (c.touching[k]) continue;
+        const Index i = c.i[k], j = c.j[k];
+        const Vec3 d = P.pos[j] - P.pos[i] + shifts[c.shift[k]];
+        const double dist = d.norm();
+        const double gap = dist - P.radius[i] - P.radius[j];
+        // fluctuating velocities plus the cell's affine field over the branch
+        const double approach = -(P.vel[j] - P.vel[i] + cell.vel_grad * d).dot(d) / dist;
+        if (approach > 0 && gap < approach * horizon) c.estimated[k] = 1;
+    }
+}
+
 void Scene::refresh_time_step() {
     const Particles& P = particles;
     StepEstimate& e = step_estimate_;
@@ -67,12 +92,14 @@ void Scene::refresh_time_step() {
             e.floor, lone_contact_omega2(contact_, P.radius[p], P.inv_mass[p], P.inv_inertia[p]));
     // Warm: from the last estimate's Ritz vector (critical_step.hpp).
     std::vector<double> ritz;
-    const LanczosStart start{e.ritz.empty() ? nullptr : &e.ritz, &ritz};
+    mark_estimated_springs();
+    const LanczosStart start{e.ritz.empty() ? nullptr : &e.ritz, &ritz, &contacts.estimated};
     const NetworkOmega2 net = network_omega2(P, contacts, cell, contact_, start);
     e.ritz = std::move(ritz);
     e.network = net.value;
     e.iterations = net.iterations;
-    e.touching = net.contacts;
+    e.touching = 0;
+    for (const auto t : contacts.touching) e.touching += t;
     e.added.assign(P.size(), 0.0);
     e.added_max = 0;
     e.step = step_count;
@@ -98,6 +125,8 @@ void Scene::guard_formed_contacts() {
     for (const ContactBlockSums& b : contact_blocks_) {
         for (std::size_t k = 0; k < b.formed; ++k) {
             const Index c = formed_[b.begin + k];
+            if (contacts.estimated[c]) continue; // its springs are in the estimate already
+            contacts.estimated[c] = 1;
             const Index i = contacts.i[c], j = contacts.j[c];
             const double ri = P.radius[i], rj = P.radius[j];
             const double dist = (P.pos[j] - P.pos[i] + shifts[contacts.shift[c]]).norm();

@@ -35,7 +35,8 @@ json accuracy_study_spec(bool reduced) {
                    {"spec", paper_test("drained", 0.46, 3000, 300, spheres, strain)}},
                   {{"label", "undrained loose"},
                    {"spec", paper_test("undrained", 0.46, 3000, 200, spheres, strain)}}};
-    // Cheap to costly; the last value of each is the reference's.
+    // Cheap to costly; the last value of each is the reference's. rotational_inertia_scale 0 is
+    // the default's derived factor, 1 the spheres' own moments of inertia.
     // The reduced loading rung is 2x, I = 0.01: the fastest the full study finds below the seed
     // scatter at 1000 spheres (docs/accuracy.md). At I = 0.02 the 300-sphere q_peak moved by
     // 4.5 % against a single other seed's 2.4 % once the default step rose by 12 %.
@@ -43,12 +44,14 @@ json accuracy_study_spec(bool reduced) {
                                   {"numerics.dt_safety", {0.95, 0.5}},
                                   {"sample.generate.spheres", {200, 300}},
                                   {"numerics.damping", {0.4, 0.2}},
-                                  {"numerics.density_scale", {100, 1}}}
+                                  {"numerics.density_scale", {100, 1}},
+                                  {"numerics.rotational_inertia_scale", {0, 1}}}
                            : json{{"numerics.inertial_number", {0.01, 0.003, 0.001}},
                                   {"numerics.dt_safety", {0.95, 0.6, 0.3}},
                                   {"sample.generate.spheres", {250, 500, 1000}},
                                   {"numerics.damping", {0.4, 0.3, 0.2}},
-                                  {"numerics.density_scale", {100, 10, 1}}};
+                                  {"numerics.density_scale", {100, 10, 1}},
+                                  {"numerics.rotational_inertia_scale", {0, 1}}};
     return {{"kind", "accuracy_study"},
             {"name", reduced ? "accuracy study (reduced)" : "accuracy study"},
             {"tests", tests},

@@ -3,6 +3,7 @@
 #include "engine/critical_step.hpp"
 #include "engine/measure.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace vsl::jobs {
@@ -24,14 +25,26 @@ IntegratorParams integrator_from(const Numerics& n) {
     return ip;
 }
 
-double set_test_integrator(Scene& s, const Numerics& n) {
+double set_test_integrator(Scene& s, const Numerics& n, double p0) {
     IntegratorParams ip = integrator_from(n);
+    const double spin_scale = ip.rotational_inertia_scale;
+    ip.rotational_inertia_scale = 1;
     s.set_integrator_params(ip);
+    const double unscaled = s.linear_critical_time_step();
     if (n.rotational_inertia_scale == 0) {
-        ip.rotational_inertia_scale =
-            rotational_inertia_balance(s.particles, s.contacts, s.cell, s.contact_params());
-        s.set_integrator_params(ip);
+        const double rho = ip.density * ip.density_scale;
+        const double inertial = reference_rate(n, s, p0) * mean_diameter(s) * std::sqrt(rho / p0);
+        const double cap = std::pow(spin_inertial_number_max / inertial, 2);
+        ip.rotational_inertia_scale = std::clamp(
+            rotational_inertia_balance(s.particles, s.contacts, s.cell, s.contact_params()), 1.0,
+            std::max(1.0, cap));
+    } else {
+        ip.rotational_inertia_scale = spin_scale;
     }
+    if (ip.rotational_inertia_scale != 1) s.set_integrator_params(ip);
+    const double scaled = s.linear_critical_time_step();
+    if (unscaled > 0 && scaled > unscaled)
+        s.controller.gain = std::min(1.0, CellController{}.gain * scaled / unscaled);
     return ip.rotational_inertia_scale;
 }
 

@@ -31,11 +31,19 @@ constexpr double kPa = 1e3;
 double mean_diameter(const Scene& s);
 /// The integrator of the numerics; rotational_inertia_scale 0 (derived) is 1 here.
 IntegratorParams integrator_from(const Numerics& n);
-/// Gives a test's scene its integrator. A derived rotational_inertia_scale (0, the default) is
-/// rotational_inertia_balance() of the network the test starts from, fixed for the rest of the
-/// test (checkpoints carry it): a quasi-static test's answer does not feel the rolling spring's
-/// fast spin modes (docs/time_step.md), which would otherwise set the step. Returns the factor.
-double set_test_integrator(Scene& s, const Numerics& n);
+/// The spins' inertial number sqrt(s) I that a derived rotational_inertia_scale s stays within:
+/// the loading rate that the accuracy study finds below the seed scatter (docs/accuracy.md).
+constexpr double spin_inertial_number_max = 0.01;
+/// Gives a test's scene (tested at p0) its integrator, and its servo a per-step gain for it.
+///
+/// A derived rotational_inertia_scale (0, the default) is rotational_inertia_balance() of the
+/// network the test starts from, at most (spin_inertial_number_max / I)^2 for the loading's
+/// inertial number I, and fixed for the rest of the test (checkpoints carry it): a quasi-static
+/// test's answer does not feel the rolling spring's fast spin modes, which would otherwise set
+/// the step (docs/time_step.md). The servo removes a fraction of the stress error per step
+/// (CellController::gain); that fraction grows with the linear limit over the unscaled one, so
+/// that the servo keeps its time constant in seconds when the steps lengthen. Returns the factor.
+double set_test_integrator(Scene& s, const Numerics& n, double p0);
 /// Strain rate of the loading: given, or from the inertial number at pressure p.
 double reference_rate(const Numerics& n, const Scene& s, double p);
 /// True when every principal stress is within tol * p0 of p0.

@@ -155,7 +155,8 @@ StepStudy bisect_case_step(const StabilityCase& c, std::int64_t steps) {
         if (!made.sample) throw JobError("the generation made no sample");
         Scene s = load_checkpoint(made.sample->state);
         s.set_contact_params(t.contact.value_or(t.sample.generate.contact));
-        set_test_integrator(s, t.numerics); // as the element test does
+        set_test_integrator(s, t.numerics,
+                            t.p0.value_or(t.sample.generate.p0)); // as the element test does
         s.compute_forces();
         s.refresh_time_step();
         // The test's strain rate as the element test takes it, capped so that the trials' loading

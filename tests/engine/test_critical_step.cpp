@@ -166,3 +166,49 @@ TEST_CASE("a warm-started estimate takes fewer iterations and agrees with a cold
     CHECK(back.step_estimate().ritz == s.step_estimate().ritz);
     CHECK_FALSE(s.step_estimate().ritz.empty());
 }
+
+TEST_CASE("the moments of inertia balanced: spins no stiffer than translations",
+          "[engine][timestep]") {
+    SECTION("two equal spheres: the ratio of the two analytic limits") {
+        const double r = 0.25e-3;
+        ContactParams cp;
+        Scene s = two_spheres(r, r, 2 * r - 1e-7, cp);
+        s.compute_forces(); // the contact forms
+        const Particles& P = s.particles;
+        const double kn = cp.young_c * r, kt = cp.alpha_t * kn, kr = cp.alpha_r * r * r * kt;
+        const double a = r - 0.5e-7;
+        // Rotations held: normal 2 kn / m, tangential 2 kt / m. Translations held: bending
+        // 2 kr / I, the tangential spring through both levers 2 kt a^2 / I.
+        const double translations = std::max(2 * kn, 2 * kt) * P.inv_mass[0];
+        const double rotations = std::max(2 * kr, 2 * kt * a * a) * P.inv_inertia[0];
+        CHECK(rotational_inertia_balance(P, s.contacts, s.cell, cp) ==
+              Approx(rotations / translations).epsilon(1e-6));
+    }
+    SECTION("dense Table 1 packing: the step rises, the estimate stays within the bisected") {
+        Scene s = from_packing_file("dense.txt", ContactParams{});
+        const double before = s.linear_critical_time_step();
+        IntegratorParams ip;
+        ip.rotational_inertia_scale =
+            rotational_inertia_balance(s.particles, s.contacts, s.cell, s.contact_params());
+        INFO("balance " << ip.rotational_inertia_scale);
+        CHECK(ip.rotational_inertia_scale > 5);
+        s.set_integrator_params(ip);
+        const double after = s.linear_critical_time_step();
+        INFO("linear limit " << before << " -> " << after);
+        CHECK(after > 2.5 * before);
+        // balanced: scaling the spins further moves the limit little
+        IntegratorParams more = ip;
+        more.rotational_inertia_scale *= 4;
+        Scene heavier = s;
+        heavier.set_integrator_params(more);
+        CHECK(heavier.linear_critical_time_step() < 1.25 * after);
+        check_estimate(measure(s, 20000));
+    }
+    SECTION("no rolling resistance: the tangential levers alone need no scaling") {
+        ContactParams cp;
+        cp.alpha_r = 0;
+        cp.eta_r = 0;
+        Scene s = from_packing_file("dense.txt", cp);
+        CHECK(rotational_inertia_balance(s.particles, s.contacts, s.cell, cp) < 1.5);
+    }
+}
