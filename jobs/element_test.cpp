@@ -72,7 +72,7 @@ void ElementTest::after_sample_acquired() {
     if (!v.sample_p0) v.sample_p0 = c_.generation().p0;
     if (t.contact) s.set_contact_params(*t.contact);
     const double p0 = t.p0.value_or(*v.sample_p0);
-    c_.st.summary["rotational_inertia_scale"] = set_test_integrator(s, t.numerics, p0);
+    c_.st.summary["rotational_inertia_scale"] = set_test_integrator(s, t.numerics, p0, t.kind);
     c_.start_budget();
     v.p0 = p0;
     vars().rate = reference_rate(t.numerics, s, p0);

@@ -25,20 +25,25 @@ IntegratorParams integrator_from(const Numerics& n) {
     return ip;
 }
 
-double set_test_integrator(Scene& s, const Numerics& n, double p0) {
+bool can_collapse(TestKind kind) {
+    return kind == TestKind::undrained || kind == TestKind::q_constant ||
+           kind == TestKind::cyclic_undrained;
+}
+
+double set_test_integrator(Scene& s, const Numerics& n, double p0, TestKind kind) {
     IntegratorParams ip = integrator_from(n);
     const double spin_scale = ip.rotational_inertia_scale;
     ip.rotational_inertia_scale = 1;
     s.set_integrator_params(ip);
     const double unscaled = s.linear_critical_time_step();
-    if (n.rotational_inertia_scale == 0) {
+    if (n.rotational_inertia_scale == 0 && !can_collapse(kind)) {
         const double rho = ip.density * ip.density_scale;
         const double inertial = reference_rate(n, s, p0) * mean_diameter(s) * std::sqrt(rho / p0);
         const double cap = std::pow(spin_inertial_number_max / inertial, 2);
         ip.rotational_inertia_scale = std::clamp(
             rotational_inertia_balance(s.particles, s.contacts, s.cell, s.contact_params()), 1.0,
             std::max(1.0, cap));
-    } else {
+    } else if (n.rotational_inertia_scale > 0) {
         ip.rotational_inertia_scale = spin_scale;
     }
     if (ip.rotational_inertia_scale != 1) s.set_integrator_params(ip);

@@ -36,14 +36,19 @@ IntegratorParams integrator_from(const Numerics& n);
 constexpr double spin_inertial_number_max = 0.01;
 /// Gives a test's scene (tested at p0) its integrator, and its servo a per-step gain for it.
 ///
-/// A derived rotational_inertia_scale (0, the default) is rotational_inertia_balance() of the
-/// network the test starts from, at most (spin_inertial_number_max / I)^2 for the loading's
-/// inertial number I, and fixed for the rest of the test (checkpoints carry it): a quasi-static
-/// test's answer does not feel the rolling spring's fast spin modes, which would otherwise set
-/// the step (docs/time_step.md). The servo removes a fraction of the stress error per step
-/// (CellController::gain); that fraction grows with the linear limit over the unscaled one, so
-/// that the servo keeps its time constant in seconds when the steps lengthen. Returns the factor.
-double set_test_integrator(Scene& s, const Numerics& n, double p0);
+/// A derived rotational_inertia_scale (0, the default) is, in a drained test,
+/// rotational_inertia_balance() of the network the test starts from, at most
+/// (spin_inertial_number_max / I)^2 for the loading's inertial number I, and fixed for the rest
+/// of the test (checkpoints carry it): a quasi-static test's answer does not feel the rolling
+/// spring's fast spin modes, which would otherwise set the step (docs/time_step.md). In a test
+/// that can collapse (undrained, q-constant, cyclic) it is 1: a collapse is dynamic, and with
+/// the spins 16 times heavier the q-constant test's collapse took twice the records. The servo
+/// removes a fraction of the stress error per step (CellController::gain); that fraction grows with
+/// the linear limit over the unscaled one, so that the servo keeps its time constant in seconds
+/// when the steps lengthen. Returns the factor.
+double set_test_integrator(Scene& s, const Numerics& n, double p0, TestKind kind);
+/// Whether a test's path can lose stability (static or cyclic liquefaction, q-constant collapse).
+bool can_collapse(TestKind kind);
 /// Strain rate of the loading: given, or from the inertial number at pressure p.
 double reference_rate(const Numerics& n, const Scene& s, double p);
 /// True when every principal stress is within tol * p0 of p0.

@@ -54,9 +54,10 @@ double read_rotational_inertia_scale(SpecReader& r) {
     r.describe(key, {{"type", "number"},
                      {"default", 0},
                      {"anyOf", {{{"enum", {0}}}, {{"minimum", 1}, {"maximum", 1e6}}}},
-                     {"description", "factor on the moments of inertia; 0: derived at a test's "
-                                     "start so that spins are no stiffer than translations (1 in "
-                                     "generation)"}});
+                     {"description", "factor on the moments of inertia; 0: derived at a drained "
+                                     "test's start so that spins are no stiffer than "
+                                     "translations (1 in generation and in undrained, "
+                                     "q-constant and cyclic tests)"}});
     const double x = r.number(key, 0, 0, 1e6);
     if (x != 0 && x < 1) {
         r.problem(key, "must be 0 (derived) or in [1, 1e6]");

@@ -76,8 +76,10 @@ std::vector<StabilityCase> stability_cases(bool reduced) {
     });
     add("loose_collapse", "n_t = 0.55 without adhesion: the open packing collapses in step 3",
         [&](nlohmann::json& s) { g(s)["target_porosity"] = 0.55; });
-    add("rate_x1000", "loading rate x1000 of the default: inertial number 1",
-        [&](nlohmann::json& s) { s["numerics"]["inertial_number"] = 1.0; });
+    // At I = 1 the largest overlap of the loading is 0.24 to 0.26 of R_mean, on either side of
+    // the limit depending on the step (as p0 at 10 MPa); at 0.3 it stays below.
+    add("rate_x100", "loading rate x100 of the default: inertial number 0.3",
+        [&](nlohmann::json& s) { s["numerics"]["inertial_number"] = 0.3; });
     return cases;
 }
 
@@ -155,8 +157,8 @@ StepStudy bisect_case_step(const StabilityCase& c, std::int64_t steps) {
         if (!made.sample) throw JobError("the generation made no sample");
         Scene s = load_checkpoint(made.sample->state);
         s.set_contact_params(t.contact.value_or(t.sample.generate.contact));
-        set_test_integrator(s, t.numerics,
-                            t.p0.value_or(t.sample.generate.p0)); // as the element test does
+        set_test_integrator(s, t.numerics, t.p0.value_or(t.sample.generate.p0),
+                            t.kind); // as the element test does
         s.compute_forces();
         s.refresh_time_step();
         // The test's strain rate as the element test takes it, capped so that the trials' loading

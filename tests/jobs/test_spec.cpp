@@ -127,13 +127,14 @@ TEST_CASE("at rest, one deep contact among shallow ones goes on and a deep netwo
 
 TEST_CASE("a contact past 0.25 R_mean while the network moves is a divergence, with the remedy",
           "[jobs][spec]") {
-    // Contacts 250 times softer than Table 1's, consolidated to 300 kPa at I = 0.01: the
+    // Contacts 250 times softer than Table 1's, consolidated to 300 kPa at I = 0.05: the
     // deepest overlap passes 0.25 R_mean while the spheres still move (kinetic energy above 1 %
     // of the elastic). At rest the watchdog names the deepest contact instead (deepest_contact,
     // tests/engine/test_contact_law.cpp) and says that a slower loading would not help; here it
     // must say that one would.
     auto g = generation(0.37, 0, 300, 300);
     g["contact"] = {{"Ec_MPa", 2}};
+    g["numerics"]["inertial_number"] = 0.05;
     CHECK_THROWS_WITH(run(g), Catch::Contains("diverged") && Catch::Contains("in motion") &&
                                   Catch::Contains("numerics.inertial_number"));
 }

@@ -84,7 +84,7 @@ TEST_CASE("vsl study accuracy runs the reduced study of the paper's setups end t
             REQUIRE(t["scatter"][m].is_number());
             CHECK(t["scatter"][m].get<double>() > 0); // another seed is another sample
         }
-        REQUIRE(t["runs"].size() == 7); // reference, one cheaper rung of 5 ladders, one seed
+        REQUIRE(t["runs"].size() == 8); // reference, one cheaper rung of 6 ladders, one seed
         for (const json& r : t["runs"]) {
             REQUIRE(r["state"] == "done");
             CHECK(r["wall_s"].get<double>() > 0);

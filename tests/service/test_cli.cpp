@@ -56,7 +56,7 @@ TEST_CASE("vsl run stores the job, vsl show prints it and exports a series", "[s
     const Run csv = run_vsl(dir, "show 1 --db lab.db --csv main --columns eps1,q_kPa");
     REQUIRE(csv.code == 0);
     CHECK(csv.out.rfind("eps1,q_kPa\n", 0) == 0);
-    CHECK(std::count(csv.out.begin(), csv.out.end(), '\n') > 20);
+    CHECK(std::count(csv.out.begin(), csv.out.end(), '\n') > 15); // a row per chunk at most
     CHECK(run_vsl(dir, "show 2 --db lab.db").code == 1);
     CHECK(run_vsl(dir, "show 1 --db none.db").code == 1);
     CHECK_FALSE(std::filesystem::exists(dir.file("none.db"))); // show creates nothing

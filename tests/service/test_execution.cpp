@@ -126,7 +126,7 @@ TEST_CASE("a running job's series grow in the store; its result replaces them",
 TEST_CASE("cancel: the flag in the store stops a running job", "[service][execution]") {
     TempDir dir;
     Store store(dir.file("t.db"));
-    const auto id = queue(store, checkpointed_spec(0.5)); // far longer than the test waits
+    const auto id = queue(store, checkpointed_spec(0.5, 2000)); // far longer than the test waits
     const auto job = claim(store);
     std::atomic<double> cancelled_after{-1};
     std::atomic<bool> was_running{false}; // Catch2 assertions stay on the test's thread

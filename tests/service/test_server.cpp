@@ -112,7 +112,7 @@ TEST_CASE("over HTTP: submit, poll, fetch the series, compare with a reference, 
     const Reply js = c.get(series + "?name=main&x=eps1&y=q_kPa");
     REQUIRE(js.status == 200);
     const std::vector<double> eps = js.body["data"][0], q = js.body["data"][1];
-    REQUIRE(eps.size() > 20);
+    REQUIRE(eps.size() > 15); // a row per chunk at most
     const Reply csv = c.get(series + "?name=main&x=eps1&y=q_kPa&format=csv");
     REQUIRE(csv.status == 200);
     CHECK(csv.content_type.find("text/csv") == 0);
