@@ -79,6 +79,10 @@ struct ContactList {
     /// Per entry of touching_adj: out_entry(entry), so that the gather reads the outputs
     /// without going through the pair; kept up to date when slots move (place, leave).
     std::vector<Index> touching_out;
+    /// Per adjacency entry (2 c + side): its place in touching_adj, -1 while not listed, so that
+    /// a slot that moves finds its entries at once (a block's slots after a contact that forms
+    /// or opens all move: at 10 000 spheres the search for them was 9 % of a step).
+    std::vector<Index> touching_pos;
     bool touching_list_valid = false;
 
     /// Takes a contact that formed into both particles' lists (at its place in pair order).
@@ -269,17 +273,19 @@ struct ContactList {
         Index* list = touching_adj.data() + adj_start[p];
         Index* outs = touching_out.data() + adj_start[p];
         Index k = touching_count[p];
-        for (Index q = 0; q < k; ++q)
-            if (list[q] == e) { // opened earlier and still listed
-                outs[q] = out_entry(e);
-                return;
-            }
+        const Index listed = touching_pos[static_cast<std::size_t>(e)];
+        if (listed >= 0) { // opened earlier and still listed
+            touching_out[static_cast<std::size_t>(listed)] = out_entry(e);
+            return;
+        }
         for (; k > 0 && list[k - 1] > e; --k) {
             list[k] = list[k - 1];
             outs[k] = outs[k - 1];
+            touching_pos[static_cast<std::size_t>(list[k])] = adj_start[p] + k;
         }
         list[k] = e;
         outs[k] = out_entry(e);
+        touching_pos[static_cast<std::size_t>(e)] = adj_start[p] + k;
         ++touching_count[p];
     }
     /// For adjacency entry e (pair e >> 1, side e & 1): 2 (offset of the pair's first output
@@ -293,13 +299,9 @@ struct ContactList {
     void refresh_touching_out(std::size_t c) {
         if (!touching_list_valid) return;
         for (Index side = 0; side < 2; ++side) {
-            const Index p = side ? j[c] : i[c], e = static_cast<Index>(2 * c) + side;
-            const Index* list = touching_adj.data() + adj_start[p];
-            for (Index q = 0; q < touching_count[p]; ++q)
-                if (list[q] == e) {
-                    touching_out[static_cast<std::size_t>(adj_start[p] + q)] = out_entry(e);
-                    break;
-                }
+            const Index e = static_cast<Index>(2 * c) + side;
+            const Index at = touching_pos[static_cast<std::size_t>(e)];
+            if (at >= 0) touching_out[static_cast<std::size_t>(at)] = out_entry(e);
         }
     }
 
@@ -313,6 +315,7 @@ struct ContactList {
         adj.resize(2 * size());
         touching_adj.resize(2 * size());
         touching_out.resize(2 * size());
+        touching_pos.assign(2 * size(), -1);
         touching_count.assign(particles, 0);
         touching_list_valid = false;
         std::vector<Index> fill(adj_start.begin(), adj_start.end() - 1);

@@ -315,6 +315,7 @@ void Scene::integrate() {
             Index* const touching_adj = C.touching_adj.data();
             Index* const touching_out = C.touching_out.data();
             Index* const touching_count = C.touching_count.data();
+            Index* const touching_pos = C.touching_pos.data();
             double* const force_p = P.force.data()->data();
             double* const torque_p = P.torque.data()->data();
             for (std::size_t p = begin; p < end; ++p) {
@@ -349,6 +350,7 @@ void Scene::integrate() {
                         add(o);
                         touching_adj[kept] = e;
                         touching_out[kept] = o;
+                        touching_pos[e] = touching[e >> 1] ? kept : -1;
                         kept += touching[e >> 1];
                     }
                     touching_count[p] = kept - first;
