@@ -30,6 +30,7 @@ export const GENERATION_FIELDS = [
 export const NUMERICS_FIELDS = [
     { key: 'inertial_number', label: 'inertial number I', unit: '-', value: 0.003, help: 'loading rate without dimension, strain rate × d × √(ρ/p): below 1e-3 the test is quasi-static; larger runs faster and less accurately' },
     { key: 'density_scale', label: 'density scale', unit: '-', value: 1, help: 'the grains\' density is multiplied by this to allow a larger time step (mass scaling); keep I small when it is large' },
+    { key: 'rotational_inertia_scale', label: 'spin inertia scale', unit: '-', value: 0, help: 'multiplies the grains\' moments of inertia alone; empty or 0: in a drained test, derived so that the spins are no stiffer than the translations (about 2.5x fewer steps, docs/time_step.md), 1 in generation and in undrained, q-constant and cyclic tests; 1: the spheres\' own inertia' },
     { key: 'damping', label: 'damping', unit: '-', value: 0.2, help: 'local (Cundall) numerical damping of the grains\' accelerations' },
     { key: 'records', label: 'records', unit: 'rows', value: 400, integer: true, help: 'rows of the test\'s series: points of its curves' },
     { key: 'threads', label: 'threads', unit: '', value: 1, integer: true },
