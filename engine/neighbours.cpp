@@ -123,7 +123,7 @@ void Scene::update_neighbours(bool force) {
         next.shift[c] = cand[c].shift;
         while (old < prev.size() && pair_key(prev.i[old], prev.j[old]) < cand[c].key) ++old;
         const bool kept = old < prev.size() && pair_key(prev.i[old], prev.j[old]) == cand[c].key;
-        if (kept && !prev.estimated.empty()) next.estimated[c] = prev.estimated[old];
+        if (kept) next.estimated[c] = prev.estimated[old]; // sized with the pairs, as touching
         if (kept && prev.touching[old]) {
             next.touching[c] = 1;
             ft[c] = prev.ft_of(old);

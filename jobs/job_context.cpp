@@ -25,27 +25,36 @@ IntegratorParams integrator_from(const Numerics& n) {
     return ip;
 }
 
+namespace {
+
+/// Whether a test's path can lose stability (static or cyclic liquefaction, q-constant collapse).
 bool can_collapse(TestKind kind) {
     return kind == TestKind::undrained || kind == TestKind::q_constant ||
            kind == TestKind::cyclic_undrained;
 }
 
+/// The derived factor on the moments of inertia of a test's scene (its spins unscaled).
+double derived_spin_scale(const Scene& s, const Numerics& n, double p0, TestKind kind) {
+    if (can_collapse(kind)) return 1;
+    const IntegratorParams& ip = s.integrator_params();
+    const double inertial =
+        reference_rate(n, s, p0) * mean_diameter(s) * std::sqrt(ip.density * ip.density_scale / p0);
+    const double cap = std::pow(spin_inertial_number_max / inertial, 2);
+    return std::clamp(
+        rotational_inertia_balance(s.particles, s.contacts, s.cell, s.contact_params()), 1.0,
+        std::max(1.0, cap));
+}
+
+} // namespace
+
 double set_test_integrator(Scene& s, const Numerics& n, double p0, TestKind kind) {
     IntegratorParams ip = integrator_from(n);
-    const double spin_scale = ip.rotational_inertia_scale;
     ip.rotational_inertia_scale = 1;
     s.set_integrator_params(ip);
     const double unscaled = s.linear_critical_time_step();
-    if (n.rotational_inertia_scale == 0 && !can_collapse(kind)) {
-        const double rho = ip.density * ip.density_scale;
-        const double inertial = reference_rate(n, s, p0) * mean_diameter(s) * std::sqrt(rho / p0);
-        const double cap = std::pow(spin_inertial_number_max / inertial, 2);
-        ip.rotational_inertia_scale = std::clamp(
-            rotational_inertia_balance(s.particles, s.contacts, s.cell, s.contact_params()), 1.0,
-            std::max(1.0, cap));
-    } else if (n.rotational_inertia_scale > 0) {
-        ip.rotational_inertia_scale = spin_scale;
-    }
+    ip.rotational_inertia_scale = n.rotational_inertia_scale > 0
+                                      ? n.rotational_inertia_scale
+                                      : derived_spin_scale(s, n, p0, kind);
     if (ip.rotational_inertia_scale != 1) s.set_integrator_params(ip);
     const double scaled = s.linear_critical_time_step();
     if (unscaled > 0 && scaled > unscaled)

@@ -47,8 +47,6 @@ constexpr double spin_inertial_number_max = 0.01;
 /// the linear limit over the unscaled one, so that the servo keeps its time constant in seconds
 /// when the steps lengthen. Returns the factor.
 double set_test_integrator(Scene& s, const Numerics& n, double p0, TestKind kind);
-/// Whether a test's path can lose stability (static or cyclic liquefaction, q-constant collapse).
-bool can_collapse(TestKind kind);
 /// Strain rate of the loading: given, or from the inertial number at pressure p.
 double reference_rate(const Numerics& n, const Scene& s, double p);
 /// True when every principal stress is within tol * p0 of p0.

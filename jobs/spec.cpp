@@ -5,6 +5,7 @@
 
 #include "engine/packing_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace vsl::jobs {
@@ -32,38 +33,25 @@ ContactParams read_contact(SpecReader r) {
     return c;
 }
 
-/// A rate where 0 means "derived from the loading rate": 0 or a magnitude in [min_rate, hi].
-double read_rate(SpecReader& r, const std::string& key, double hi, double sign = 1) {
-    const nlohmann::json magnitude = sign > 0
-                                         ? nlohmann::json{{"minimum", min_rate}, {"maximum", hi}}
-                                         : nlohmann::json{{"minimum", -hi}, {"maximum", -min_rate}};
+/// A number that is 0 ("derived", the default) or in [lo, hi], one side of zero.
+double read_derived_or(SpecReader& r, const std::string& key, double lo, double hi,
+                       const std::string& description) {
     r.describe(key, {{"type", "number"},
                      {"default", 0},
-                     {"anyOf", {{{"enum", {0}}}, magnitude}},
-                     {"description", "0: derived from the loading rate"}});
-    const double x = r.number(key, 0, sign > 0 ? 0 : -hi, sign > 0 ? hi : 0);
-    if (x != 0 && std::abs(x) < min_rate) {
-        r.problem(key, "must be 0 (derived) or of magnitude at least " + std::to_string(min_rate));
+                     {"anyOf", {{{"enum", {0}}}, {{"minimum", lo}, {"maximum", hi}}}},
+                     {"description", "0: " + description}});
+    const double x = r.number(key, 0, std::min(lo, 0.0), std::max(hi, 0.0));
+    if (x != 0 && (x < lo || x > hi)) {
+        r.problem(key, "must be 0 (derived) or in " + range_text(lo, hi, false, false));
         return 0;
     }
     return x;
 }
 
-double read_rotational_inertia_scale(SpecReader& r) {
-    const std::string key = "rotational_inertia_scale";
-    r.describe(key, {{"type", "number"},
-                     {"default", 0},
-                     {"anyOf", {{{"enum", {0}}}, {{"minimum", 1}, {"maximum", 1e6}}}},
-                     {"description", "factor on the moments of inertia; 0: derived at a drained "
-                                     "test's start so that spins are no stiffer than "
-                                     "translations (1 in generation and in undrained, "
-                                     "q-constant and cyclic tests)"}});
-    const double x = r.number(key, 0, 0, 1e6);
-    if (x != 0 && x < 1) {
-        r.problem(key, "must be 0 (derived) or in [1, 1e6]");
-        return 0;
-    }
-    return x;
+/// A rate where 0 means "derived from the loading rate": 0 or a magnitude in [min_rate, hi].
+double read_rate(SpecReader& r, const std::string& key, double hi, double sign = 1) {
+    return sign > 0 ? read_derived_or(r, key, min_rate, hi, "derived from the loading rate")
+                    : read_derived_or(r, key, -hi, -min_rate, "derived from the loading rate");
 }
 
 Numerics read_numerics(SpecReader r) {
@@ -73,7 +61,11 @@ Numerics read_numerics(SpecReader r) {
     n.damping = r.number("damping", n.damping, 0, 1, false, true);
     n.dt_safety = r.number("dt_safety", n.dt_safety, 0, 1, true);
     n.density_scale = r.number("density_scale", n.density_scale, 1, 1e12);
-    n.rotational_inertia_scale = read_rotational_inertia_scale(r);
+    n.rotational_inertia_scale = read_derived_or(
+        r, "rotational_inertia_scale", 1, 1e6,
+        "derived at a drained test's start so that spins are no stiffer than translations (1 in "
+        "generation and in undrained, q-constant and cyclic tests); else the factor on the "
+        "moments of inertia");
     n.skin_factor = r.number("skin_factor", n.skin_factor, 0, 2, true);
     n.threads = static_cast<int>(r.integer("threads", n.threads, 1, 256));
     n.records = static_cast<int>(r.integer("records", n.records, 10, 1000000));
