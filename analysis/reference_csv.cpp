@@ -1,5 +1,7 @@
 #include "analysis/reference_csv.hpp"
 
+#include "common/utf8.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -91,10 +93,11 @@ class ProblemList {
     std::size_t count_ = 0;
 };
 
+/// UTF-8 text without control characters.
 bool printable(std::string_view s) {
     for (unsigned char c : s)
         if (c < 0x20 || c == 0x7f) return false;
-    return true;
+    return valid_utf8(s);
 }
 
 } // namespace
@@ -160,7 +163,8 @@ ReferenceCsv parse_reference_csv(std::string_view text, std::vector<Problem>& pr
                     pl.add("header", "column " + std::to_string(c + 1) + " has no name");
                 } else if (!printable(name) || !printable(unit)) {
                     pl.add("header", "column " + std::to_string(c + 1) +
-                                         ": control characters in the name or unit");
+                                         ": control characters or bytes that are not UTF-8 "
+                                         "in the name or unit");
                 } else if (!seen.insert(name).second) {
                     pl.add("header", "column name '" + name + "' appears twice");
                 }

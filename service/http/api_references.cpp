@@ -4,6 +4,7 @@
 #include "analysis/compare.hpp"
 #include "analysis/reference_csv.hpp"
 #include "analysis/reference_units.hpp"
+#include "common/utf8.hpp"
 #include "db/error.hpp"
 
 #include <algorithm>
@@ -20,6 +21,7 @@ Response Api::Handlers::post_reference(const Request& r) const {
     if (!name || name->empty())
         throw ApiError::bad_field("name", "is required: POST /api/references?name=NAME");
     if (name->size() > 200) throw ApiError::bad_field("name", "is longer than 200 characters");
+    if (!valid_utf8(*name)) throw ApiError::bad_field("name", "is not UTF-8 text");
     std::vector<Problem> problems;
     ReferenceCsv csv = parse_reference_csv(r.body, problems);
     std::vector<UnitConversion> converted;

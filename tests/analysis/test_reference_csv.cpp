@@ -78,3 +78,23 @@ TEST_CASE("format_csv round-trips doubles exactly", "[service][csv]") {
     CHECK(back.data[0] == v);
     CHECK(back.units[0] == "kPa");
 }
+
+TEST_CASE("reference CSV: a header that is not UTF-8 is a problem of the header",
+          "[service][csv]") {
+    // Column names are stored and served back in JSON, which holds only UTF-8 (a fuzzed
+    // upload with 0xFF in a name made the server fail with a 500).
+    for (const char* header :
+         {"ep\xff\xffls [-],q", "eps [\xc0\xaf],q", "eps\xed\xa0\x80,q", "eps\xe2\x82,q"}) {
+        std::vector<Problem> p;
+        parse_reference_csv(std::string(header) + "\n0,1\n", p);
+        INFO(header);
+        REQUIRE(p.size() == 1);
+        CHECK(p[0].field == "header");
+        CHECK(p[0].message.find("not UTF-8") != std::string::npos);
+    }
+    std::vector<Problem> p;
+    const ReferenceCsv ok = parse_reference_csv("\xce\xb5_1 [%],q \xf0\x9f\x99\x82\n0,1\n", p);
+    CHECK(p.empty()); // Greek and four-byte characters are text
+    REQUIRE(ok.columns.size() == 2);
+    CHECK(ok.columns[0] == "\xce\xb5_1");
+}

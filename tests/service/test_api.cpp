@@ -121,6 +121,11 @@ TEST_CASE("every error path answers the one error shape", "[service][api]") {
         api.handle(req("GET", "/api/samples/" + std::to_string(junk), {{"format", "packing"}})),
         422, "unreadable_sample");
     expect_error(api.handle(req("POST", "/api/references", {}, "a,b\n1,2\n")), 400, "bad_request");
+    // a name or a column name that is not UTF-8 (JSON holds only UTF-8): 400, not a 500
+    expect_error(api.handle(req("POST", "/api/references", {{"name", "lab\xff"}}, "a,b\n1,2\n")),
+                 400, "bad_request");
+    expect_error(api.handle(req("POST", "/api/references", {{"name", "x"}}, "a\xff,b\n1,2\n")), 400,
+                 "invalid_csv");
     {
         const Response r =
             api.handle(req("POST", "/api/references", {{"name", "x"}}, "a,b\n1,zz\n3\n"));
