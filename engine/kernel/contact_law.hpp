@@ -97,11 +97,11 @@ struct Coulomb {
     Mu mu;
     double dt;
     static Coulomb from(const ContactParams& p, double dt) { return {Mu::from(p), dt}; }
-    /// The new tangential force from the old one; adds the energy lost to sliding in the first
-    /// `count` lanes to `sliding`, and marks the lanes that slid in `slid`.
+    /// The new tangential force from the old one; adds the energy lost to sliding in the `real`
+    /// lanes to their lanes of `sliding`, and marks the lanes that slid in `slid`.
     template <bool Energy>
-    [[gnu::always_inline]] PV evaluate(const LawPack& c, const PV& ft_old, int count,
-                                       double& sliding, Pm& slid) const {
+    [[gnu::always_inline]] PV evaluate(const LawPack& c, const PV& ft_old, Pm real, Pd& sliding,
+                                       Pm& slid) const {
         const Pd kt = c.kt;
         // Eq. 2: incremental tangential spring in the rotated frame.
         PV ft = rotate_history(ft_old, c.n, c.twist) + (kt * dt) * c.vt;
@@ -119,8 +119,7 @@ struct Coulomb {
             if constexpr (Energy) {
                 const Pd e =
                     0.5 * (ft2 - limit * limit) / kt - 0.5 * kt * dt * dt * dot(c.vt, c.vt);
-                for (int l = 0; l < count; ++l)
-                    if (slide[l]) sliding += e[l];
+                sliding += select(slide & real, e, Pd{});
             }
             ft = {select(slide, scale * ft.x, ft.x), select(slide, scale * ft.y, ft.y),
                   select(slide, scale * ft.z, ft.z)};
@@ -147,10 +146,10 @@ struct RollingResistance {
         return alpha_r * ri * rj * kt; // Eq. 9
     }
     /// The new rolling moment on i from the old one; adds the energy lost to rolling
-    /// plasticity in the first `count` lanes to `rolling`.
+    /// plasticity in the `real` lanes to their lanes of `rolling`.
     template <bool Energy>
-    [[gnu::always_inline]] PV evaluate(const LawPack& c, const PV& mr_old, int count,
-                                       double& rolling) const {
+    [[gnu::always_inline]] PV evaluate(const LawPack& c, const PV& mr_old, Pm real,
+                                       Pd& rolling) const {
         const Pd kr = stiffness(c.ri, c.rj, c.kt);
         PV dtheta = splat(dt) * (c.wj - c.wi);
         dtheta = dtheta - dot(dtheta, c.n) * c.n;
@@ -162,8 +161,7 @@ struct RollingResistance {
             const Pd scale = m_limit / psqrt(m2);
             if constexpr (Energy) {
                 const Pd e = 0.5 * (m2 - m_limit * m_limit) / kr - 0.5 * kr * dot(dtheta, dtheta);
-                for (int l = 0; l < count; ++l)
-                    if (cap[l]) rolling += e[l];
+                rolling += select(cap & real, e, Pd{});
             }
             mr = {select(cap, scale * mr.x, mr.x), select(cap, scale * mr.y, mr.y),
                   select(cap, scale * mr.z, mr.z)};
@@ -280,9 +278,11 @@ template <class Law>
 }
 
 /// Pass 2 of block b: the law on its touching contacts (a, from pass 1), W at a time. The
-/// stress is summed in eight partial sums (contact k of the block into k mod 8), added in
-/// order at the end: the same sums, bit for bit, whatever the pack width, and no lane-by-lane
-/// additions in the loop. The largest overlap is exact in any order.
+/// stress and the energy lost to sliding and rolling are summed in eight partial sums (contact
+/// k of the block into k mod 8), added in order at the end: the same sums, bit for bit,
+/// whatever the pack width, and no lane-by-lane additions in the loop (for the energy such a
+/// loop, a branch per sliding lane, made the kernel 1.7x slower at mu = 0.5 in shear). The
+/// largest overlap is exact in any order.
 template <bool Energy, class Law>
 [[gnu::always_inline]] inline void law_pass(const Law& law, const ContactStep& u, std::size_t b,
                                             const ActiveList& a, ContactBlockSums& acc) {
@@ -298,6 +298,7 @@ template <bool Energy, class Law>
     const Index* const slot_pair = C.slot_pair.data();
     constexpr int stress_packs = 8 / W;
     Pd stress[stress_packs][3][3] = {};
+    Pd sliding[stress_packs] = {}, rolling[stress_packs] = {}; // the same partial sums
     Pd max_overlap{};
     for (std::size_t k0 = 0; k0 < a.size; k0 += W) {
         VSL_MCA_MARK("BEGIN");
@@ -311,8 +312,10 @@ template <bool Energy, class Law>
         // preparation's steps 1-2; NoAdhesion's is false at compile time): pairs by slot, as
         // the pack's slots hold them.
         if (law.adhesive.fragile) law.adhesive.drop_lost(c.f_adh, bond_lost, slot_pair + s0, count);
+        const Pm real = lane_index() < (Pm{} + count); // the padding lanes add zero
+        const std::size_t part = (k0 / W) % stress_packs;
         Pm slid;
-        const PV ft = law.friction.template evaluate<Energy>(c, ft_old, count, acc.sliding, slid);
+        const PV ft = law.friction.template evaluate<Energy>(c, ft_old, real, sliding[part], slid);
         if (law.adhesive.fragile) law.adhesive.break_slid(slid, bond_lost, slot_pair + s0, count);
 
         const PV f = (-c.fn) * c.n + ft; // on i
@@ -320,16 +323,15 @@ template <bool Energy, class Law>
         PV ti = c.ai * nxft, tj = c.aj * nxft;
         PV mr{};
         if constexpr (Law::rolling_on) {
-            mr = law.rolling.template evaluate<Energy>(c, mr_old, count, acc.rolling);
+            mr = law.rolling.template evaluate<Energy>(c, mr_old, real, rolling[part]);
             ti = ti + mr;
             tj = tj - mr;
         }
 
         // Force on j (x) branch: Love-Weber, contact k of the block into the partial sum
-        // k mod 8. The padding lanes add zero.
+        // k mod 8.
         const Pd fa[3] = {f.x, f.y, f.z}, da[3] = {c.d.x, c.d.y, c.d.z};
-        const Pm real = lane_index() < (Pm{} + count);
-        auto& st = stress[(k0 / W) % stress_packs];
+        auto& st = stress[part];
         for (int r = 0; r < 3; ++r)
             for (int q = 0; q < 3; ++q) st[r][q] -= select(real, fa[r] * da[q], Pd{});
         max_overlap = pmax_of(max_overlap, c.overlap);
@@ -346,6 +348,11 @@ template <bool Energy, class Law>
             double sum = 0;
             for (int l = 0; l < 8; ++l) sum += stress[l / W][r][q][l % W];
             acc.stress(r, q) = sum;
+        }
+    if constexpr (Energy)
+        for (int l = 0; l < 8; ++l) {
+            acc.sliding += sliding[l / W][l % W];
+            acc.rolling += rolling[l / W][l % W];
         }
 }
 
