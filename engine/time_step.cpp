@@ -62,10 +62,14 @@ void Scene::mark_estimated_springs() {
     ContactList& c = contacts;
     c.estimated = c.touching;
     if (dt_ <= 0) return;
-    // The pairs apart that their approach speed closes before about the next estimate (twice
-    // the fewest steps to it, at twice the speed) count as touching: when they form, the guard
-    // has nothing to add. Those that close unforeseen go to the guard as before; counting one
-    // that does not close only lowers the estimate's step a little.
+    // The pairs apart that their normal speed, either way, closes before about the next
+    // estimate (twice the fewest steps to it, at twice the speed) count as touching: when they
+    // form, the guard has nothing to add. Either way, because most contacts that formed between
+    // estimates were separating at the estimate: contacts that chatter, open a few 1e-4 R and
+    // close again within tens of steps (dense10k drained, 22 665 of 24 589; counting them took
+    // the mean step from 0.80 to 0.88 of the estimate's and the test from 19 050 to 17 250
+    // steps, the estimate's limit lower by 0.1 %). Those that close unforeseen go to the guard as
+    // before; counting one that does not close only lowers the estimate's step a little.
     const double horizon =
         4.0 * static_cast<double>(steps_per_iteration * std::max(step_estimate_.iterations, 1)) *
         dt_;
@@ -79,7 +83,7 @@ void Scene::mark_estimated_springs() {
         const double gap = dist - P.radius[i] - P.radius[j];
         // fluctuating velocities plus the cell's affine field over the branch
         const double approach = -(P.vel[j] - P.vel[i] + cell.vel_grad * d).dot(d) / dist;
-        if (approach > 0 && gap < approach * horizon) c.estimated[k] = 1;
+        if (gap < std::abs(approach) * horizon) c.estimated[k] = 1;
     }
 }
 

@@ -81,8 +81,12 @@ def main():
             - cell[0, 1] * (cell[1, 0] * cell[2, 2] - cell[1, 2] * cell[2, 0])
             + cell[0, 2] * (cell[1, 0] * cell[2, 1] - cell[1, 1] * cell[2, 0]))
         print(f"contacts.vtu: {m} contacts, cell volume {volume:.4g} m^3")
-        if m < SPHERES:
-            fail(f"only {m} contacts in a consolidated sample of {SPHERES} spheres")
+        # the job's summary counts them too: z0 = 2 C / N
+        text = subprocess.run([args.vsl, "show", job, "--db", db], capture_output=True, text=True,
+                              timeout=120).stdout
+        summary = json.JSONDecoder().raw_decode(text[text.index("summary:\n{") + 9:])[0]
+        if m == 0 or abs(m - summary["z0"] * SPHERES / 2) > 0.5:
+            fail(f"{m} contacts read back, the job counted {summary['z0'] * SPHERES / 2:g}")
         p_sum = 0.0
         for k in range(m):
             b = pts[2 * k + 1] - pts[2 * k]

@@ -236,7 +236,11 @@ TEST_CASE("a running task writes its series so far to its folder", "[service][sl
     const JobFolder f{dir.path() / "job"};
     std::filesystem::create_directories(f.dir);
     std::vector<Problem> problems;
-    const auto spec = vsl::jobs::parse_spec(checkpointed_spec(0.1, 300), problems);
+    // The runner hands the series on at most every 200 ms of wall time: the test stage must
+    // outlast that (about 0.8 s here; at I = 0.005 and 300 spheres it took under 0.2 s).
+    json j = checkpointed_spec(0.1, 1000);
+    j["numerics"]["inertial_number"] = 0.0005;
+    const auto spec = vsl::jobs::parse_spec(j, problems);
     write_file_atomic(f.spec(), vsl::jobs::canonical_spec(spec).dump());
     TaskOptions o;
     o.series_interval = 0ms;
