@@ -62,14 +62,17 @@ void Scene::mark_estimated_springs() {
     ContactList& c = contacts;
     c.estimated = c.touching;
     if (dt_ <= 0) return;
-    // The pairs apart that their normal speed, either way, closes before about the next
-    // estimate (twice the fewest steps to it, at twice the speed) count as touching: when they
-    // form, the guard has nothing to add. Either way, because most contacts that formed between
-    // estimates were separating at the estimate: contacts that chatter, open a few 1e-4 R and
-    // close again within tens of steps (dense10k drained, 22 665 of 24 589; counting them took
-    // the mean step from 0.80 to 0.88 of the estimate's and the test from 19 050 to 17 250
-    // steps, the estimate's limit lower by 0.1 %). Those that close unforeseen go to the guard as
-    // before; counting one that does not close only lowers the estimate's step a little.
+    // The pairs apart that their present speed closes before about the next estimate count as
+    // touching: when they form, the guard has nothing to add. An approaching pair within twice
+    // the fewest steps to it at twice its speed; a separating one within those steps at its
+    // speed, since most contacts that formed between estimates were separating at the estimate:
+    // contacts that chatter, open a few 1e-4 R and close again within tens of steps (dense10k
+    // drained, 22 665 of 24 589). With the separating ones, that test took 17 750 steps instead
+    // of 19 050. Counted within the approaching pairs' horizon, they took 17 250, but the default
+    // step fell to 0.67 and 0.68 of the bisected step in two cases of `vsl study stability`
+    // (stiff contacts, 1 kPa), whose near-contacts are many and mostly never close. Those that
+    // close unforeseen go to the guard as before; counting one that does not close only lowers
+    // the estimate's step a little.
     const double horizon =
         4.0 * static_cast<double>(steps_per_iteration * std::max(step_estimate_.iterations, 1)) *
         dt_;
@@ -83,7 +86,8 @@ void Scene::mark_estimated_springs() {
         const double gap = dist - P.radius[i] - P.radius[j];
         // fluctuating velocities plus the cell's affine field over the branch
         const double approach = -(P.vel[j] - P.vel[i] + cell.vel_grad * d).dot(d) / dist;
-        if (gap < std::abs(approach) * horizon) c.estimated[k] = 1;
+        if (gap < (approach > 0 ? approach * horizon : -approach * 0.25 * horizon))
+            c.estimated[k] = 1;
     }
 }
 
