@@ -124,8 +124,8 @@ class Scene {
     /// of the network's lowest linear limit 2 / omega_max along the loading, over the cases of
     /// `vsl study stability` and the Catch2 packings (contacts that open, close and slide, the
     /// damping and the cell's motion are not in the linear limit): 0.85 of the limit is never
-    /// above and at least 0.77 of that step; the default dt_safety (0.9) puts the step at 0.68
-    /// to 0.85 of it (docs/time_step.md).
+    /// above and at least 0.77 of that step; the default dt_safety (0.95) puts the step at 0.78
+    /// to 0.90 of it (docs/time_step.md).
     static constexpr double nonlinear_margin = 0.85;
     /// Critical step of the explicit scheme for translation and rotation on the current contact
     /// network (critical_step.hpp, time_step.cpp): the linear limit times nonlinear_margin.

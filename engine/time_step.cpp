@@ -64,18 +64,13 @@ void Scene::mark_estimated_springs() {
     if (dt_ <= 0) return;
     // The pairs apart that their present speed closes before about the next estimate count as
     // touching: when they form, the guard has nothing to add. An approaching pair within twice
-    // the fewest steps to it at twice its speed; a separating one within those steps at its
-    // speed, since most contacts that formed between estimates were separating at the estimate:
-    // contacts that chatter, open a few 1e-4 R and close again within tens of steps (dense10k
-    // drained, 22 665 of 24 589). With the separating ones, that test took 17 750 steps instead
-    // of 19 050. Counted within the approaching pairs' horizon, they took 17 250, but the default
-    // step fell to 0.67 and 0.68 of the bisected step in two cases of `vsl study stability`
-    // (stiff contacts, 1 kPa), whose near-contacts are many and mostly never close. Those that
-    // close unforeseen go to the guard as before; counting one that does not close only lowers
-    // the estimate's step a little.
-    const double horizon =
-        4.0 * static_cast<double>(steps_per_iteration * std::max(step_estimate_.iterations, 1)) *
-        dt_;
+    // the fewest steps to the next estimate at twice its speed; a separating one within those
+    // steps at its speed: most contacts that formed between estimates had been separating at
+    // the estimate, contacts that chatter a few 1e-4 R apart. The separating ones' shorter
+    // horizon keeps out the near-contacts of stiff or low-stress samples, many and mostly never
+    // closing (docs/time_step.md). Those that close unforeseen go to the guard as before.
+    const double to_next =
+        static_cast<double>(steps_per_iteration * std::max(step_estimate_.iterations, 1)) * dt_;
     const Particles& P = particles;
     const auto shifts = cell.shift_vectors();
     for (std::size_t k = 0; k < c.size(); ++k) {
@@ -86,8 +81,7 @@ void Scene::mark_estimated_springs() {
         const double gap = dist - P.radius[i] - P.radius[j];
         // fluctuating velocities plus the cell's affine field over the branch
         const double approach = -(P.vel[j] - P.vel[i] + cell.vel_grad * d).dot(d) / dist;
-        if (gap < (approach > 0 ? approach * horizon : -approach * 0.25 * horizon))
-            c.estimated[k] = 1;
+        if (gap < (approach > 0 ? 4 * approach : -approach) * to_next) c.estimated[k] = 1;
     }
 }
 

@@ -84,7 +84,8 @@ def main():
         # the job's summary counts them too: z0 = 2 C / N
         text = subprocess.run([args.vsl, "show", job, "--db", db], capture_output=True, text=True,
                               timeout=120).stdout
-        summary = json.JSONDecoder().raw_decode(text[text.index("summary:\n{") + 9:])[0]
+        start = text.index("summary:\n") + len("summary:\n")
+        summary = json.JSONDecoder().raw_decode(text[start:])[0]
         if m == 0 or abs(m - summary["z0"] * SPHERES / 2) > 0.5:
             fail(f"{m} contacts read back, the job counted {summary['z0'] * SPHERES / 2:g}")
         p_sum = 0.0
