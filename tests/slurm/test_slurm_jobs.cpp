@@ -63,7 +63,10 @@ TEST_CASE("kill -9 of a Slurm task: it resumes from its checkpoint with its resu
           "[slurm]") {
     SlurmService service;
     Client c = service.client();
-    const json spec = checkpointed_spec(0.12, 1500); // long enough to be caught running
+    // long enough to be caught running: at the default loading rate the job ended within 2.5 s
+    // (faster steps since 2026-12-22), before the service saw it running past 0.2
+    json spec = checkpointed_spec(0.12, 1500);
+    spec["numerics"]["inertial_number"] = 0.0005;
     const auto id = service.submit(spec, "slurm");
     const JobFolder folder = service.folder(id);
     wait_running_with_checkpoint(c, folder, id);
@@ -89,7 +92,8 @@ TEST_CASE("scancel --signal=KILL and a requeue: the task resumes with its result
     Client c = service.client();
     // 1500 spheres: the 500-sphere job ended within two seconds with the network's time step,
     // before the service saw it running past 20 % with a checkpoint.
-    const json spec = checkpointed_spec(0.12, 1500);
+    json spec = checkpointed_spec(0.12, 1500);
+    spec["numerics"]["inertial_number"] = 0.0005; // as above: long enough to be caught running
     const auto id = service.submit(spec, "slurm");
     const JobFolder folder = service.folder(id);
     wait_running_with_checkpoint(c, folder, id);
