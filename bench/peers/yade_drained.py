@@ -8,9 +8,11 @@ Run (Debian yade 2023.02a):
 The same law as yade_shear.py (CohFrictMat, Law2_ScGeom6D_CohFrictPhys_CohesionMoment: the Table 1
 springs, Coulomb with constant mu, rolling resistance), density 2650, Cundall damping 0.2. The
 packing is first brought to p0 isotropically (PeriTriaxController, stress on all three axes,
-until the stress is within 1 % and the unbalanced force below 0.01); then the z axis is
-compressed at a constant true strain rate while x and y are held at p0 (stressMask 0b011), to
-eps1 = ln(Lz0 / Lz) = E. dt: 0.5 * PWaveTimeStep() (the usual choice), or
+until the stress is within 1 % and the unbalanced force below 0.01); then the x axis is
+compressed at a constant true strain rate while y and z are held at p0 (stressMask 0b110), to
+eps1 = ln(Lx0 / Lx) = E. The x axis because vsl's element tests load along x: a packing of a
+few thousand spheres is not isotropic, and vsl gives q_peak 1747 kPa on dense2k along x but
+1880 kPa along z (YADE 1896 kPa along z), so the two codes must load the same axis. dt: 0.5 * PWaveTimeStep() (the usual choice), or
 GlobalStiffnessTimeStepper (timeStepUpdateInterval 100, defaultDt the same).
 Writes OUT.csv: eps1, q_kPa, p_kPa, eps_v, s3_kPa (the lateral stress) every 0.1 % of eps1; last line of stdout:
 RESULT code=yade ... steps=... seconds=... q_peak_kPa=...
@@ -48,7 +50,7 @@ triax = PeriTriaxController(goal=(-args.p0, -args.p0, -args.p0), stressMask=0b11
                             # the lateral axes may move ten times as fast as the axial one: a
                             # dilating sample needs more than the axial rate (at 1x the lateral
                             # stress rose from 300 to 580 kPa after the peak)
-                            maxStrainRate=(10 * args.rate, 10 * args.rate, args.rate),
+                            maxStrainRate=(args.rate, 10 * args.rate, 10 * args.rate),
                             maxUnbalanced=0.01,
                             relStressTol=0.01, growDamping=GROW,
                             # the stiffness every step: at the default 5 the lateral stress
@@ -69,7 +71,7 @@ if args.dt_rule == 'gsts':
     engines.insert(3, GlobalStiffnessTimeStepper(timeStepUpdateInterval=100, defaultDt=O.dt))
 O.engines = engines
 
-state = {'phase': 'consolidate', 'lz0': 0.0, 'v0': 0.0, 'next': 0.0, 'rows': [], 'it0': 0}
+state = {'phase': 'consolidate', 'lx0': 0.0, 'v0': 0.0, 'next': 0.0, 'rows': [], 'it0': 0}
 
 
 def stresses():
@@ -79,11 +81,11 @@ def stresses():
 
 def consolidated():
     state['phase'] = 'shear'
-    state['lz0'] = O.cell.hSize[2, 2]
+    state['lx0'] = O.cell.hSize[0, 0]
     state['v0'] = O.cell.volume
     state['it0'] = O.iter
-    triax.stressMask = 0b011
-    triax.goal = (-args.p0, -args.p0, -1.0)  # z is driven at maxStrainRate; the run stops at E
+    triax.stressMask = 0b110
+    triax.goal = (-1.0, -args.p0, -args.p0)  # x is driven at maxStrainRate; the run stops at E
     triax.doneHook = ''
     O.pause()
 
@@ -98,11 +100,11 @@ O.engines = O.engines + [PyRunner(iterPeriod=20, command='record()')]
 
 
 def record():
-    eps1 = math.log(state['lz0'] / O.cell.hSize[2, 2])
+    eps1 = math.log(state['lx0'] / O.cell.hSize[0, 0])
     if eps1 >= state['next']:
         sx, sy, sz = stresses()
-        state['rows'].append((eps1, (sz - 0.5 * (sx + sy)) / 1e3, (sx + sy + sz) / 3e3,
-                              -math.log(O.cell.volume / state['v0']), 0.5 * (sx + sy) / 1e3))
+        state['rows'].append((eps1, (sx - 0.5 * (sy + sz)) / 1e3, (sx + sy + sz) / 3e3,
+                              -math.log(O.cell.volume / state['v0']), 0.5 * (sy + sz) / 1e3))
         state['next'] += 0.001
     if eps1 >= args.eps1:
         O.pause()
