@@ -81,6 +81,29 @@ json scatter_of(const std::vector<json>& seed_errors) {
     return s;
 }
 
+/// A rung's errors over the samples it ran on (its own seed's and each paired seed's, each
+/// against the reference run on the same sample): per metric, the RMS over them.
+json rms_over_samples(const std::vector<const json*>& per_sample) {
+    json out = json::object();
+    for (const std::string& m : metric_names) {
+        double sum = 0;
+        int n = 0;
+        for (const json* e : per_sample)
+            if (e->contains(m) && (*e)[m].is_number()) {
+                sum += (*e)[m].get<double>() * (*e)[m].get<double>();
+                ++n;
+            }
+        if (n) out[m] = std::sqrt(sum / n);
+    }
+    return out;
+}
+
+/// The seed of the sample a planned test ran on (its generation job's).
+json sample_seed(const jobs::CampaignPlan& plan, std::size_t i) {
+    const auto& of = plan.jobs[i].sample_of;
+    return of ? plan.jobs[*of].spec.value("seed", json()) : json();
+}
+
 bool below(const json& errors, const json& scatter) {
     for (const std::string& m : metric_names) {
         if (!errors.contains(m) || !errors[m].is_number()) continue;
@@ -105,7 +128,10 @@ json metric_descriptions() {
             {"q_rms", "RMS of the q curve's error over the common range / reference peak q"},
             {"second_rms", "RMS of the eps_v (or p') curve's error / its largest magnitude"},
             {"scatter", "RMS over the other seeds of their errors against the reference "
-                        "seed, at the reference setting"}};
+                        "seed, at the reference setting"},
+            {"errors_over_samples",
+             "with paired_seeds: per metric, the RMS of a rung's errors over its samples, each "
+             "against the reference run on the same sample; the rung is judged on these"}};
 }
 
 /// Per setting, the cheapest rung such that it and every costlier one are below the scatter
@@ -134,11 +160,13 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
     for (std::size_t t = 0; t < tests_spec.size(); ++t) {
         std::vector<std::size_t> members;
         std::optional<std::size_t> ref;
+        std::map<std::string, std::size_t> ref_of_seed; // a paired seed -> its reference run
         for (std::size_t i = 0; i < plan.jobs.size(); ++i) {
             const json& tags = plan.jobs[i].tags;
             if (tags.value("test_index", json()) != json(t)) continue;
             members.push_back(i);
             if (tags["factor"] == "reference") ref = i;
+            if (tags["factor"] == "seed") ref_of_seed[tags["value"].dump()] = i;
         }
         const std::string label = plan.jobs[members.front()].tags["test"];
         const bool drained = drained_kind(plan.jobs[members.front()].spec);
@@ -151,10 +179,23 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
         const double ref_wall = runs[*ref].wall_s;
         std::vector<json> seed_errors;
         std::map<std::size_t, json> errors;
+        // rung (factor and value) -> its runs with errors, its own seed's first
+        std::map<std::string, std::vector<std::size_t>> samples_of;
+        auto rung_key = [&](std::size_t i) {
+            return plan.jobs[i].tags["factor"].dump() + plan.jobs[i].tags["value"].dump();
+        };
         for (std::size_t i : members) {
             if (!curves[i]) continue;
-            errors[i] = errors_of(*curves[i], *curves[*ref], drained);
-            if (plan.jobs[i].tags["factor"] == "seed") seed_errors.push_back(errors[i]);
+            const json& tags = plan.jobs[i].tags;
+            std::size_t against = *ref;
+            if (tags.contains("paired_seed")) {
+                const auto r = ref_of_seed.find(tags["paired_seed"].dump());
+                if (r == ref_of_seed.end() || !curves[r->second]) continue;
+                against = r->second;
+            }
+            errors[i] = errors_of(*curves[i], *curves[against], drained);
+            if (tags["factor"] == "seed") seed_errors.push_back(errors[i]);
+            samples_of[rung_key(i)].push_back(i);
         }
         const json scatter = scatter_of(seed_errors);
         json rows = json::array();
@@ -163,10 +204,12 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
         for (std::size_t i : members) {
             const json& tags = plan.jobs[i].tags;
             const std::string factor = tags["factor"];
+            const bool paired_run = tags.contains("paired_seed");
             json row = {{"job_id", runs[i].job_id},
                         {"factor", factor},
                         {"value", tags["value"]},
                         {"state", runs[i].state}};
+            if (paired_run) row["paired_seed"] = tags["paired_seed"];
             if (errors.count(i)) {
                 const json& e = errors[i];
                 row["wall_s"] = runs[i].wall_s;
@@ -180,18 +223,35 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
                 }
                 row["errors"] = e;
                 const bool varied = factor != "reference" && factor != "seed";
-                const bool ok = factor == "reference" || below(e, scatter);
-                row["below_scatter"] = factor == "seed" ? json() : json(ok);
-                if (varied) {
-                    if (e["q_rms"].is_number() && e["q_rms"].get<double>() > 0)
+                // A rung run on paired seeds is judged on its RMS error over those samples.
+                const json* judged = &e;
+                json over_samples;
+                if (varied && !paired_run && samples_of[rung_key(i)].size() > 1) {
+                    std::vector<const json*> per_sample;
+                    json seeds = json::array();
+                    for (std::size_t k : samples_of[rung_key(i)]) {
+                        per_sample.push_back(&errors[k]);
+                        seeds.push_back(sample_seed(plan, k));
+                    }
+                    over_samples = rms_over_samples(per_sample);
+                    row["errors_over_samples"] = over_samples;
+                    row["samples"] = seeds;
+                    judged = &over_samples;
+                }
+                const bool ok = factor == "reference" || below(*judged, scatter);
+                row["below_scatter"] = factor == "seed" || paired_run ? json() : json(ok);
+                if (varied && !paired_run) {
+                    const json& q_rms = (*judged)["q_rms"];
+                    if (q_rms.is_number() && q_rms.get<double>() > 0)
                         series[factor].push_back(
-                            json::array({runs[i].wall_s, e["q_rms"], tags["value"]}));
+                            json::array({runs[i].wall_s, q_rms, tags["value"]}));
                     rungs[factor].emplace_back(tags["value"], ok);
                 }
             }
             json trow = {label,
                          factor,
                          tags["value"],
+                         sample_seed(plan, i),
                          runs[i].state,
                          row.value("wall_s", json()),
                          row.value("particle_steps", json())};
@@ -215,7 +275,7 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
         test["recommended"] = recommended;
         tests.push_back(std::move(test));
     }
-    json columns = {"test", "factor", "value", "state", "wall_s", "particle_steps"};
+    json columns = {"test", "factor", "value", "seed", "state", "wall_s", "particle_steps"};
     for (const std::string& m : metric_names) columns.push_back(m);
     columns.push_back("below_scatter");
     return {{"table", {{"columns", columns}, {"rows", table_rows}}},

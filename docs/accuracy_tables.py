@@ -21,9 +21,14 @@ def main(path):
         drained = t["second"] == "eps_v"
         second = "eps_v" if drained else "p'"
         print(f"### {t['label']}\n")
+        samples = next((r["samples"] for r in t["runs"] if r.get("samples")), None)
         print(f"Reference: job {t.get('reference_job')}, {t.get('reference_wall_s', 0):.1f} s. "
               f"Errors in % ({second} at 5 % / 10 %: "
-              f"{'absolute, in % strain' if drained else 'relative'}).\n")
+              f"{'absolute, in % strain' if drained else 'relative'})"
+              + (f"; a setting's errors are the RMS over the samples of seeds "
+                 f"{', '.join(map(str, samples))}, each against the reference run on its own "
+                 f"sample (steps and wall time: seed {samples[0]}'s run)" if samples else "")
+              + ".\n")
         head = ["setting", "value", "steps", "wall s", "speed-up", "q_peak", f"{second}@5%",
                 f"{second}@10%", "q residual", "q RMS", f"{second} RMS", "below scatter"]
         print("| " + " | ".join(head) + " |")
@@ -32,7 +37,9 @@ def main(path):
         print("| **seed scatter** | | | | | " + " | ".join(
             pct(sc.get(m), drained and m.startswith("second_at")) for m in METRICS) + " | |")
         for r in t["runs"]:
-            e = r.get("errors", {})
+            if r.get("paired_seed") is not None:
+                continue
+            e = r.get("errors_over_samples") or r.get("errors", {})
             cells = [r["factor"], json.dumps(r["value"]) if r["value"] is not None else "",
                      f"{r['steps']:,}".replace(",", " ") if r.get("steps") else "-",
                      f"{r.get('wall_s', 0):.1f}",

@@ -56,7 +56,10 @@ json accuracy_study_spec(bool reduced) {
             {"name", reduced ? "accuracy study (reduced)" : "accuracy study"},
             {"tests", tests},
             {"ladders", ladders},
-            {"seeds", reduced ? json{2} : json{2, 3, 4}}};
+            {"seeds", reduced ? json{2} : json{2, 3, 4}},
+            // The full study runs every rung on two more samples: a loose sample's peak follows
+            // its path, and one draw of it over the scatter is not a bias of the setting.
+            {"paired_seeds", reduced ? json::array() : json{2, 3}}};
 }
 
 } // namespace vsl::jobs

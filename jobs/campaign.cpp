@@ -236,6 +236,7 @@ void plan_accuracy(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& prob
     const json seeds_schema = {
         {"type", "array"}, {"maxItems", 20}, {"items", {{"type", "integer"}, {"minimum", 0}}}};
     const json seeds = r.has("seeds") ? r.raw("seeds", seeds_schema) : json::array({2, 3});
+    const json paired = r.has("paired_seeds") ? r.raw("paired_seeds", seeds_schema) : json::array();
     if (!tests.is_array() || tests.empty() || tests.size() > 20)
         r.problem("tests", "must be a list of 1 to 20 {\"label\": ..., \"spec\": job spec}");
     if (!ladders.is_object() || ladders.empty())
@@ -250,6 +251,15 @@ void plan_accuracy(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& prob
     for (std::size_t i = 0; i < seeds.size(); ++i)
         if (!seeds[i].is_number_integer() || seeds[i].get<long long>() < 0)
             r.problem("seeds[" + std::to_string(i) + "]", "must be an integer in [0, 2^62]");
+    // A rung is also run on each paired seed and compared with that seed's reference run (a
+    // `seeds` entry): its error is then measured on several samples, not on one path.
+    if (!paired.is_array() || paired.size() > 20)
+        r.problem("paired_seeds", "must be a list of up to 20 of the `seeds`");
+    else
+        for (std::size_t i = 0; i < paired.size(); ++i)
+            if (std::find(seeds.begin(), seeds.end(), paired[i]) == seeds.end())
+                r.problem("paired_seeds[" + std::to_string(i) + "]",
+                          "must be one of `seeds` (its reference run is that seed's)");
     if (!problems.empty()) return;
 
     std::set<std::string> seen;
@@ -270,21 +280,30 @@ void plan_accuracy(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& prob
         for (auto it = ladders.begin(); it != ladders.end(); ++it)
             if (!set_path(reference, it.key(), it.value().back()))
                 problems.push_back({"ladders." + it.key(), "is not a dotted path into the spec"});
-        std::vector<std::pair<json, json>> variants = {{"reference", nullptr}};
+        struct Variant {
+            json factor, value, paired_seed;
+        };
+        std::vector<Variant> variants = {{"reference", nullptr, nullptr}};
         for (auto it = ladders.begin(); it != ladders.end(); ++it)
             for (std::size_t k = 0; k + 1 < it.value().size(); ++k)
-                variants.push_back({it.key(), it.value()[k]});
-        for (const json& seed : seeds) variants.push_back({"seed", seed});
-        for (const auto& [factor, value] : variants) {
+                variants.push_back({it.key(), it.value()[k], nullptr});
+        for (const json& seed : seeds) variants.push_back({"seed", seed, nullptr});
+        for (const json& seed : paired)
+            for (auto it = ladders.begin(); it != ladders.end(); ++it)
+                for (std::size_t k = 0; k + 1 < it.value().size(); ++k)
+                    variants.push_back({it.key(), it.value()[k], seed});
+        for (const auto& [factor, value, paired_seed] : variants) {
             json spec = reference;
             if (factor == "seed")
                 spec["sample"]["generate"]["seed"] = value;
             else if (factor != "reference")
                 set_path(spec, factor.get<std::string>(), value);
+            if (!paired_seed.is_null()) spec["sample"]["generate"]["seed"] = paired_seed;
             spec["name"] =
                 label + ": " +
                 (factor == "reference" ? std::string("reference")
-                                       : factor.get<std::string>() + " = " + value.dump());
+                                       : factor.get<std::string>() + " = " + value.dump()) +
+                (paired_seed.is_null() ? std::string() : " (seed " + paired_seed.dump() + ")");
             json gen = spec["sample"]["generate"];
             gen["kind"] = "generate";
             const std::string key = gen.dump();
@@ -302,15 +321,15 @@ void plan_accuracy(SpecReader& r, CampaignPlan& plan, std::vector<Problem>& prob
                            ? field + ".spec." + f
                            : "ladders." + factor.get<std::string>() + " (" + f + ")";
             });
-            plan.jobs.push_back(
-                {spec,
-                 generation_of[key],
-                 {{"test", label}, {"test_index", t}, {"factor", factor}, {"value", value}}});
+            json tags = {{"test", label}, {"test_index", t}, {"factor", factor}, {"value", value}};
+            if (!paired_seed.is_null()) tags["paired_seed"] = paired_seed;
+            plan.jobs.push_back({spec, generation_of[key], std::move(tags)});
         }
     }
     plan.canonical["tests"] = tests;
     plan.canonical["ladders"] = ladders;
     plan.canonical["seeds"] = seeds;
+    if (!paired.empty()) plan.canonical["paired_seeds"] = paired;
 }
 
 // ---- summaries ---------------------------------------------------------------------------

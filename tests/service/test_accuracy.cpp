@@ -109,3 +109,53 @@ TEST_CASE("vsl study accuracy runs the reduced study of the paper's setups end t
     CHECK(svg.find("drained loose") != std::string::npos);
     CHECK(svg.find("<circle") != std::string::npos);
 }
+
+TEST_CASE("a rung on paired seeds is judged on its RMS error over the samples, each against "
+          "the reference on the same sample",
+          "[service][accuracy]") {
+    json study = tiny_study();
+    study["paired_seeds"] = {2};
+    std::vector<vsl::jobs::Problem> problems;
+    const auto plan = vsl::jobs::plan_campaign(study, problems);
+    REQUIRE(problems.empty());
+    // generation (seed 1), reference, rung, generation (seed 2), seed 2, rung on seed 2
+    REQUIRE(plan.jobs.size() == 6);
+    REQUIRE(plan.jobs[5].tags["paired_seed"] == 2);
+    REQUIRE(plan.jobs[5].sample_of == plan.jobs[4].sample_of);
+    std::vector<vsl::jobs::CampaignRun> runs;
+    for (std::size_t i = 0; i < plan.jobs.size(); ++i)
+        runs.push_back({std::int64_t(i + 1), "done", json::object(), std::nullopt, 1.0});
+    auto summarise = [&](double paired_scale) {
+        std::vector<std::optional<TestCurves>> curves(6);
+        curves[1] = made_up(1.0, 0);                     // the reference, seed 1
+        curves[2] = made_up(1.02, 0);                    // the rung on seed 1: 2 %
+        curves[4] = made_up(1.05, 0.003);                // seed 2 at the reference setting: 5 %
+        curves[5] = made_up(1.05 * paired_scale, 0.003); // the rung on seed 2
+        return summarise_accuracy(plan, runs, curves)["accuracy"]["tests"][0];
+    };
+    // 2 % and 4 %: RMS 3.16 %, below the 5 % scatter
+    json test = summarise(1.04);
+    json rung = test["runs"][1];
+    CHECK(rung["errors"]["q_peak"].get<double>() == Approx(0.02));
+    CHECK(rung["errors_over_samples"]["q_peak"].get<double>() == Approx(std::sqrt(0.001)));
+    CHECK(rung["samples"] == json({1, 2}));
+    CHECK(test["runs"][3]["paired_seed"] == 2);
+    CHECK(test["runs"][3]["errors"]["q_peak"].get<double>() == Approx(0.04)); // against seed 2
+    CHECK(test["runs"][3]["below_scatter"].is_null());
+    CHECK(rung["below_scatter"] == true);
+    // 2 % and 8 %: RMS 5.8 %, over the scatter though seed 1 alone is below it
+    test = summarise(1.08);
+    rung = test["runs"][1];
+    CHECK(rung["errors_over_samples"]["q_peak"].get<double>() == Approx(std::sqrt(0.0034)));
+    CHECK(rung["below_scatter"] == false);
+    CHECK(test["recommended"]["numerics.inertial_number"] == 0.001);
+}
+
+TEST_CASE("paired seeds must be among the study's seeds", "[service][accuracy]") {
+    json study = tiny_study();
+    study["paired_seeds"] = {3};
+    std::vector<vsl::jobs::Problem> problems;
+    vsl::jobs::plan_campaign(study, problems);
+    REQUIRE(problems.size() == 1);
+    CHECK(problems[0].field == "paired_seeds[0]");
+}
