@@ -57,9 +57,10 @@ json accuracy_study_spec(bool reduced) {
             {"tests", tests},
             {"ladders", ladders},
             {"seeds", reduced ? json{2} : json{2, 3, 4}},
-            // The full study runs every rung on two more samples: a loose sample's peak follows
-            // its path, and one draw of it over the scatter is not a bias of the setting.
-            {"paired_seeds", reduced ? json::array() : json{2, 3}}};
+            // The full study runs every rung on the other seeds' samples too: a loose sample's
+            // peak and residual follow its path (on one sample every rung moved the residual q
+            // by 5 to 12 %), so one run over the scatter does not tell a bias of the setting.
+            {"paired_seeds", reduced ? json::array() : json{2, 3, 4}}};
 }
 
 } // namespace vsl::jobs
