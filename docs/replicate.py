@@ -374,9 +374,10 @@ def reading_notes(args, found, results):
     return notes
 
 
-def long_cyclic_specs(args):
-    """The smallest amplitude's job files, one per seed (csr*_seed*.json, not their summaries)."""
-    return sorted(p for p in glob.glob(os.path.join(args.long_cyclic_dir, "csr*_seed*.json"))
+def long_cyclic_specs(args, sub=""):
+    """The smallest amplitude's job files, one per seed (csr*_seed*.json, not their summaries);
+    sub="rate": the same amplitude at other loading rates, beside the page's runs."""
+    return sorted(p for p in glob.glob(os.path.join(args.long_cyclic_dir, sub, "csr*_seed*.json"))
                   if not p.endswith(".summary.json"))
 
 
@@ -387,7 +388,7 @@ def summary_path(spec_path):
 def store_long_cyclic(args, db):
     """The smallest amplitude's jobs found in the database they ran in (by name), as the page
     reads them: a summary file beside each job file."""
-    for path in long_cyclic_specs(args):
+    for path in long_cyclic_specs(args) + long_cyclic_specs(args, "rate"):
         with open(path) as f:
             spec = json.load(f)
         job = finished_job_named(db, spec["name"])
@@ -467,6 +468,22 @@ def liquefaction_curve(args):
                                     "{:,}".format(s["steps"]).replace(",", " "),
                                     long_run["wall_s"] / 60))
         results.append((long_run["seed"], result, bool(s.get("liquefied"))))
+    for path in long_cyclic_specs(args, "rate"):
+        if not os.path.exists(summary_path(path)):
+            continue
+        with open(summary_path(path)) as f:
+            run = json.load(f)
+        s = run["summary"]
+        inertial = json.load(open(path)).get("numerics", {}).get("inertial_number")
+        result = ("failed: " + run["error"] if run.get("error") else
+                  "liquefied at N = %g" % s["N_liq"] if s.get("liquefied")
+                  else "no liquefaction in %g cycles" % s.get("cycles_run"))
+        sec.append("- The same on seed %d's sample at inertial number %g (`vsl run %s`; the runs "
+                   "above are at the tests' %g): %s; lowest p'/p0 %.3f; %s steps, %.0f min of wall "
+                   "time on one thread (beside other jobs)." % (
+                       run["seed"], inertial, run["spec_file"], args.inertial_number, result,
+                       s["p_min_kPa"] / s["p0_kPa"], "{:,}".format(s["steps"]).replace(",", " "),
+                       run["wall_s"] / 60))
     if long_runs:
         sec.append("")
         rows.append("| q_cyc/(2 p0) = %g | no liquefaction in 10 000 cycles | %s | %s |" % (
