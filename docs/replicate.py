@@ -367,6 +367,11 @@ def reading_notes(args, found, results):
         "[protocol.md](protocol.md) measures each (at 2000 spheres the paper's N_liq lies "
         "between the kept bond of Eqs. 10-12, this page's protocol, and the bond lost at the "
         "first slip).")
+    notes.append(
+        "- The cyclic tests run at the tests' inertial number (%g), and a cycle's damage "
+        "depends on the rate, most at small amplitudes: [protocol.md](protocol.md)'s "
+        "loading-rate section measures N_liq, the slope and the smallest amplitude at slower "
+        "rates." % args.inertial_number)
     if not os.path.exists(args.liquefaction):
         notes.append(
             "- The slope of the liquefaction curve over amplitudes and draws is a campaign "
