@@ -93,14 +93,15 @@ inline json small_spec() {
 }
 
 /// A drained test checkpointing every 0.05 s; with the defaults it is the demo's test (about
-/// 3 s on one core).
-inline json checkpointed_spec(double axial_strain_max = 0.05, int spheres = 500) {
+/// 3 s on one core). A test that must catch it running loads it slower (inertial_number).
+inline json checkpointed_spec(double axial_strain_max = 0.05, int spheres = 500,
+                              double inertial_number = 0.005) {
     json j = json::parse(R"({"kind":"drained","sample":{"generate":{"seed":1,
         "target_porosity":0.38,"p0_kPa":300,"numerics":{"inertial_number":0.01,
-        "density_scale":100}}},"numerics":{"inertial_number":0.005,"records":60,
-        "checkpoint_every_s":0.05}})");
+        "density_scale":100}}},"numerics":{"records":60,"checkpoint_every_s":0.05}})");
     j["axial_strain_max"] = axial_strain_max;
     j["sample"]["generate"]["spheres"] = spheres;
+    j["numerics"]["inertial_number"] = inertial_number;
     return j;
 }
 

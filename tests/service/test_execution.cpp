@@ -88,8 +88,11 @@ TEST_CASE("a running job's series grow in the store; its result replaces them",
           "[service][execution]") {
     TempDir dir;
     Store store(dir.file("t.db"));
-    const auto plain = queue(store, checkpointed_spec(0.1));
-    const auto watched = queue(store, checkpointed_spec(0.1));
+    // I = 5e-4, so that the test stage outlasts the runner's 200 ms pacing of the series: at
+    // 0.005 it ended within it on an idle machine once the steps got faster (2026-12-22)
+    const json spec = checkpointed_spec(0.1, 500, 0.0005);
+    const auto plain = queue(store, spec);
+    const auto watched = queue(store, spec);
     ExecuteOptions quiet;
     quiet.series_interval = std::chrono::hours(1);
     REQUIRE(execute_job(store, claim(store), quiet).outcome == Outcome::done);

@@ -238,9 +238,7 @@ TEST_CASE("a running task writes its series so far to its folder", "[service][sl
     std::vector<Problem> problems;
     // The runner hands the series on at most every 200 ms of wall time: the test stage must
     // outlast that (about 0.8 s here; at I = 0.005 and 300 spheres it took under 0.2 s).
-    json j = checkpointed_spec(0.1, 1000);
-    j["numerics"]["inertial_number"] = 0.0005;
-    const auto spec = vsl::jobs::parse_spec(j, problems);
+    const auto spec = vsl::jobs::parse_spec(checkpointed_spec(0.1, 1000, 0.0005), problems);
     write_file_atomic(f.spec(), vsl::jobs::canonical_spec(spec).dump());
     TaskOptions o;
     o.series_interval = 0ms;

@@ -63,10 +63,9 @@ TEST_CASE("kill -9 of a Slurm task: it resumes from its checkpoint with its resu
           "[slurm]") {
     SlurmService service;
     Client c = service.client();
-    // long enough to be caught running: at the default loading rate the job ended within 2.5 s
-    // (faster steps since 2026-12-22), before the service saw it running past 0.2
-    json spec = checkpointed_spec(0.12, 1500);
-    spec["numerics"]["inertial_number"] = 0.0005;
+    // long enough to be caught running: at I = 0.005 the job ended within 2.5 s (faster steps
+    // since 2026-12-22), before the service saw it running past 0.2
+    const json spec = checkpointed_spec(0.12, 1500, 0.0005);
     const auto id = service.submit(spec, "slurm");
     const JobFolder folder = service.folder(id);
     wait_running_with_checkpoint(c, folder, id);
@@ -90,10 +89,10 @@ TEST_CASE("scancel --signal=KILL and a requeue: the task resumes with its result
           "[slurm]") {
     SlurmService service(1, 20s); // the requeue comes well within the settle time
     Client c = service.client();
-    // 1500 spheres: the 500-sphere job ended within two seconds with the network's time step,
-    // before the service saw it running past 20 % with a checkpoint.
-    json spec = checkpointed_spec(0.12, 1500);
-    spec["numerics"]["inertial_number"] = 0.0005; // as above: long enough to be caught running
+    // 1500 spheres at I = 5e-4: the 500-sphere job ended within two seconds with the network's
+    // time step, before the service saw it running past 20 % with a checkpoint, and the
+    // 1500-sphere one at I = 0.005 within 2.5 s since 2026-12-22.
+    const json spec = checkpointed_spec(0.12, 1500, 0.0005);
     const auto id = service.submit(spec, "slurm");
     const JobFolder folder = service.folder(id);
     wait_running_with_checkpoint(c, folder, id);
