@@ -406,6 +406,33 @@ def store_long_cyclic(args, db):
                        "error": job_error(db, job), "summary": summary(db, job)}, f, indent=1)
 
 
+def read_long_runs(args, sub=""):
+    """The summaries written beside the smallest amplitude's job files (store_long_cyclic),
+    each with its job file's spec under "spec"."""
+    runs = []
+    for path in long_cyclic_specs(args, sub):
+        if not os.path.exists(summary_path(path)):
+            continue
+        with open(summary_path(path)) as f:
+            run = json.load(f)
+        with open(path) as f:
+            run["spec"] = json.load(f)
+        runs.append(run)
+    return runs
+
+
+def long_run_result(run):
+    """(what a long cyclic run ended in, the page's account of it)."""
+    if run.get("error"):
+        return "failed: " + run["error"], "failed: " + run["error"]
+    s = run["summary"]
+    result = ("liquefied at N = %g" % s["N_liq"] if s.get("liquefied")
+              else "no liquefaction in %g cycles" % s.get("cycles_run"))
+    return result, "%s; lowest p'/p0 %.3f; %s steps, %.0f min of wall time on one thread" % (
+        result, s["p_min_kPa"] / s["p0_kPa"], "{:,}".format(s["steps"]).replace(",", " "),
+        run["wall_s"] / 60)
+
+
 def liquefaction_curve(args):
     """Fig. 15 and the smallest amplitude, run by their own files (a liquefaction_curve
     campaign and one long cyclic job, their reports kept beside them): (rows for the table
@@ -451,44 +478,19 @@ def liquefaction_curve(args):
     svg = os.path.join(os.path.dirname(args.liquefaction), "curve.svg")
     if os.path.exists(svg):
         sec += ["![liquefaction curve](%s)" % os.path.join(rel, "curve.svg"), ""]
-    long_runs = []
-    for path in long_cyclic_specs(args):
-        if not os.path.exists(summary_path(path)):
-            continue
-        with open(summary_path(path)) as f:
-            long_runs.append(json.load(f))
+    long_runs = read_long_runs(args)
     results = []
     for long_run in long_runs:
-        s = long_run["summary"]
-        run = "- The smallest amplitude, q_cyc/(2 p0) = %g, on seed %d's sample (`vsl run %s`): " % (
-            long_run["cyclic_stress_ratio"], long_run["seed"], long_run["spec_file"])
-        if long_run.get("error"):
-            result = "failed: " + long_run["error"]
-            sec.append(run + result + ".")
-        else:
-            result = ("liquefied at N = %g" % s["N_liq"] if s.get("liquefied")
-                      else "no liquefaction in %g cycles" % s.get("cycles_run"))
-            sec.append(run + "%s; lowest p'/p0 %.3f; %s steps, %.0f min of wall time on one "
-                       "thread." % (result, s["p_min_kPa"] / s["p0_kPa"],
-                                    "{:,}".format(s["steps"]).replace(",", " "),
-                                    long_run["wall_s"] / 60))
-        results.append((long_run["seed"], result, bool(s.get("liquefied"))))
-    for path in long_cyclic_specs(args, "rate"):
-        if not os.path.exists(summary_path(path)):
-            continue
-        with open(summary_path(path)) as f:
-            run = json.load(f)
-        s = run["summary"]
-        inertial = json.load(open(path)).get("numerics", {}).get("inertial_number")
-        result = ("failed: " + run["error"] if run.get("error") else
-                  "liquefied at N = %g" % s["N_liq"] if s.get("liquefied")
-                  else "no liquefaction in %g cycles" % s.get("cycles_run"))
+        result, text = long_run_result(long_run)
+        sec.append("- The smallest amplitude, q_cyc/(2 p0) = %g, on seed %d's sample (`vsl run %s`): "
+                   "%s." % (long_run["cyclic_stress_ratio"], long_run["seed"],
+                            long_run["spec_file"], text))
+        results.append((long_run["seed"], result, bool(long_run["summary"].get("liquefied"))))
+    for run in read_long_runs(args, "rate"):
         sec.append("- The same on seed %d's sample at inertial number %g (`vsl run %s`; the runs "
-                   "above are at the tests' %g): %s; lowest p'/p0 %.3f; %s steps, %.0f min of wall "
-                   "time on one thread (beside other jobs)." % (
-                       run["seed"], inertial, run["spec_file"], args.inertial_number, result,
-                       s["p_min_kPa"] / s["p0_kPa"], "{:,}".format(s["steps"]).replace(",", " "),
-                       run["wall_s"] / 60))
+                   "above are at the tests' %g): %s." % (
+                       run["seed"], run["spec"].get("numerics", {}).get("inertial_number"),
+                       run["spec_file"], args.inertial_number, long_run_result(run)[1]))
     if long_runs:
         sec.append("")
         rows.append("| q_cyc/(2 p0) = %g | no liquefaction in 10 000 cycles | %s | %s |" % (

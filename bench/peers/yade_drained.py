@@ -12,8 +12,9 @@ until the stress is within 1 % and the unbalanced force below 0.01); then the x 
 compressed at a constant true strain rate while y and z are held at p0 (stressMask 0b110), to
 eps1 = ln(Lx0 / Lx) = E. The x axis because vsl's element tests load along x: a packing of a
 few thousand spheres is not isotropic, and vsl gives q_peak 1747 kPa on dense2k along x but
-1880 kPa along z (YADE 1896 kPa along z), so the two codes must load the same axis. dt: 0.5 * PWaveTimeStep() (the usual choice), or
-GlobalStiffnessTimeStepper (timeStepUpdateInterval 100, defaultDt the same).
+1880 kPa along z (YADE 1896 kPa along z), so the two codes must load the same axis.
+dt: 0.5 * PWaveTimeStep() (the usual choice), or GlobalStiffnessTimeStepper
+(timeStepUpdateInterval 100, defaultDt the same).
 Writes OUT.csv: eps1, q_kPa, p_kPa, eps_v, s3_kPa (the lateral stress) every 0.1 % of eps1; last line of stdout:
 RESULT code=yade ... steps=... seconds=... q_peak_kPa=...
 """
