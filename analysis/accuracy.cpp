@@ -14,11 +14,22 @@ namespace {
 using nlohmann::json;
 
 // The metrics of issue 7, in table order. "second" is eps_v (drained) or p' (otherwise).
-const std::vector<std::string> metric_names = {"q_peak",     "second_at_5pct", "second_at_10pct",
-                                               "q_residual", "q_rms",          "second_rms"};
+const std::vector<std::string> curve_metrics = {"q_peak",     "second_at_5pct", "second_at_10pct",
+                                                "q_residual", "q_rms",          "second_rms"};
+// A cyclic test's answer is its N_liq, which spans decades: its error is log10(N / N_ref).
+const std::vector<std::string> cyclic_metrics = {"n_liq_log10"};
 
-bool drained_kind(const json& spec) {
-    return spec.value("kind", "") == "drained";
+/// What a test's runs are compared by: their curves against axial strain, or their N_liq.
+enum class Reading { drained, undrained, cyclic };
+
+Reading reading_of(const json& spec) {
+    const std::string kind = spec.value("kind", "");
+    return kind == "drained" ? Reading::drained
+                             : (kind == "cyclic_undrained" ? Reading::cyclic : Reading::undrained);
+}
+
+const std::vector<std::string>& metrics_of(Reading r) {
+    return r == Reading::cyclic ? cyclic_metrics : curve_metrics;
 }
 
 const std::vector<double>& second_of(const TestCurves& c, bool drained) {
@@ -65,17 +76,42 @@ json errors_of(const TestCurves& run, const TestCurves& ref, bool drained) {
     return e;
 }
 
-/// The typical difference between two seeds: RMS over the other seeds of their errors.
-json scatter_of(const std::vector<json>& seed_errors) {
+/// A cyclic run's N_liq against the reference's. A run that did not liquefy within its cap has
+/// only a bound: N > cycles run, so its error is at least log10(cycles_run / N_ref); it is
+/// "censored" and can never be shown below the scatter. A reference that did not liquefy
+/// leaves nothing to compare with.
+json n_liq_errors_of(const json& run, const json& ref) {
+    json e = json::object();
+    if (!ref.value("liquefied", false) || !ref["N_liq"].is_number()) {
+        e["n_liq_problem"] = "the reference run did not liquefy within its cycles";
+        return e;
+    }
+    const double n_ref = ref["N_liq"];
+    e["n_liq_reference"] = n_ref;
+    if (run.value("liquefied", false) && run["N_liq"].is_number()) {
+        e["n_liq"] = run["N_liq"];
+        e["n_liq_log10"] = std::log10(run["N_liq"].get<double>() / n_ref);
+    } else {
+        e["censored"] = true;
+        e["n_liq_at_least_log10"] = std::log10(run.value("cycles_run", 0.0) / n_ref);
+    }
+    return e;
+}
+
+/// The typical difference between two seeds: RMS over the other seeds of their errors (a seed
+/// that did not liquefy counts with its bound, which can only make the scatter smaller).
+json scatter_of(const std::vector<json>& seed_errors, const std::vector<std::string>& metrics) {
     json s = json::object();
-    for (const std::string& m : metric_names) {
+    for (const std::string& m : metrics) {
         double sum = 0;
         int n = 0;
-        for (const json& e : seed_errors)
-            if (e.contains(m) && e[m].is_number()) {
-                sum += e[m].get<double>() * e[m].get<double>();
+        for (const json& e : seed_errors) {
+            const std::string key = e.contains("censored") ? "n_liq_at_least_log10" : m;
+            if (e.contains(key) && e[key].is_number()) {
+                sum += e[key].get<double>() * e[key].get<double>();
                 ++n;
             }
+        }
         s[m] = n ? json(std::sqrt(sum / n)) : json(nullptr);
     }
     return s;
@@ -83,9 +119,12 @@ json scatter_of(const std::vector<json>& seed_errors) {
 
 /// A rung's errors over the samples it ran on (its own seed's and each paired seed's, each
 /// against the reference run on the same sample): per metric, the RMS over them.
-json rms_over_samples(const std::vector<const json*>& per_sample) {
+json rms_over_samples(const std::vector<const json*>& per_sample,
+                      const std::vector<std::string>& metrics) {
     json out = json::object();
-    for (const std::string& m : metric_names) {
+    for (const json* e : per_sample)
+        if (e->contains("censored")) out["censored"] = true;
+    for (const std::string& m : metrics) {
         double sum = 0;
         int n = 0;
         for (const json* e : per_sample)
@@ -104,8 +143,16 @@ json sample_seed(const jobs::CampaignPlan& plan, std::size_t i) {
     return of ? plan.jobs[*of].spec.value("seed", json()) : json();
 }
 
-bool below(const json& errors, const json& scatter) {
-    for (const std::string& m : metric_names) {
+/// The table's error columns: the curve metrics, then the cyclic one.
+std::vector<std::string> all_metrics() {
+    std::vector<std::string> all = curve_metrics;
+    all.insert(all.end(), cyclic_metrics.begin(), cyclic_metrics.end());
+    return all;
+}
+
+bool below(const json& errors, const json& scatter, const std::vector<std::string>& metrics) {
+    if (errors.contains("censored") || errors.contains("n_liq_problem")) return false;
+    for (const std::string& m : metrics) {
         if (!errors.contains(m) || !errors[m].is_number()) continue;
         if (!scatter[m].is_number()) return false;
         if (std::abs(errors[m].get<double>()) > scatter[m].get<double>()) return false;
@@ -129,6 +176,9 @@ json metric_descriptions() {
             {"second_rms", "RMS of the eps_v (or p') curve's error / its largest magnitude"},
             {"scatter", "RMS over the other seeds of their errors against the reference "
                         "seed, at the reference setting"},
+            {"n_liq_log10", "cyclic tests: log10 of N_liq over the reference's (a run that "
+                            "did not liquefy within its cap is censored: never below the "
+                            "scatter)"},
             {"errors_over_samples",
              "with paired_seeds: per metric, the RMS of a rung's errors over its samples, each "
              "against the reference run on the same sample; the rung is judged on these"}};
@@ -169,9 +219,21 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
             if (tags["factor"] == "seed") ref_of_seed[tags["value"].dump()] = i;
         }
         const std::string label = plan.jobs[members.front()].tags["test"];
-        const bool drained = drained_kind(plan.jobs[members.front()].spec);
-        json test = {{"label", label}, {"second", drained ? "eps_v" : "p_kPa"}};
-        if (!ref || !curves[*ref]) {
+        const Reading reading = reading_of(plan.jobs[members.front()].spec);
+        const bool drained = reading == Reading::drained;
+        const auto& metrics = metrics_of(reading);
+        // The error the plot shows against wall time.
+        const std::string plotted = reading == Reading::cyclic ? "n_liq_log10" : "q_rms";
+        json test = {
+            {"label", label},
+            {"second", reading == Reading::cyclic ? "N_liq" : (drained ? "eps_v" : "p_kPa")}};
+        // A cyclic test is compared by its summary's N_liq, a monotonic one by its curves.
+        auto finished = [&](std::size_t i) {
+            return reading == Reading::cyclic
+                       ? runs[i].state == "done" && runs[i].summary.is_object()
+                       : curves[i].has_value();
+        };
+        if (!ref || !finished(*ref)) {
             test["note"] = "the reference run has not finished: no errors yet";
             tests.push_back(test);
             continue;
@@ -185,21 +247,23 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
             return plan.jobs[i].tags["factor"].dump() + plan.jobs[i].tags["value"].dump();
         };
         for (std::size_t i : members) {
-            if (!curves[i]) continue;
+            if (!finished(i)) continue;
             const json& tags = plan.jobs[i].tags;
             std::size_t against = *ref;
             if (tags.contains("paired_seed")) {
                 const auto r = ref_of_seed.find(tags["paired_seed"].dump());
-                if (r == ref_of_seed.end() || !curves[r->second]) continue;
+                if (r == ref_of_seed.end() || !finished(r->second)) continue;
                 against = r->second;
             }
-            errors[i] = errors_of(*curves[i], *curves[against], drained);
+            errors[i] = reading == Reading::cyclic
+                            ? n_liq_errors_of(runs[i].summary, runs[against].summary)
+                            : errors_of(*curves[i], *curves[against], drained);
             if (tags["factor"] == "seed") seed_errors.push_back(errors[i]);
             samples_of[rung_key(i)].push_back(i);
         }
-        const json scatter = scatter_of(seed_errors);
+        const json scatter = scatter_of(seed_errors, metrics);
         json rows = json::array();
-        std::map<std::string, json> series; // factor -> [[wall_s, q_rms], ...]
+        std::map<std::string, json> series; // factor -> [[wall_s, |plotted error|], ...]
         std::map<std::string, std::vector<std::pair<json, bool>>> rungs; // factor -> (value, ok)
         for (std::size_t i : members) {
             const json& tags = plan.jobs[i].tags;
@@ -233,18 +297,18 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
                         per_sample.push_back(&errors[k]);
                         seeds.push_back(sample_seed(plan, k));
                     }
-                    over_samples = rms_over_samples(per_sample);
+                    over_samples = rms_over_samples(per_sample, metrics);
                     row["errors_over_samples"] = over_samples;
                     row["samples"] = seeds;
                     judged = &over_samples;
                 }
-                const bool ok = factor == "reference" || below(*judged, scatter);
+                const bool ok = factor == "reference" || below(*judged, scatter, metrics);
                 row["below_scatter"] = factor == "seed" || paired_run ? json() : json(ok);
                 if (varied && !paired_run) {
-                    const json& q_rms = (*judged)["q_rms"];
-                    if (q_rms.is_number() && q_rms.get<double>() > 0)
-                        series[factor].push_back(
-                            json::array({runs[i].wall_s, q_rms, tags["value"]}));
+                    const json err = judged->value(plotted, json());
+                    if (err.is_number() && err.get<double>() != 0)
+                        series[factor].push_back(json::array(
+                            {runs[i].wall_s, std::abs(err.get<double>()), tags["value"]}));
                     rungs[factor].emplace_back(tags["value"], ok);
                 }
             }
@@ -255,7 +319,7 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
                          runs[i].state,
                          row.value("wall_s", json()),
                          row.value("particle_steps", json())};
-            for (const std::string& m : metric_names)
+            for (const std::string& m : all_metrics())
                 trow.push_back(errors.count(i) ? cell(errors[i], m) : json());
             trow.push_back(row.value("below_scatter", json()));
             table_rows.push_back(trow);
@@ -263,10 +327,12 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
         }
         const json recommended = cheapest_below_scatter(rungs, plan.canonical["ladders"]);
         for (auto& [factor, points] : series)
-            plot_series.push_back({{"test", label}, {"label", factor}, {"points", points}});
+            plot_series.push_back(
+                {{"test", label}, {"label", factor}, {"metric", plotted}, {"points", points}});
         plot_series.push_back({{"test", label},
                                {"label", "seed scatter"},
-                               {"level", scatter["q_rms"]},
+                               {"metric", plotted},
+                               {"level", scatter[plotted]},
                                {"reference_wall_s", ref_wall}});
         test["reference_job"] = runs[*ref].job_id;
         test["reference_wall_s"] = ref_wall;
@@ -276,7 +342,7 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
         tests.push_back(std::move(test));
     }
     json columns = {"test", "factor", "value", "seed", "state", "wall_s", "particle_steps"};
-    for (const std::string& m : metric_names) columns.push_back(m);
+    for (const std::string& m : all_metrics()) columns.push_back(m);
     columns.push_back("below_scatter");
     return {{"table", {{"columns", columns}, {"rows", table_rows}}},
             {"accuracy",
@@ -285,6 +351,7 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
               {"plot",
                {{"x", "wall time of the test, s"},
                 {"y", "q curve RMS error / reference peak q"},
+                {"y_cyclic", "|log10 N_liq / reference N_liq|"},
                 {"log_x", true},
                 {"log_y", true},
                 {"series", plot_series}}}}}};

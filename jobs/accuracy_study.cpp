@@ -63,4 +63,24 @@ json accuracy_study_spec(bool reduced) {
             {"paired_seeds", reduced ? json::array() : json{2, 3, 4}}};
 }
 
+json cyclic_accuracy_study_spec(bool reduced) {
+    // n_t 0.4465 gives Table 1's loose n0 = 0.444 (docs/protocol.md, sample_target); the test
+    // runs from p0 = 300 kPa at Fig. 13's amplitude, the generation as Fig. 15's campaigns
+    // (docs/campaigns/liquefaction_n0_10000.json), so seed k's sample is theirs.
+    json test = paper_test("cyclic_undrained", 0.4465, 3000, 300, reduced ? 300 : 10000, 0.05);
+    test.erase("axial_strain_max");
+    test["cyclic_stress_ratio"] = reduced ? 0.15 : 0.1;
+    test["max_cycles"] = reduced ? 100 : 400;
+    // Cheap to costly. The reference, 3e-4, is where N_liq stops moving with the rate at 2000
+    // spheres (within 15 % of 1e-4 on three draws, docs/protocol.md).
+    json ladders = reduced ? json{{"numerics.inertial_number", {0.01, 0.003}}}
+                           : json{{"numerics.inertial_number", {0.01, 0.003, 0.001, 0.0003}}};
+    return {{"kind", "accuracy_study"},
+            {"name", reduced ? "cyclic accuracy study (reduced)" : "cyclic accuracy study"},
+            {"tests", json::array({{{"label", "cyclic undrained loose"}, {"spec", test}}})},
+            {"ladders", ladders},
+            {"seeds", reduced ? json{2} : json{2, 3, 4}},
+            {"paired_seeds", reduced ? json{2} : json{2, 3, 4}}};
+}
+
 } // namespace vsl::jobs

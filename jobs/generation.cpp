@@ -5,6 +5,7 @@
 #include "engine/measure.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace vsl::jobs {
 
@@ -225,8 +226,16 @@ void advance_generation(JobContext& c) {
     }
 }
 
+double equilibrium_progress(double stress_off, double unbalanced, const Equilibrium& eq) {
+    auto closeness = [](double off, double tol) {
+        return off <= tol ? 1.0 : std::clamp(std::log(off) / std::log(tol), 0.0, 1.0);
+    };
+    return std::min(closeness(stress_off, eq.stress_tolerance),
+                    closeness(unbalanced, eq.unbalanced));
+}
+
 double generation_progress(const JobContext& c) {
-    // Step 1 is measured by the porosity, step 2 by its time; step 3's end is not known ahead.
+    // Step 1 is measured by the porosity, step 2 by its time, step 3 by how near equilibrium.
     const GenerationVars& v = c.st.vars.generation;
     switch (c.st.phase) {
     case gen_cloud:
@@ -237,8 +246,17 @@ double generation_progress(const JobContext& c) {
     }
     case gen_adhesion_reduction:
         return 0.6 + 0.2 * std::clamp((c.st.scene->time - v.t2_start) / v.t2_duration, 0.0, 1.0);
-    case gen_consolidation:
-        return 0.9;
+    case gen_consolidation: {
+        // Step 3 ends when every axis is within stress_tolerance of p0 and the unbalanced force
+        // ratio is below its threshold: each measured on a log scale from 1 (far off) to its
+        // tolerance, the laggard of the two. The runner never reports it backwards.
+        const Scene& s = *c.st.scene;
+        double stress_off = 0;
+        for (int a = 0; a < 3; ++a)
+            stress_off = std::max(stress_off, std::abs(s.stress()(a, a) - v.p_target) / v.p_target);
+        return 0.8 + 0.2 * equilibrium_progress(stress_off, unbalanced_force_ratio(s),
+                                                c.generation().equilibrium);
+    }
     default:
         return 1;
     }

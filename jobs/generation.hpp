@@ -20,4 +20,8 @@ void start_consolidation_to_p0(JobContext& c, const GenerationSpec& g);
 /// 0..1 through the generation, from the phase and its progress.
 double generation_progress(const JobContext& c);
 
+/// 0..1 toward step 3's equilibrium: the worst axis's |sigma - p0| / p0 and the unbalanced
+/// force ratio, each on a log scale from 1 to its tolerance in `eq`; the laggard of the two.
+double equilibrium_progress(double stress_off, double unbalanced, const Equilibrium& eq);
+
 } // namespace vsl::jobs

@@ -27,10 +27,11 @@ usage:
   vsl study stability [--full] [--no-steps] [--steps N] [--json FILE]
                                        stiff/extreme cases: each runs with a closed energy
                                        balance or stops with a named cause (reduced by default)
-  vsl study accuracy [--full] [--db PATH] [--workers K] [--json FILE] [--svg FILE]
+  vsl study accuracy [--full] [--cyclic] [--db PATH] [--workers K] [--json FILE] [--svg FILE]
                                        error against wall time of cheaper settings, against
                                        the seed scatter (reduced by default; stored as a
-                                       campaign, served by `vsl serve`)
+                                       campaign, served by `vsl serve`); --cyclic: the cyclic
+                                       test's N_liq down the loading rate's ladder
   vsl study protocol [--full] [--cyclic] [--db PATH] [--workers K] [--json FILE] [--md FILE]
                                        the preparation's open choices, one at a time, for the
                                        dense and loose recipes over several draws: n0,

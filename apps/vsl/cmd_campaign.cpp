@@ -94,7 +94,12 @@ std::vector<SvgChart> accuracy_charts(const json& view) {
     for (const json& s : plot["series"]) {
         const std::string test = s["test"];
         if (charts.empty() || charts.back().title != test)
-            charts.push_back({test, plot["x"], plot["y"], true, true, {}});
+            charts.push_back({test,
+                              plot["x"],
+                              s.value("metric", "") == "n_liq_log10" ? plot["y_cyclic"] : plot["y"],
+                              true,
+                              true,
+                              {}});
         SvgSeries series{s["label"], {}, 0};
         if (s.contains("points"))
             for (const json& p : s["points"])
@@ -284,7 +289,10 @@ std::string protocol_markdown(const json& summary) {
 
 int cmd_study_accuracy(const Args& a) {
     const json view =
-        run_builtin_study(a, jobs::accuracy_study_spec(!a.has("full")), "accuracy study");
+        run_builtin_study(a,
+                          a.has("cyclic") ? jobs::cyclic_accuracy_study_spec(!a.has("full"))
+                                          : jobs::accuracy_study_spec(!a.has("full")),
+                          "accuracy study");
     if (view.is_null()) return 1;
     print_table(view["table"]);
     print_accuracy(view);

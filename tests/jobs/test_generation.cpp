@@ -1,6 +1,8 @@
 // Sample generation, section 4.1: the three steps and the Fig. 5 trends.
 #include "fixtures.hpp"
 
+#include "jobs/generation.hpp"
+
 using namespace vsl::jobs;
 using namespace vsl::jobs::test;
 
@@ -71,4 +73,16 @@ TEST_CASE("adhesion lowers z0 of a loose sample at the same porosity (Fig. 5, lo
     CHECK(std::abs(n3 - n10) < 0.01);
     CHECK(z3 < z1 - 0.1);
     CHECK(z10 < z3 - 0.3);
+}
+
+TEST_CASE("step 3's progress moves toward equilibrium on a log scale, the laggard's",
+          "[jobs][generation]") {
+    const Equilibrium eq{.unbalanced = 0.01, .stress_tolerance = 0.01};
+    CHECK(equilibrium_progress(1.0, 1.0, eq) == 0);
+    CHECK(equilibrium_progress(2.0, 0.5, eq) == 0); // further off than a whole p0
+    CHECK(equilibrium_progress(0.1, 0.1, eq) == Approx(0.5));
+    CHECK(equilibrium_progress(0.1, 0.001, eq) == Approx(0.5)); // the stress lags
+    CHECK(equilibrium_progress(0.005, 0.1, eq) == Approx(0.5)); // the unbalanced force lags
+    CHECK(equilibrium_progress(0.01, 0.01, eq) == 1);
+    CHECK(equilibrium_progress(0.001, 0.002, eq) == 1);
 }

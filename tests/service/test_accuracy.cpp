@@ -159,3 +159,105 @@ TEST_CASE("paired seeds must be among the study's seeds", "[service][accuracy]")
     REQUIRE(problems.size() == 1);
     CHECK(problems[0].field == "paired_seeds[0]");
 }
+
+namespace {
+
+/// A cyclic run's summary: liquefied at n cycles, or not within `cap` (n < 0).
+json cyclic_summary(double n, double cap = 400) {
+    return n >= 0 ? json{{"liquefied", true}, {"N_liq", n}}
+                  : json{{"liquefied", false}, {"N_liq", nullptr}, {"cycles_run", cap}};
+}
+
+json cyclic_study() {
+    return json::parse(R"({"kind":"accuracy_study","tests":[{"label":"cyclic","spec":
+        {"kind":"cyclic_undrained","cyclic_stress_ratio":0.1,"max_cycles":400,
+         "sample":{"generate":{"spheres":300,"seed":1}}}}],
+        "ladders":{"numerics.inertial_number":[0.003,0.0003]},"seeds":[2],"paired_seeds":[2]})");
+}
+
+} // namespace
+
+TEST_CASE("a cyclic test is judged by log10 of its N_liq over the reference's; a run that did "
+          "not liquefy is never below the scatter",
+          "[service][accuracy]") {
+    std::vector<vsl::jobs::Problem> problems;
+    const auto plan = vsl::jobs::plan_campaign(cyclic_study(), problems);
+    REQUIRE(problems.empty());
+    // generation (seed 1), reference, rung, generation (seed 2), seed 2, rung on seed 2
+    REQUIRE(plan.jobs.size() == 6);
+    auto summarise = [&](double paired_rung_n) {
+        const double n[6] = {0, 100, 60, 0, 50, paired_rung_n};
+        std::vector<vsl::jobs::CampaignRun> runs;
+        for (std::size_t i = 0; i < plan.jobs.size(); ++i)
+            runs.push_back({std::int64_t(i + 1), "done",
+                            i == 0 || i == 3 ? json::object() : cyclic_summary(n[i]), std::nullopt,
+                            1.0});
+        const std::vector<std::optional<TestCurves>> no_curves(6);
+        return summarise_accuracy(plan, runs, no_curves);
+    };
+    // seed 2 at the reference: N 50 against 100, a scatter of log10 2; the rung on seed 1: 60
+    // against 100, on seed 2: 40 against 50
+    json s = summarise(40);
+    json test = s["accuracy"]["tests"][0];
+    CHECK(test["second"] == "N_liq");
+    CHECK(test["scatter"]["n_liq_log10"].get<double>() == Approx(std::log10(2.0)));
+    json rung = test["runs"][1];
+    CHECK(rung["errors"]["n_liq_log10"].get<double>() == Approx(std::log10(0.6)));
+    const double rms = std::sqrt((std::pow(std::log10(0.6), 2) + std::pow(std::log10(0.8), 2)) / 2);
+    CHECK(rung["errors_over_samples"]["n_liq_log10"].get<double>() == Approx(rms));
+    CHECK(rung["below_scatter"] == true);
+    CHECK(test["recommended"]["numerics.inertial_number"] == 0.003);
+    // The table has the column, and the monotonic ones are empty for a cyclic test.
+    const json& columns = s["table"]["columns"];
+    const auto col = std::find(columns.begin(), columns.end(), "n_liq_log10") - columns.begin();
+    REQUIRE(col < std::ptrdiff_t(columns.size()));
+    CHECK(s["table"]["rows"][1][col].get<double>() == Approx(std::log10(0.6)));
+    CHECK(s["table"]["rows"][1][col - 1].is_null()); // second_rms
+    // The plot shows |log10| against wall time.
+    bool plotted = false;
+    for (const json& p : s["accuracy"]["plot"]["series"])
+        if (p["label"] == "numerics.inertial_number") {
+            CHECK(p["metric"] == "n_liq_log10");
+            CHECK(p["points"][0][1].get<double>() == Approx(rms));
+            plotted = true;
+        }
+    CHECK(plotted);
+    // The rung on seed 2 holds the 400-cycle cap: a bound, not an error; the rung fails.
+    test = summarise(-1)["accuracy"]["tests"][0];
+    rung = test["runs"][1];
+    CHECK(test["runs"][3]["errors"]["censored"] == true);
+    CHECK(test["runs"][3]["errors"]["n_liq_at_least_log10"].get<double>() ==
+          Approx(std::log10(8.0)));
+    CHECK(rung["errors_over_samples"]["censored"] == true);
+    CHECK(rung["below_scatter"] == false);
+    CHECK(test["recommended"]["numerics.inertial_number"] == 0.0003);
+}
+
+TEST_CASE("vsl study accuracy --cyclic runs the reduced cyclic study end to end",
+          "[service][accuracy][study]") {
+    TempDir dir;
+    const Run r = run_vsl(dir, "study accuracy --cyclic --workers 2 --db study.db "
+                               "--json study.json --svg study.svg");
+    INFO(r.out << r.err.substr(r.err.size() > 4000 ? r.err.size() - 4000 : 0));
+    REQUIRE(r.code == 0);
+    json view;
+    std::ifstream(dir.file("study.json")) >> view;
+    CHECK(view["state"] == "done");
+    const json& tests = view["accuracy"]["tests"];
+    REQUIRE(tests.size() == 1);
+    const json& t = tests[0];
+    CHECK(t["second"] == "N_liq");
+    REQUIRE(t["scatter"]["n_liq_log10"].is_number());
+    CHECK(t["scatter"]["n_liq_log10"].get<double>() > 0); // another sample, another N_liq
+    REQUIRE(t["runs"].size() == 4); // reference, the faster rung, seed 2, the rung on seed 2
+    for (const json& run : t["runs"]) {
+        REQUIRE(run["state"] == "done");
+        REQUIRE(run["errors"]["n_liq_log10"].is_number()); // every run liquefied
+        // A faster cycle damages the sample more: it never needs more cycles (docs/protocol.md,
+        // every draw at 2000 and 10 000 spheres).
+        if (run["factor"] == "numerics.inertial_number")
+            CHECK(run["errors"]["n_liq_log10"].get<double>() <= 0);
+    }
+    CHECK(t["runs"][1]["errors_over_samples"]["n_liq_log10"].is_number());
+    CHECK(slurp(dir.file("study.svg")).find("N_liq") != std::string::npos);
+}
