@@ -4,6 +4,7 @@
 #include "jobs/element_test.hpp"
 #include "jobs/paths/loading_path.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace vsl::jobs {
@@ -47,6 +48,10 @@ class Cyclic final : public LoadingPath {
     void chunk(ElementTest& t, const StatePoint& sp) override {
         const double du = t.vars().test.p0 - sp.sigma[2];
         follow_cycle(t, sp, du);
+        Scene& s = t.scene();
+        const CyclicVars& cv = t.vars().cyclic;
+        t.vars().test.next_chunk_steps =
+            steps_to_target(s.controller.axes[0], cv.direction * cv.q_cyc, s.time, s.dt());
         const double cycles = double(t.vars().cyclic.half_cycles) / 2;
         record(t, sp, du, cycles);
         check_end(t, sp, cycles);
@@ -55,12 +60,26 @@ class Cyclic final : public LoadingPath {
     void extremes(ElementTest&, const StatePoint&) override {}
 
   private:
+    /// Steps of the next chunk: those that bring a ramping target to `end` (at least 1, at most
+    /// a chunk), or a few while the target holds and q closes in on it.
+    static std::int64_t steps_to_target(const AxisControl& axis, double end, double time,
+                                        double dt) {
+        constexpr std::int64_t hold_steps = 5;
+        if (axis.target_rate == 0) return hold_steps;
+        const double steps = std::ceil((end - axis.target_at(time)) / (axis.target_rate * dt));
+        return static_cast<std::int64_t>(std::clamp(steps, 1.0, double(chunk_steps)));
+    }
+
     /// The target q and its reversals; a row of the cycles series at the end of each cycle.
     static void follow_cycle(ElementTest& t, const StatePoint& sp, double du) {
         Scene& s = t.scene();
         CyclicVars& cv = t.vars().cyclic;
         auto& axis = s.controller.axes[0];
-        // The target q ramps at q_rate toward +-q_cyc, then holds until q gets there.
+        // The target q ramps at q_rate toward +-q_cyc, then holds until q gets there. The
+        // target moves within a chunk, so the chunk that would carry it past q_cyc is cut to
+        // land on it, and a held target is watched every few steps: with whole chunks the
+        // target ran past q_cyc and q reversed up to a chunk late, 18 % above the amplitude
+        // asked for at I = 3e-3 (6 % at 1e-3), and N_liq followed the loading rate.
         const double dir = cv.direction, q_cyc = cv.q_cyc;
         const double target = axis.target_at(s.time);
         if (dir * target >= q_cyc)
