@@ -100,6 +100,24 @@ TEST_CASE("cyclic undrained: p' decreases cycle after cycle until liquefaction",
     CHECK(s["max_volume_change"].get<double>() < 1e-6);
 }
 
+TEST_CASE("a fast cyclic test reverses at q_cyc, not past it", "[jobs][cyclic]") {
+    // The q target ramps within a chunk: before the chunk was cut to land on q_cyc, q reached
+    // 1.5 q_cyc at I = 0.01 on 10 000 spheres (1.18 at 3e-3), and N_liq followed the rate.
+    auto spec = test_spec("cyclic_undrained", 2);
+    spec["q_cyc_kPa"] = 60;
+    spec["max_cycles"] = 4;
+    spec["numerics"]["inertial_number"] = 0.01;
+    const JobOutput o = run(spec, sample_hooks());
+    const auto& q = main_series(o).column("q_kPa");
+    REQUIRE(q.size() > 20);
+    const double q_max = *std::max_element(q.begin(), q.end() - 1); // the last: the end state
+    const double q_min = *std::min_element(q.begin(), q.end() - 1);
+    CHECK(q_max < 60 * 1.02);
+    CHECK(q_min > -60 * 1.02);
+    CHECK(q_max > 60 * 0.98); // and it gets there
+    CHECK(q_min < -60 * 0.98);
+}
+
 TEST_CASE("a cycle cap is reported as no liquefaction, not as N = cap", "[jobs][cyclic]") {
     auto spec = test_spec("cyclic_undrained", 1); // dense: no liquefaction in 2 cycles
     spec["q_cyc_kPa"] = 60;
