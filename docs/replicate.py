@@ -368,10 +368,13 @@ def reading_notes(args, found, results):
         "between the kept bond of Eqs. 10-12, this page's protocol, and the bond lost at the "
         "first slip).")
     notes.append(
-        "- The cyclic tests run at the tests' inertial number (%g), and a cycle's damage "
-        "depends on the rate, most at small amplitudes: [protocol.md](protocol.md)'s "
-        "loading-rate section measures N_liq, the slope and the smallest amplitude at slower "
-        "rates." % args.inertial_number)
+        "- The cyclic tests run at the tests' inertial number (%g). At the default 3e-3 a "
+        "10 000-sphere sample's N_liq at q_cyc/(2 p0) = 0.1 is 0.71 to 0.79 of a rate-converged "
+        "run's (I = 3e-4) on every sample of [accuracy.md](accuracy.md)'s cyclic study: below "
+        "the seed scatter, so the default, but a mean over draws is about 24 %% low; I = 1e-3 "
+        "gives 0.89 to 0.93 at 2.3x the steps. The cyclic test reverses at q_cyc since "
+        "b1fb815 (before, q ran past it by up to a 50-step chunk: 1.18 q_cyc at 3e-3)."
+        % args.inertial_number)
     if not os.path.exists(args.liquefaction):
         notes.append(
             "- The slope of the liquefaction curve over amplitudes and draws is a campaign "

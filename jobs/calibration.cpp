@@ -31,6 +31,7 @@ constexpr double penalty = 10;
 
 struct Eval {
     std::size_t stage = 0, optimiser = 0, index = 0;
+    std::size_t batch = 0; ///< the batch (one round of every live optimiser) it ran in
     std::vector<double> x;
     double objective = penalty, overall = penalty;
     json errors = json::object(); ///< term -> RMS over references
@@ -249,6 +250,7 @@ json report_of(const Setup& s, const std::vector<Eval>& evals, const std::vector
          {"objective", "overall", "q", "ev", "q_end", "q_start", "job_s", "ended_s"})
         columns.push_back(c);
     json rows = json::array(), list = json::array(), progress = json::array();
+    json batches = json::array();
     double best_stage = INFINITY, best_overall = INFINITY;
     std::size_t stage = 0;
     const Eval* best_eval = nullptr;
@@ -274,7 +276,21 @@ json report_of(const Setup& s, const std::vector<Eval>& evals, const std::vector
         row.push_back(e.job_s);
         row.push_back(e.ended_s);
         rows.push_back(row);
+        if (batches.empty() || batches.back()["batch"] != e.batch)
+            batches.push_back({{"batch", e.batch},
+                               {"stage", s.stages[e.stage].name},
+                               {"evaluations", 0},
+                               {"jobs", 0},
+                               {"job_s", 0.0},
+                               {"ended_s", 0.0}});
+        json& b = batches.back();
+        b["evaluations"] = b["evaluations"].get<int>() + 1;
+        b["jobs"] = b["jobs"].get<std::size_t>() + e.jobs.size();
+        b["job_s"] = b["job_s"].get<double>() + e.job_s;
+        b["ended_s"] = std::max(b["ended_s"].get<double>(), e.ended_s);
+        b["best_overall"] = best_overall;
         list.push_back({{"eval", e.index},
+                        {"batch", e.batch},
                         {"stage", s.stages[e.stage].name},
                         {"optimiser", e.optimiser},
                         {"state", e.state},
@@ -325,6 +341,9 @@ json report_of(const Setup& s, const std::vector<Eval>& evals, const std::vector
         {"method", "NLopt " + s.method + ", " + std::to_string(s.batch) +
                        " optimiser(s) per stage in parallel"},
         {"stages", stages},
+        // A batch is one round of the live optimisers, its jobs queued together: the search's
+        // pace in wall time (ended_s: its last evaluation's end, from the campaign's creation).
+        {"batches", batches},
         {"best",
          {{"parameters", best},
           {"eval", best_eval ? json(best_eval->index) : json(nullptr)},
@@ -348,7 +367,7 @@ AdaptiveState replay_calibration(const CampaignPlan& plan, const std::vector<Cam
     std::vector<Eval> evals;
     std::vector<double> best_x;
     for (const Parameter& p : s.params) best_x.push_back(p.start);
-    std::size_t offset = 0;
+    std::size_t offset = 0, batches_run = 0;
     bool stop = false;
     for (std::size_t si = 0; si < s.stages.size() && !stop; ++si) {
         const Stage& st = s.stages[si];
@@ -367,6 +386,7 @@ AdaptiveState replay_calibration(const CampaignPlan& plan, const std::vector<Cam
                     Eval e;
                     e.stage = si;
                     e.optimiser = k;
+                    e.batch = batches_run;
                     e.index = evals.size() + round.size();
                     e.x = full_x(best_x, st.params, *sub);
                     e.note = infeasible(s, e.x);
@@ -420,6 +440,7 @@ AdaptiveState replay_calibration(const CampaignPlan& plan, const std::vector<Cam
                 evals.push_back(e);
             }
             offset += batch.size();
+            ++batches_run;
         }
         if (stop) break;
         // The next stages keep this stage's best (section 4.2: each step fixes what it fitted).

@@ -171,6 +171,18 @@ TEST_CASE("a calibration's NLopt optimisers approach a known parameter, a batch 
     CHECK(rows.back()[2].get<double>() < 0.1 * rows[0][1].get<double>());
     CHECK(s.report["table"]["rows"].size() == rows.size());
     CHECK(c["best"]["uncertainty"]["eta_r"]["accepted_min"].get<double>() <= 0.25 + 0.025);
+    // one batch per queued round, in order, with the evaluations and jobs that ran in it
+    const json& batches = c["batches"];
+    REQUIRE(batches.size() == sizes.size());
+    std::size_t evaluations = 0;
+    for (std::size_t b = 0; b < batches.size(); ++b) {
+        CHECK(batches[b]["batch"] == b);
+        CHECK(batches[b]["jobs"] == sizes[b]);
+        evaluations += batches[b]["evaluations"].get<std::size_t>();
+        if (b > 0) CHECK(batches[b]["best_overall"] <= batches[b - 1]["best_overall"]);
+    }
+    CHECK(evaluations == c["evaluations_run"].get<std::size_t>());
+    CHECK(c["evaluations"].back()["batch"] == batches.size() - 1);
 }
 
 TEST_CASE("a staged calibration fits eta_r first, then mu_min and mu_max", "[jobs][adaptive]") {
