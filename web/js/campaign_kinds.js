@@ -34,6 +34,9 @@ const LIQUEFACTION = {
         values: {
             'sample.generate.target_porosity': 0.4465, 'sample.generate.adhesion_kPa': 3000, 'sample.generate.p0_kPa': 300,
             'amplitudes': '0.15, 0.2, 0.25, 0.3', 'seeds': '1, 2', 'max_cycles': 100, 'name': 'Fig. 15: loose Hostun RF',
+            // the tests at the default rate, as docs/campaigns/liquefaction_n0_10000.json: N_liq
+            // 0.76 of a rate-converged run's there (docs/accuracy.md), 0.4 at I = 0.01
+            'test.numerics.inertial_number': 0.003, 'test.numerics.density_scale': 1,
         },
     },
 };
