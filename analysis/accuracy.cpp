@@ -144,11 +144,11 @@ json sample_seed(const jobs::CampaignPlan& plan, std::size_t i) {
 }
 
 /// The table's error columns: the curve metrics, then the cyclic one.
-std::vector<std::string> all_metrics() {
+const std::vector<std::string> table_metrics = [] {
     std::vector<std::string> all = curve_metrics;
     all.insert(all.end(), cyclic_metrics.begin(), cyclic_metrics.end());
     return all;
-}
+}();
 
 bool below(const json& errors, const json& scatter, const std::vector<std::string>& metrics) {
     if (errors.contains("censored") || errors.contains("n_liq_problem")) return false;
@@ -319,7 +319,7 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
                          runs[i].state,
                          row.value("wall_s", json()),
                          row.value("particle_steps", json())};
-            for (const std::string& m : all_metrics())
+            for (const std::string& m : table_metrics)
                 trow.push_back(errors.count(i) ? cell(errors[i], m) : json());
             trow.push_back(row.value("below_scatter", json()));
             table_rows.push_back(trow);
@@ -342,7 +342,7 @@ json summarise_accuracy(const jobs::CampaignPlan& plan, const std::vector<jobs::
         tests.push_back(std::move(test));
     }
     json columns = {"test", "factor", "value", "seed", "state", "wall_s", "particle_steps"};
-    for (const std::string& m : all_metrics()) columns.push_back(m);
+    for (const std::string& m : table_metrics) columns.push_back(m);
     columns.push_back("below_scatter");
     return {{"table", {{"columns", columns}, {"rows", table_rows}}},
             {"accuracy",

@@ -6,21 +6,23 @@ namespace {
 
 using nlohmann::json;
 
-/// A test of Table 1's calibration on a generated sample (section 4.1 preparation).
+/// A test of Table 1's calibration on a generated sample (section 4.1 preparation); `path`: the
+/// fields of its loading path (how far, or which cycles).
 json paper_test(const std::string& kind, double n_t, double adhesion_kpa, double p0_kpa,
-                int spheres, double axial_strain) {
-    return {{"kind", kind},
-            {"sample",
-             {{"generate",
-               {{"spheres", spheres},
-                {"seed", 1},
-                {"target_porosity", n_t},
-                {"adhesion_kPa", adhesion_kpa},
-                {"p0_kPa", p0_kpa},
-                // Generation is not what is studied: it runs fast and density-scaled.
-                {"numerics", {{"inertial_number", 0.01}, {"density_scale", 100}}}}}}},
-            {"axial_strain_max", axial_strain},
-            {"numerics", {{"records", 200}}}};
+                int spheres, const json& path) {
+    json test = {{"kind", kind},
+                 {"sample",
+                  {{"generate",
+                    {{"spheres", spheres},
+                     {"seed", 1},
+                     {"target_porosity", n_t},
+                     {"adhesion_kPa", adhesion_kpa},
+                     {"p0_kPa", p0_kpa},
+                     // Generation is not what is studied: it runs fast and density-scaled.
+                     {"numerics", {{"inertial_number", 0.01}, {"density_scale", 100}}}}}}},
+                 {"numerics", {{"records", 200}}}};
+    test.update(path);
+    return test;
 }
 
 } // namespace
@@ -28,7 +30,7 @@ json paper_test(const std::string& kind, double n_t, double adhesion_kpa, double
 json accuracy_study_spec(bool reduced) {
     // The paper used 10 000 spheres; by hand here, 1000 (a 2-core machine, an hour).
     const int spheres = reduced ? 300 : 1000;
-    const double strain = reduced ? 0.1 : 0.15;
+    const json strain = {{"axial_strain_max", reduced ? 0.1 : 0.15}};
     json tests = {{{"label", "drained dense"},
                    {"spec", paper_test("drained", 0.37, 0, 300, spheres, strain)}},
                   {{"label", "drained loose"},
@@ -67,12 +69,12 @@ json cyclic_accuracy_study_spec(bool reduced) {
     // n_t 0.4465 gives Table 1's loose n0 = 0.444 (docs/protocol.md, sample_target); the test
     // runs from p0 = 300 kPa at Fig. 13's amplitude, the generation as Fig. 15's campaigns
     // (docs/campaigns/liquefaction_n0_10000.json), so seed k's sample is theirs.
-    json test = paper_test("cyclic_undrained", 0.4465, 3000, 300, reduced ? 300 : 10000, 0.05);
-    test.erase("axial_strain_max");
-    test["cyclic_stress_ratio"] = reduced ? 0.15 : 0.1;
-    test["max_cycles"] = reduced ? 100 : 400;
+    const json test = paper_test(
+        "cyclic_undrained", 0.4465, 3000, 300, reduced ? 300 : 10000,
+        {{"cyclic_stress_ratio", reduced ? 0.15 : 0.1}, {"max_cycles", reduced ? 100 : 400}});
     // Cheap to costly. The reference, 3e-4, is where N_liq stops moving with the rate at 2000
-    // spheres (within 15 % of 1e-4 on three draws, docs/protocol.md).
+    // spheres (within 15 % of 1e-4 on three draws, docs/protocol.md, measured before the cyclic
+    // servo's fix, when q overshot q_cyc by 2 % at 3e-4).
     json ladders = reduced ? json{{"numerics.inertial_number", {0.01, 0.003}}}
                            : json{{"numerics.inertial_number", {0.01, 0.003, 0.001, 0.0003}}};
     return {{"kind", "accuracy_study"},

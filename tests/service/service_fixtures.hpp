@@ -84,6 +84,17 @@ inline Run run_vsl(const TempDir& dir, const std::string& args) {
     return r;
 }
 
+/// Runs a built-in study, `vsl study ARGS --db study.db --json study.json` in `dir`, requires
+/// that it exits 0 (its output's tail in the message otherwise) and returns its view.
+inline json run_study(const TempDir& dir, const std::string& args) {
+    const Run r = run_vsl(dir, "study " + args + " --db study.db --json study.json");
+    INFO(r.out << r.err.substr(r.err.size() > 4000 ? r.err.size() - 4000 : 0));
+    REQUIRE(r.code == 0);
+    json view;
+    std::ifstream(dir.file("study.json")) >> view;
+    return view;
+}
+
 /// A drained test of about 0.7 s on one core (300 spheres to 2 % axial strain).
 inline json small_spec() {
     return json::parse(R"({"kind":"drained","sample":{"generate":{"spheres":300,"seed":1,

@@ -67,12 +67,7 @@ TEST_CASE("accuracy errors on made-up curves are the expected ones", "[service][
 TEST_CASE("vsl study accuracy runs the reduced study of the paper's setups end to end",
           "[service][accuracy][study]") {
     TempDir dir;
-    const Run r = run_vsl(dir, "study accuracy --workers 2 --db study.db --json study.json "
-                               "--svg study.svg");
-    INFO(r.out << r.err.substr(r.err.size() > 4000 ? r.err.size() - 4000 : 0));
-    REQUIRE(r.code == 0);
-    json view;
-    std::ifstream(dir.file("study.json")) >> view;
+    const json view = run_study(dir, "accuracy --workers 2 --svg study.svg");
     CHECK(view["kind"] == "accuracy_study");
     CHECK(view["state"] == "done");
     const json& tests = view["accuracy"]["tests"];
@@ -236,12 +231,7 @@ TEST_CASE("a cyclic test is judged by log10 of its N_liq over the reference's; a
 TEST_CASE("vsl study accuracy --cyclic runs the reduced cyclic study end to end",
           "[service][accuracy][study]") {
     TempDir dir;
-    const Run r = run_vsl(dir, "study accuracy --cyclic --workers 2 --db study.db "
-                               "--json study.json --svg study.svg");
-    INFO(r.out << r.err.substr(r.err.size() > 4000 ? r.err.size() - 4000 : 0));
-    REQUIRE(r.code == 0);
-    json view;
-    std::ifstream(dir.file("study.json")) >> view;
+    const json view = run_study(dir, "accuracy --cyclic --workers 2 --svg study.svg");
     CHECK(view["state"] == "done");
     const json& tests = view["accuracy"]["tests"];
     REQUIRE(tests.size() == 1);

@@ -35,12 +35,7 @@ TEST_CASE("the protocol study groups its draws by recipe and variant", "[service
 
 TEST_CASE("vsl study protocol runs the reduced study end to end", "[service][protocol][study]") {
     TempDir dir;
-    const Run r = run_vsl(dir, "study protocol --workers 2 --db study.db --json study.json "
-                               "--md study.md");
-    INFO(r.out << r.err.substr(r.err.size() > 4000 ? r.err.size() - 4000 : 0));
-    REQUIRE(r.code == 0);
-    json view;
-    std::ifstream(dir.file("study.json")) >> view;
+    const json view = run_study(dir, "protocol --workers 2 --md study.md");
     CHECK(view["kind"] == "sweep");
     CHECK(view["state"] == "done");
     const json& groups = view["protocol"]["groups"];
