@@ -81,8 +81,6 @@ struct CyclicVars {
     double da_strain = 0;              ///< double-amplitude axial strain of the last cycle
     double record_dt = 0;              ///< s between rows
     double next_record_time = 0;       ///< s after t0 of the next row
-    double strain_rate = 0;            ///< 1/s, |eps1 rate| of a strain-driven cycle
-    double q_last = 0;                 ///< Pa, q after the previous chunk (strain-driven)
 
     bool operator==(const CyclicVars&) const = default;
 };
@@ -169,8 +167,6 @@ void for_each_var(Vars& v, F&& f) {
     f("da_strain", v.cyclic.da_strain);
     f("record_dt", v.cyclic.record_dt);
     f("next_record_time", v.cyclic.next_record_time);
-    f("cyclic_strain_rate", v.cyclic.strain_rate);
-    f("cyclic_q_last", v.cyclic.q_last);
     f("turn", v.proportional.turn);
     f("i2_rate", v.circular.i2_rate);
     f("lode_rate", v.circular.lode_rate);

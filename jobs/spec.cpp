@@ -268,12 +268,6 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
             r.number("liquefaction_double_amplitude", 0, 0, 1, false, false);
         t.instability_strain = r.number("instability_strain", t.instability_strain, 0, 1, true);
         t.q_rate = read_rate(r, "q_rate_kPa_s", 1e12) * kPa;
-        t.cyclic_control = r.choice("control", "stress", {"stress", "strain"}) == "strain"
-                               ? CyclicControl::strain
-                               : CyclicControl::stress;
-        if (t.cyclic_control == CyclicControl::strain && t.q_rate > 0)
-            r.problem("q_rate_kPa_s", "applies to control \"stress\" only: with control "
-                                      "\"strain\" eps1 moves at the test's strain rate");
         break;
     case TestKind::proportional: {
         t.b = r.number("b", 0, 0, 1);
@@ -492,7 +486,6 @@ nlohmann::json canonical_spec(const JobSpec& s) {
             j["liquefaction_double_amplitude"] = t.liquefaction_double_amplitude;
             j["instability_strain"] = t.instability_strain;
             j["q_rate_kPa_s"] = t.q_rate / kPa;
-            j["control"] = t.cyclic_control == CyclicControl::strain ? "strain" : "stress";
             break;
         case TestKind::proportional:
             j["b"] = t.b;

@@ -102,11 +102,6 @@ struct SampleRef {
 
 enum class TestKind { drained, undrained, q_constant, cyclic_undrained, proportional, circular };
 
-/// How a cyclic test drives its cycles (section 6.3 names only the deviator's reversals at
-/// +-q_cyc): q servo-controlled along a ramp, or eps1 at the test's strain rate, reversed when
-/// q reaches +-q_cyc.
-enum class CyclicControl { stress, strain };
-
 struct TestSpec {
     TestKind kind = TestKind::drained;
     SampleRef sample;
@@ -129,7 +124,6 @@ struct TestSpec {
     double liquefaction_double_amplitude = 0; ///< if > 0, also stop at this DA axial strain
     double instability_strain = 0.005;        ///< |eps1| marking the onset of instability
     double q_rate = 0;                        ///< Pa/s; 0: derived from the loading rate
-    CyclicControl cyclic_control = CyclicControl::stress;
     // proportional (Eqs. 13-15)
     double b = 0;
     std::vector<double> strain_turning_points; ///< eps1 targets in sequence

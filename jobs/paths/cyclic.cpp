@@ -36,36 +36,22 @@ class Cyclic final : public LoadingPath {
         cv.du_max_cycle = 0;
         auto& ctl = s.controller;
         ctl.max_strain_rate = 50 * rate;
-        if (spec.cyclic_control == CyclicControl::strain) {
-            cv.strain_rate = rate;
-            cv.q_last = t.state_point().q;
-            ctl.axes[0] = AxisControl::rate(rate);
-        } else {
-            ctl.axes[0] = AxisControl::combination(deviator, 0.0, q_rate, s.time);
-        }
+        ctl.axes[0] = AxisControl::combination(deviator, 0.0, q_rate, s.time);
         ctl.axes[1] = AxisControl::following(Vec3(-0.5, 0, 0));
         ctl.axes[2] = AxisControl::following(Vec3(-0.5, 0, 0));
         t.job().st.series.emplace_back("cycles", std::vector<std::string>{"cycle", "p_min_kPa",
                                                                           "p_end_kPa", "du_max_kPa",
                                                                           "eps1_min", "eps1_max"});
-        // Rows about every 1e-5 of strain early on (a strain-driven quarter cycle is a few
-        // 1e-4), every 25th of the ramp to q_cyc on the servo.
-        cv.record_dt =
-            spec.cyclic_control == CyclicControl::strain ? 1e-5 / rate : q_cyc / q_rate / 25;
+        cv.record_dt = q_cyc / q_rate / 25;
     }
 
     void chunk(ElementTest& t, const StatePoint& sp) override {
         const double du = t.vars().test.p0 - sp.sigma[2];
-        const bool strain = t.spec().cyclic_control == CyclicControl::strain;
-        if (strain)
-            follow_strain_cycle(t, sp, du);
-        else
-            follow_cycle(t, sp, du);
+        follow_cycle(t, sp, du);
         Scene& s = t.scene();
         const CyclicVars& cv = t.vars().cyclic;
         t.vars().test.next_chunk_steps =
-            strain ? steps_to_amplitude(cv, sp.q, t.vars().test.last_chunk_steps)
-                   : steps_to_target(s.controller.axes[0], cv.direction * cv.q_cyc, s.time, s.dt());
+            steps_to_target(s.controller.axes[0], cv.direction * cv.q_cyc, s.time, s.dt());
         const double cycles = double(t.vars().cyclic.half_cycles) / 2;
         record(t, sp, du, cycles);
         check_end(t, sp, cycles);
@@ -98,48 +84,15 @@ class Cyclic final : public LoadingPath {
         const double target = axis.target_at(s.time);
         if (dir * target >= q_cyc)
             axis = AxisControl::combination(deviator, dir * q_cyc, 0.0, s.time);
-        track_cycle(cv, sp, du);
-        if (!(dir * sp.q >= q_cyc * 0.999)) return;
-        axis = AxisControl::combination(deviator, sp.q, -dir * cv.q_rate, s.time);
-        reverse(t, sp, du);
-    }
-
-    /// The strain-driven cycle: eps1 moves at the test's strain rate and turns back as soon
-    /// as q reaches +-q_cyc, so q never dwells at the amplitude while a servo closes in on it.
-    static void follow_strain_cycle(ElementTest& t, const StatePoint& sp, double du) {
-        CyclicVars& cv = t.vars().cyclic;
-        track_cycle(cv, sp, du);
-        cv.q_last = sp.q;
-        if (!(cv.direction * sp.q >= cv.q_cyc * 0.999)) return;
-        t.scene().controller.axes[0] = AxisControl::rate(-cv.direction * cv.strain_rate);
-        reverse(t, sp, du);
-    }
-
-    /// Steps of the next strain-driven chunk: those that bring q, at the rate it rose over the
-    /// last chunk, to q_cyc and not past it (at least 1, at most a chunk).
-    static std::int64_t steps_to_amplitude(const CyclicVars& cv, double q,
-                                           std::int64_t last_steps) {
-        const double rise = cv.direction * (q - cv.q_last) / double(last_steps);
-        const double gap = cv.q_cyc - cv.direction * q;
-        if (!(rise > 0)) return chunk_steps;
-        return static_cast<std::int64_t>(
-            std::clamp(std::floor(gap / rise), 1.0, double(chunk_steps)));
-    }
-
-    static void track_cycle(CyclicVars& cv, const StatePoint& sp, double du) {
         cv.eps1_min = std::min(cv.eps1_min, sp.eps[0]);
         cv.eps1_max = std::max(cv.eps1_max, sp.eps[0]);
         cv.p_min_cycle = std::min(cv.p_min_cycle, sp.p);
         cv.du_max_cycle = std::max(cv.du_max_cycle, du);
-    }
-
-    /// A reversal at +-q_cyc; a row of the cycles series when a cycle (compression then
-    /// extension) is complete.
-    static void reverse(ElementTest& t, const StatePoint& sp, double du) {
-        CyclicVars& cv = t.vars().cyclic;
-        const double dir = cv.direction;
+        if (!(dir * sp.q >= q_cyc * 0.999)) return;
+        // Reversal.
         cv.direction = -dir;
         cv.half_cycles += 1;
+        axis = AxisControl::combination(deviator, sp.q, -dir * cv.q_rate, s.time);
         if (!(dir < 0)) return;
         // A full cycle (compression then extension) is complete.
         t.job().st.table("cycles").add({double(cv.half_cycles) / 2, cv.p_min_cycle / kPa,
