@@ -7,6 +7,10 @@ amplitude). Writes docs/protocol/at_n0.md and .json, the campaign files it ran u
 docs/protocol/at_n0/.
 
   /usr/bin/python3 docs/protocol_at_n0.py [--spheres 2000] [--jobs 2] [--max-cycles 100]
+      [--variants protocol|generation-rate] [--out DIR]
+
+--variants generation-rate runs the default protocol with the generation's inertial number
+from 0.01 down to 1e-4 instead of the protocol's variants.
 
 Needs the built CLI (bash scripts/build.sh).
 """
@@ -39,6 +43,13 @@ VARIANTS = {
     "YADE's defaults (number passing, adhesion lost at the first slip)":
         {"protocol": {"grading": "number", "adhesion_lost_at_first_slip": True}},
 }
+# The generation's loading rate alone (density x100 throughout), down to where its samples
+# stop changing: a packing made too fast is a numerical artefact, whatever the paper's text.
+GENERATION_RATES = {
+    "generation at I = %g" % rate: ({"numerics": {"inertial_number": rate}} if rate != 0.01 else {})
+    for rate in (0.01, 0.003, 0.001, 0.0003, 0.0001)
+}
+VARIANT_SETS = {"protocol": VARIANTS, "generation-rate": GENERATION_RATES}
 SAMPLE_MEASURES = [("n0", "n0"), ("z0", "z (2C/N)"), ("zm0", "zm (Thornton)"),
                    ("microstructure.rattlers", "rattlers"),
                    ("microstructure.strong_contacts", "strong contacts"),
@@ -111,15 +122,17 @@ def main():
     ap.add_argument("--tolerance", type=float, default=0.002)
     ap.add_argument("--vsl", default=os.path.join(ROOT, "build", "vsl"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "protocol"))
+    ap.add_argument("--variants", choices=sorted(VARIANT_SETS), default="protocol")
+    ap.add_argument("--name", default="at_n0", help="the files' stem under --out")
     args = ap.parse_args()
-    files = os.path.join(args.out, "at_n0")
+    files = os.path.join(args.out, args.name)
     os.makedirs(files, exist_ok=True)
-    db = os.path.join(files, "at_n0.db")
+    db = os.path.join(files, args.name + ".db")
     if os.path.exists(db):
         os.remove(db)
     t_start = time.time()
     rows = []
-    for variant, overrides in VARIANTS.items():
+    for variant, overrides in VARIANT_SETS[args.variants].items():
         for state, s in STATES.items():
             spec = {"kind": "sample_target",
                     "name": "%s, %s at n0 %.3f, %d spheres" % (variant, state, s["n0"], args.spheres),
@@ -171,22 +184,23 @@ def main():
                 print("   undrained lowest p'/p0 %s; N_liq %s" % (
                     mean_sd(row["undrained_lowest_p_over_p0"]), row["N_liq"]), flush=True)
             rows.append(row)
-    with open(os.path.join(args.out, "at_n0.json"), "w") as f:
+    with open(os.path.join(args.out, args.name + ".json"), "w") as f:
         json.dump(rows, f, indent=1)
     write_md(args, rows, time.time() - t_start)
 
 
 def write_md(args, rows, wall):
     md = ["# The protocol's variants at Table 1's n0", "",
-          "Produced by `docs/protocol_at_n0.py --spheres %d --max-cycles %d --tolerance %g` on %s "
-          "(%s, %d jobs at a time, %.0f min in all); campaign and job files in "
-          "[at_n0/](at_n0/). Each variant's n_t was searched by `sample_target` (3 draws, n0 "
+          "Produced by `docs/protocol_at_n0.py --variants %s --spheres %d --max-cycles %d "
+          "--tolerance %g` on %s (%s, %d jobs at a time, %.0f min in all); campaign and job "
+          "files in [%s/](%s/). Each variant's n_t was searched by `sample_target` (3 draws, n0 "
           "within %g of the target); the loose draws then ran undrained (5 %% from 200 kPa, OCR "
           "1.5) and cyclic undrained (q_cyc / (2 p0) = 0.1 from 300 kPa, liquefaction at p'/p0 < "
           "0.05, up to %d cycles)." % (
-              args.spheres, args.max_cycles, args.tolerance, time.strftime("%Y-%m-%d %H:%M UTC",
+              args.variants, args.spheres, args.max_cycles, args.tolerance, time.strftime("%Y-%m-%d %H:%M UTC",
                                                                              time.gmtime()),
-              os.uname().machine, args.jobs, wall / 60, args.tolerance, args.max_cycles), "",
+              os.uname().machine, args.jobs, wall / 60, args.name, args.name, args.tolerance,
+              args.max_cycles), "",
           "| variant | state | n_t found | " + " | ".join(n for _, n in SAMPLE_MEASURES) +
           " | undrained lowest p'/p0 | N_liq per draw | search wall s |",
           "|---|---|---|" + "---|" * len(SAMPLE_MEASURES) + "---|---|---|"]
@@ -203,9 +217,9 @@ def write_md(args, rows, wall):
         md.append("| " + " | ".join(cells) + " |")
     md += ["", "Table 1: dense n0 0.369, z0 4.33; loose n0 0.444, z0 4.17; N_liq 31 (22-43 over six "
            "draws at 10 000 spheres).", ""]
-    with open(os.path.join(args.out, "at_n0.md"), "w") as f:
+    with open(os.path.join(args.out, args.name + ".md"), "w") as f:
         f.write("\n".join(md))
-    print("wrote", os.path.join(args.out, "at_n0.md"))
+    print("wrote", os.path.join(args.out, args.name + ".md"))
 
 
 if __name__ == "__main__":
