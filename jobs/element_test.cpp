@@ -72,6 +72,7 @@ void ElementTest::after_sample_acquired() {
     if (!v.sample_p0) v.sample_p0 = c_.generation().p0;
     if (t.contact) s.set_contact_params(*t.contact);
     const double p0 = t.p0.value_or(*v.sample_p0);
+    v.step0 = s.step_count;
     c_.st.summary["rotational_inertia_scale"] = set_test_integrator(s, t.numerics, p0, t.kind);
     c_.start_budget();
     v.p0 = p0;
@@ -178,7 +179,7 @@ void ElementTest::finish() {
     sm["eps_v_end"] = epsv.back();
     sm["eps_v_max_contraction"] = epsv[iv];
     sm["e_end"] = m.column("e").back();
-    sm["steps"] = scene().step_count;
+    sm["steps"] = scene().step_count - vars().test.step0;
     c_.store_energy_summary("energy");
     const ConstraintErrors& e = vars().errors;
     const std::pair<const char*, const std::optional<double>*> errors[] = {

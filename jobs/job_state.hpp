@@ -54,6 +54,9 @@ struct TestVars {
     /// The next chunk's steps where a path shortens it to land on a target (q-constant).
     std::optional<std::int64_t> next_chunk_steps;
     std::int64_t last_chunk_steps = chunk_steps; ///< steps of the chunk just run
+    /// The scene's step count when the sample was in place: the test's own steps (its
+    /// consolidation and loading) count from here, not its sample's generation.
+    std::int64_t step0 = 0;
 
     bool operator==(const TestVars&) const = default;
 };
@@ -149,6 +152,7 @@ void for_each_var(Vars& v, F&& f) {
     f("progress", v.test.progress);
     f("next_chunk_steps", v.test.next_chunk_steps);
     f("last_chunk_steps", v.test.last_chunk_steps);
+    f("test_step0", v.test.step0);
     f("q_prev", v.q_constant.q_prev);
     f("c", v.q_constant.c);
     f("eps1_b", v.q_constant.eps1_b);

@@ -22,6 +22,24 @@ TEST_CASE("dense drained: contraction then dilation, a q peak then softening", "
     CHECK(m.column("eps1").back() >= 0.12);
 }
 
+TEST_CASE("a test counts its own steps, not its sample's generation", "[jobs][drained]") {
+    // Generation at a converged rate takes some 250 000 steps at 10 000 spheres, ten times a
+    // drained test: counted in, it made every test's "steps" the generation's.
+    auto stored = test_spec("drained", 2);
+    stored["axial_strain_max"] = 0.01;
+    auto generated = stored;
+    nlohmann::json gen = generation(0.46, 3000);
+    gen.erase("kind");
+    generated["sample"] = {{"generate", gen}};
+    const JobOutput a = run(stored, sample_hooks());
+    const JobOutput b = run(generated);
+    const auto test_steps = a.summary["steps"].get<std::int64_t>();
+    const auto generation_steps = b.summary["sample"]["steps"].get<std::int64_t>();
+    INFO(test_steps << " test steps, " << generation_steps << " generation steps");
+    REQUIRE(generation_steps > 1000);
+    CHECK(std::abs(b.summary["steps"].get<std::int64_t>() - test_steps) < test_steps / 20);
+}
+
 TEST_CASE("loose drained: contraction", "[jobs][drained]") {
     auto spec = test_spec("drained", 2);
     spec["axial_strain_max"] = 0.08;
