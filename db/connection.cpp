@@ -8,7 +8,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <string>
+#include <thread>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -46,6 +49,36 @@ CachedStatement::~CachedStatement() {
     if (auto cache = cache_.lock()) cache->give_back(std::move(statement_));
 }
 
+namespace {
+
+std::string journal_mode(sqlite3* db, const char* sql) {
+    Statement mode(db, sql);
+    return mode.step() ? mode.column_text(0) : std::string();
+}
+
+/// The journal mode after asking for WAL. WAL is a property of the file, so once one connection
+/// has converted it the others find it so and take no lock. The conversion needs the file to
+/// itself and SQLite does not call the busy handler for it: two processes opening a new
+/// database at once, the second stopped with "database is locked". Hence the retries, within
+/// the connection's busy timeout.
+std::string switch_to_wal(sqlite3* db, std::chrono::milliseconds budget) {
+    const auto give_up = std::chrono::steady_clock::now() + budget;
+    auto pause = std::chrono::milliseconds(1);
+    for (;;) {
+        try {
+            const std::string now = journal_mode(db, "PRAGMA journal_mode");
+            if (now == "wal") return now;
+            return journal_mode(db, "PRAGMA journal_mode = WAL");
+        } catch (const Error& e) {
+            if (!e.is_busy() || std::chrono::steady_clock::now() + pause > give_up) throw;
+        }
+        std::this_thread::sleep_for(pause);
+        pause = std::min(pause * 2, std::chrono::milliseconds(50));
+    }
+}
+
+} // namespace
+
 Connection::Connection(const std::string& path, const ConnectionOptions& options)
     : path_(path), cache_(std::make_shared<detail::StatementCache>()) {
     // NOMUTEX: SQLite's own locking is not needed, as a connection is used by one thread.
@@ -67,13 +100,9 @@ Connection::Connection(const std::string& path, const ConnectionOptions& options
         sqlite3_extended_result_codes(db_, 1);
         sqlite3_busy_timeout(db_, static_cast<int>(options.busy_timeout.count()));
         exec("PRAGMA foreign_keys = ON");
-        {
-            Statement mode(db_, "PRAGMA journal_mode = WAL");
-            const std::string got = mode.step() ? mode.column_text(0) : std::string();
-            if (got != "wal" && path != ":memory:" && !path.empty()) {
-                spdlog::warn("vsl::db: '{}' could not switch to WAL (journal_mode={})", path, got);
-            }
-        }
+        const std::string got = switch_to_wal(db_, options.busy_timeout);
+        if (got != "wal" && path != ":memory:" && !path.empty())
+            spdlog::warn("vsl::db: '{}' could not switch to WAL (journal_mode={})", path, got);
         exec("PRAGMA synchronous = NORMAL");
     } catch (...) {
         close();

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <exception>
 #include <mutex>
 #include <set>
@@ -148,4 +149,21 @@ TEST_CASE("concurrent writers of series and results, with readers", "[db][concur
         CHECK(setup.samples_of_job(job.id).size() == 1);
     }
     CHECK(setup.integrity_check() == "ok");
+}
+
+TEST_CASE("16 stores opening one new file at once all open it, in WAL mode", "[db][concurrency]") {
+    // Two `vsl run` processes started together on a new database: the second stopped with
+    // "database is locked" at PRAGMA journal_mode = WAL, for SQLite does not call the busy
+    // handler for the conversion to WAL.
+    for (int round = 0; round < 5; ++round) {
+        test::TempDb tmp;
+        std::atomic<int> ready{0};
+        run_threads(16, [&](int) {
+            ready.fetch_add(1);
+            while (ready.load() < 16) std::this_thread::yield();
+            Store store(tmp.path());
+            auto mode = store.connection().prepare("PRAGMA journal_mode");
+            expect(mode.step() && mode.column_text(0) == "wal", "not in WAL mode");
+        });
+    }
 }
