@@ -39,14 +39,22 @@ PAPER = {
 }
 
 
-def setups(spheres, seed):
-    """Section 4.1's recipes as sample_target generations: the start n_t is where the search
-    ended at 2000 spheres (docs/protocol/at_n0.md); draw d has seed `seed` + d."""
-    gen_numerics = {"inertial_number": 0.01, "density_scale": 100}
+# The generation's loading rate: the first rung of docs/protocol/generation_rate.md whose
+# samples no longer change (at I = 0.01, the default until 2026-12-22, the dense 2C/N was 3.0
+# against 4.4 converged). The start n_t is where the search ended at 10 000 spheres.
+GENERATION_INERTIAL_NUMBER = 3e-4
+START_N_T = {0.01: {"dense": 0.3709, "loose": 0.4465}, 3e-4: {"dense": 0.3691, "loose": 0.4445}}
+
+
+def setups(spheres, seed, inertial_number=GENERATION_INERTIAL_NUMBER):
+    """Section 4.1's recipes as sample_target generations (density x100 at the generation's
+    inertial number); draw d has seed `seed` + d."""
+    gen_numerics = {"inertial_number": inertial_number, "density_scale": 100}
+    start = START_N_T.get(inertial_number, START_N_T[GENERATION_INERTIAL_NUMBER])
     return {
-        "dense": {"spheres": spheres, "seed": seed, "target_porosity": 0.3709,
+        "dense": {"spheres": spheres, "seed": seed, "target_porosity": start["dense"],
                   "adhesion_kPa": 300, "p0_kPa": 350, "numerics": gen_numerics},
-        "loose": {"spheres": spheres, "seed": seed, "target_porosity": 0.4465,
+        "loose": {"spheres": spheres, "seed": seed, "target_porosity": start["loose"],
                   "adhesion_kPa": 3000, "p0_kPa": 300, "numerics": gen_numerics},
     }
 
@@ -218,8 +226,11 @@ def save_cpu(figdir):
         json.dump({"jobs": cpu_times, "tests": cpu_by_test}, f, indent=1, sort_keys=True)
 
 
-def steps_of(summaries):
-    v = [s["steps"] for s in summaries if "steps" in s]
+def steps_of(summaries, with_generation=False):
+    """The mean of the tests' own steps. Summaries written before 897fe33 counted their stored
+    sample's generation in "steps" as well (with_generation: subtract it)."""
+    v = [s["steps"] - (s.get("sample", {}).get("steps", 0) if with_generation else 0)
+         for s in summaries if "steps" in s]
     return "{:,}".format(round(statistics.mean(v))).replace(",", " ") if v else "-"
 
 
@@ -228,7 +239,7 @@ def find_states(args, db, figdir):
     tolerance over the draws): {state: (sample ids per draw, generation summaries, report,
     wall s)}. The campaign specs and reports are kept beside the page."""
     found = {}
-    for key, gen in setups(args.spheres, args.seed).items():
+    for key, gen in setups(args.spheres, args.seed, args.generation_inertial_number).items():
         spec = {"kind": "sample_target",
                 "name": "Table 1 %s state, %d spheres, %d draws" % (key, args.spheres, args.draws),
                 "generate": gen,
@@ -330,15 +341,26 @@ def sample_of(db, job_id):
     return sample_id
 
 
+def fits_both(off, within=5.0):
+    """Which reading of Table 1's z0 fits both states within `within` per cent, as words."""
+    fit = [name for r, name in (("z0", "2C/N"), ("zm0", "Thornton's zm"))
+           if abs(off["dense", r]) <= within and abs(off["loose", r]) <= within]
+    if not fit:
+        return "neither reading fits both states within %g %%" % within
+    return " and ".join(fit) + " fits both states within %g %%" % within
+
+
 def reading_notes(args, found, results):
     """What the numbers mean, from the numbers."""
     notes = ["## Reading these numbers", ""]
     notes.append(
         "- Scale: %d spheres (the paper: 10 000), %d draw%s, tests at inertial number %g; the "
         "project's default is 3e-3, the cheapest setting whose error stayed below the seed "
-        "scatter in [accuracy.md](accuracy.md). Samples are generated with density scaling 100 "
-        "(the default protocol, docs/protocol.md); the tests run without it."
-        % (args.spheres, args.draws, "" if args.draws == 1 else "s", args.inertial_number))
+        "scatter in [accuracy.md](accuracy.md). Samples are generated at inertial number %g "
+        "with density scaling 100 (the default protocol, docs/protocol.md; the generation's "
+        "rate ladder is docs/protocol/generation_rate.md); the tests run without it."
+        % (args.spheres, args.draws, "" if args.draws == 1 else "s", args.inertial_number,
+           args.generation_inertial_number))
     notes.append(
         "- Initial states by construction: `sample_target` searched each state's n_t until n0 "
         "over the draws was within %g of Table 1 (its campaign files and reports are in "
@@ -353,11 +375,19 @@ def reading_notes(args, found, results):
             "- Speed: the paper reports 2 to 4 hours per simulation on one 2.5 GHz core (section "
             "3, cyclic tests longer); here a drained test to %g %% axial strain took %.0f to %.0f s."
             % (5 if args.quick else 20, min(drained), max(drained)))
+    off = {}
+    for key in ("dense", "loose"):
+        gens = found[key][1]
+        for reading in ("z0", "zm0"):
+            mean = statistics.mean(g[reading] for g in gens)
+            off[key, reading] = 100 * (mean / PAPER[key]["z0"] - 1)
     notes.append(
         "- Coordination: `z0` is 2C/N (every particle) and `zm0` Thornton's (rattlers and single "
-        "contacts out). Table 1's z0 is near our zm0 in both states with the default protocol, "
-        "and no protocol of docs/protocol.md gives both states' z0 as 2C/N; what the paper's "
-        "z0m (below its z0) counts remains open.")
+        "contacts out). Against Table 1's z0, 2C/N is off by %+.1f %% (dense) and %+.1f %% "
+        "(loose), Thornton's zm by %+.1f %% and %+.1f %%: %s (docs/protocol.md has every "
+        "variant's); what the paper's z0m (below its z0) counts remains open."
+        % (off["dense", "z0"], off["loose", "z0"], off["dense", "zm0"], off["loose", "zm0"],
+           fits_both(off)))
     for name, error in sorted(failures.items()):
         notes.append("- **%s failed** (stored with its reason, left out of the means): %s"
                      % (name, error))
@@ -370,7 +400,8 @@ def reading_notes(args, found, results):
     notes.append(
         "- The cyclic tests run at the tests' inertial number (%g). At the default 3e-3 a "
         "10 000-sphere sample's N_liq at q_cyc/(2 p0) = 0.1 is 0.71 to 0.79 of a rate-converged "
-        "run's (I = 3e-4) on every sample of [accuracy.md](accuracy.md)'s cyclic study: below "
+        "run's (I = 3e-4) on every sample of [accuracy.md](accuracy.md)'s cyclic study (samples "
+        "generated at I = 0.01): below "
         "the seed scatter, so the default, but a mean over draws is about 24 %% low; I = 1e-3 "
         "gives 0.89 to 0.93 at 2.3x the steps. The cyclic test reverses at q_cyc since "
         "b1fb815 (before, q ran past it by up to a 50-step chunk: 1.18 q_cyc at 3e-3)."
@@ -544,6 +575,11 @@ def main():
     ap.add_argument("--draws", type=int, default=1, help="samples per state (seeds)")
     ap.add_argument("--tolerance", type=float, default=0.003, help="on n0, over the draws")
     ap.add_argument("--inertial-number", type=float, default=3e-3)
+    ap.add_argument("--generation-inertial-number", type=float,
+                    default=GENERATION_INERTIAL_NUMBER)
+    ap.add_argument("--steps-include-generation", action="store_true",
+                    help="the database's test summaries were written before 897fe33, when a "
+                    "test's steps counted its sample's generation too: subtract it")
     ap.add_argument("--quick", action="store_true", help="shorter paths (5 %% strain, 20 cycles)")
     ap.add_argument("--vsl", default=os.path.join(ROOT, "build", "vsl"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
@@ -607,8 +643,12 @@ def main():
         print("%s: done in %s s" % (name, mean_sd([w for _, w, _ in runs], "%.1f")), flush=True)
 
     md = ["# Replication of the reference paper's element tests", "",
-          "Produced by `docs/replicate.py --spheres %d --draws %d --inertial-number %g%s` on %s "
-          "(%s)." % (args.spheres, args.draws, args.inertial_number, " --quick" if args.quick else "",
+          "Produced by `docs/replicate.py --spheres %d --draws %d --inertial-number %g "
+          "--generation-inertial-number %g%s` on %s "
+          "(%s)." % (args.spheres, args.draws, args.inertial_number,
+                     args.generation_inertial_number,
+                     (" --quick" if args.quick else "") +
+                     (" --steps-include-generation" if args.steps_include_generation else ""),
                      time.strftime("%Y-%m-%d"), os.uname().machine), "",
           "The paper used 10 000 spheres and six draws; runs with fewer spheres scatter more and "
           "are cheaper. Wall and CPU times are per job (one thread), %d jobs at a time; with "
@@ -654,7 +694,7 @@ def main():
             name, mean_sd([x["q_peak_kPa"] for x in ss], "%.1f"),
             mean_sd([x["eps1_at_q_peak"] for x in ss], "%.4f"),
             mean_sd([x["eps_v_end"] for x in ss], "%.4f"), mean_sd([x["p_end_kPa"] for x in ss], "%.1f"),
-            note, steps_of(ss), mean_sd([w for _, w, _ in runs], "%.1f"),
+            note, steps_of(ss, args.steps_include_generation), mean_sd([w for _, w, _ in runs], "%.1f"),
             cpu_of([n for _, _, n in runs], name)))
     md += [""] + liquefaction_section
     md += ["## Curves", ""]

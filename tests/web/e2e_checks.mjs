@@ -7,10 +7,13 @@ import path from 'node:path';
 import { check, downloadOf, getJson, log, pngInfo } from './e2e_lib.mjs';
 
 // A loose sample of 300 spheres (fewer make a cell too small for the test), looser than the
-// preset's Table 1 state (n_t 0.46 against 0.4465, whose samples take 30 to 90 cycles at 0.1),
-// at amplitudes that liquefy in some 5 to 30 cycles: a curve of three points in seconds.
+// preset's Table 1 state (n_t 0.46 against 0.4445, whose samples take 30 to 100 cycles at 0.1),
+// at amplitudes that liquefy in some 5 to 30 cycles: a curve of three points in seconds. The
+// generation runs at the quick I = 0.01, not the preset's converged 3e-4: these are the page's
+// checks, not the packing's.
 export const CAMPAIGN_VALUES = {
     'name': 'e2e liquefaction', 'sample.generate.spheres': '300', 'sample.generate.target_porosity': '0.46',
+    'sample.generate.numerics.inertial_number': '0.01',
     'seeds': '1', 'amplitudes': '0.06, 0.08, 0.1',
     'max_cycles': '40', 'test.numerics.inertial_number': '0.01',
 };

@@ -6,7 +6,7 @@
 
 const NAME = { path: 'name', label: 'name', unit: '', value: '' };
 const GENERATION_NUMERICS = [
-    { path: 'inertial_number', label: 'generation inertial number', unit: '-', value: 0.01 },
+    { path: 'inertial_number', label: 'generation inertial number', unit: '-', value: 3e-4, help: 'the packing is converged from about 3e-4 on (docs/protocol/generation_rate.md); 0.01 leaves twice the rattlers in a dense sample' },
     { path: 'density_scale', label: 'generation density scale', unit: '-', value: 100, help: 'mass scaling: larger steps, keep I small' },
 ];
 const under = (prefix, fields) => fields.map((f) => ({ ...f, path: prefix + f.path }));
@@ -16,7 +16,7 @@ const LIQUEFACTION = {
     fields: [
         NAME,
         { path: 'sample.generate.spheres', label: 'spheres', unit: '', value: 1000 },
-        { path: 'sample.generate.target_porosity', label: 'target porosity n_t', unit: '-', value: 0.4465, help: 'generation step 1 (section 4.1): lower is denser; 0.4465 gives Table 1\'s loose n0 = 0.444 at 2000 spheres' },
+        { path: 'sample.generate.target_porosity', label: 'target porosity n_t', unit: '-', value: 0.4445, help: 'generation step 1 (section 4.1): lower is denser; 0.4445 gives Table 1\'s loose n0 = 0.444 at 10 000 spheres, generated at I = 3e-4' },
         { path: 'sample.generate.adhesion_kPa', label: 'adhesion σ_A (steps 1-2)', unit: 'kPa', value: 3000, help: 'a temporary adhesion that holds a loose structure while it forms' },
         { path: 'sample.generate.p0_kPa', label: 'confining p0', unit: 'kPa', value: 300 },
         ...under('sample.generate.numerics.', GENERATION_NUMERICS),
@@ -32,7 +32,8 @@ const LIQUEFACTION = {
     preset: {
         label: "the paper's preset (Fig. 15)",
         values: {
-            'sample.generate.target_porosity': 0.4465, 'sample.generate.adhesion_kPa': 3000, 'sample.generate.p0_kPa': 300,
+            'sample.generate.target_porosity': 0.4445, 'sample.generate.adhesion_kPa': 3000, 'sample.generate.p0_kPa': 300,
+            'sample.generate.numerics.inertial_number': 3e-4, 'sample.generate.numerics.density_scale': 100,
             'amplitudes': '0.15, 0.2, 0.25, 0.3', 'seeds': '1, 2', 'max_cycles': 100, 'name': 'Fig. 15: loose Hostun RF',
             // the tests at the default rate, as docs/campaigns/liquefaction_n0_10000.json: N_liq
             // 0.76 of a rate-converged run's there (docs/accuracy.md), 0.4 at I = 0.01

@@ -6,9 +6,10 @@ import {
     GENERATION_FIELDS, NUMERICS_FIELDS, PRESETS, TABLE1_CONTACT, TEST_FIELDS, TEST_KINDS,
 } from './spec_fields.js';
 
-// Pre-filled numerics: fast enough to watch a test finish (the spec's own defaults are the
-// paper's slow loading, I = 1e-3, which an empty field still gets).
-const GENERATION_NUMERICS_PREFILL = { inertial_number: 0.01, density_scale: 100 };
+// Pre-filled numerics: fast enough to watch a test finish (an empty field gets the spec's own
+// default, I = 3e-3). The generation's rate is the slowest rung whose samples no longer change
+// (docs/protocol/generation_rate.md: at 0.01 the dense 2C/N was 3.0 against 4.4 converged).
+const GENERATION_NUMERICS_PREFILL = { inertial_number: 3e-4, density_scale: 100 };
 const TEST_NUMERICS_PREFILL = { inertial_number: 0.005, records: 200 };
 
 /// Where the generation fields sit: beside "kind" for a generation job, else in sample.generate.

@@ -76,9 +76,9 @@ export const TEST_KINDS = Object.keys(TEST_FIELDS);
 
 /// The two setups of Table 1 (docs/replicate.py): what differs between the dense and the loose
 /// sample is the target porosity of step 1, the adhesion of steps 1-2 and p0. The n_t are those
-/// sample_target found for Table 1's n0 (0.369, 0.444) at 2000 spheres (docs/protocol.md); a
-/// sample_target campaign finds them anew for another size.
+/// sample_target found for Table 1's n0 (0.369, 0.444) at 10 000 spheres, generated at I = 3e-4
+/// (docs/replication.md); a sample_target campaign finds them anew for another size or rate.
 export const PRESETS = {
-    'Hostun RF dense': { target_porosity: 0.3709, adhesion_kPa: 300, p0_kPa: 350 },
-    'Hostun RF loose': { target_porosity: 0.4465, adhesion_kPa: 3000, p0_kPa: 300 },
+    'Hostun RF dense': { target_porosity: 0.3691, adhesion_kPa: 300, p0_kPa: 350 },
+    'Hostun RF loose': { target_porosity: 0.4445, adhesion_kPa: 3000, p0_kPa: 300 },
 };
