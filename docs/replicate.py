@@ -15,6 +15,7 @@ import csv
 import glob
 import io
 import json
+import math
 import os
 import sqlite3
 import statistics
@@ -81,6 +82,13 @@ def tests(numerics, quick):
     t.append(("cyclic undrained loose p0=200 q_cyc=40", "loose",
               {"kind": "cyclic_undrained", "p0_kPa": 200, "q_cyc_kPa": 40,
                "max_cycles": 20 if quick else 200}))
+    # Fig. 13's amplitude as Fig. 15's experimental line reads it (docs/protocol.md): the test
+    # whose experiment liquefied in N = 5 lies at CSR 0.11-0.12 on the line of slope -0.0299
+    # through 500-1000 cycles at 0.05; at p0 = 200 kPa (the onset) and at Table 1's 300 kPa
+    for p0 in (200, 300):
+        t.append(("cyclic undrained loose p0=%d CSR=0.115" % p0, "loose",
+                  {"kind": "cyclic_undrained", "p0_kPa": p0, "cyclic_stress_ratio": 0.115,
+                   "max_cycles": 20 if quick else 200}))
     t.append(("circular dense p0=500 I2=420", "dense",
               {"kind": "circular", "p0_kPa": 500, "I2_kPa": 420,
                "lode_end_deg": 240 if quick else 600}))
@@ -392,6 +400,12 @@ def reading_notes(args, found, results):
         notes.append("- **%s failed** (stored with its reason, left out of the means): %s"
                      % (name, error))
     notes.append(
+        "- Fig. 13's amplitude is not in the text. The tests at CSR = q_cyc/(2 p0) = 0.115 read "
+        "it from Fig. 15's experimental line (slope -0.0299, 500 to 1000 cycles at 0.05) at its "
+        "experiment's N = 5, and p0 = 200 kPa from the onset's p' + du = p0 + q/3 ([protocol.md]"
+        "(protocol.md), \"Fig. 13's amplitude\"); the tests at 0.1 are the issue's earlier "
+        "reading. The paper's N_liq is compared with each.")
+    notes.append(
         "- The cyclic numbers against the paper (N_liq, the onset, the curve's slope) are what "
         "the preparation's open choices move at a fixed n0 and contact law: "
         "[protocol.md](protocol.md) measures each (at 2000 spheres the paper's N_liq lies "
@@ -467,6 +481,36 @@ def long_run_result(run):
         run["wall_s"] / 60)
 
 
+def fit_log10(points):
+    """Least squares of q_cyc/(2 p0) against log10 N over (amplitude, N) points: (slope, r2),
+    as the campaign's own regression over all its runs."""
+    xs = [math.log10(n) for _, n in points]
+    ys = [a for a, _ in points]
+    mx, my = statistics.fmean(xs), statistics.fmean(ys)
+    sxx = sum((x - mx) ** 2 for x in xs)
+    sxy = sum((x - mx) * (y - my) for x, y in zip(xs, ys))
+    syy = sum((y - my) ** 2 for y in ys)
+    return sxy / sxx, sxy * sxy / (sxx * syy)
+
+
+def slope_over(lo, hi, points):
+    """(range, runs, slope, r2) of the regression over the points with lo <= amplitude <= hi,
+    or None when they hold fewer than two amplitudes."""
+    pts = [(a, n) for a, n in points if lo <= a <= hi]
+    if len({a for a, _ in pts}) < 2:
+        return None
+    return ((lo, hi), len(pts)) + fit_log10(pts)
+
+
+def slopes_by_range(amplitudes, points):
+    """The slope over each pair of neighbouring amplitudes, and over the amplitudes up to 0.1
+    (None when fewer than three): the curve is not a straight line in log N, so a slope is a
+    statement about an amplitude range."""
+    pairs = [slope_over(a, b, points) for a, b in zip(amplitudes, amplitudes[1:])]
+    low = [a for a in amplitudes if a <= 0.1]
+    return [r for r in pairs if r], (slope_over(low[0], low[-1], points) if len(low) > 2 else None)
+
+
 def liquefaction_curve(args):
     """Fig. 15 and the smallest amplitude, run by their own files (a liquefaction_curve
     campaign and one long cyclic job, their reports kept beside them): (rows for the table
@@ -509,6 +553,21 @@ def liquefaction_curve(args):
         rows.append("| liquefaction curve slope (Fig. 15) | -0.0365 | %.4f (%d runs, %d seeds) | "
                     "%+.0f %% |" % (reg["slope"], reg["points"], len(seeds),
                                     100 * (reg["slope"] / -0.0365 - 1)))
+        points = [(r["amplitude"], r["N_liq"]) for r in liq["runs"] if r.get("liquefied")]
+        pairs, low = slopes_by_range(sorted(spec["amplitudes"]), points)
+        sec += ["The curve bends: its slope over neighbouring amplitudes (the regression over "
+                "the runs between them that liquefied) steepens with the amplitude, so which "
+                "amplitudes a fit spans decides its slope. The paper does not list its "
+                "amplitudes in the text.", "",
+                "| q_cyc/(2 p0) range | runs | slope | r2 | against -0.0365 |", "|---|---|---|---|---|"]
+        for (lo, hi), n, slope, r2 in pairs + ([low] if low else []):
+            sec.append("| %g-%g | %d | %.4f | %.2f | %+.0f %% |" % (
+                lo, hi, n, slope, r2, 100 * (slope / -0.0365 - 1)))
+        sec.append("")
+        if low:
+            (lo, hi), n, slope, _ = low
+            rows.append("| liquefaction curve slope over q_cyc/(2 p0) %g-%g | -0.0365 | %.4f "
+                        "(%d runs) | %+.0f %% |" % (lo, hi, slope, n, 100 * (slope / -0.0365 - 1)))
     svg = os.path.join(os.path.dirname(args.liquefaction), "curve.svg")
     if os.path.exists(svg):
         sec += ["![liquefaction curve](%s)" % os.path.join(rel, "curve.svg"), ""]
