@@ -104,6 +104,8 @@ cpu_lock = threading.Lock()
 cpu_by_test = {}
 # The stored reason of each job that failed, by name
 failures = {}
+# The machine's load average when the tests ended (kept in results.json; None when unknown)
+run_load = None
 
 
 def run(vsl, db, spec, workdir, name):
@@ -375,8 +377,10 @@ def reading_notes(args, found, results):
         "replication/); the contact parameters are Table 1's throughout." % args.tolerance)
     notes.append(
         "- Wall time: one thread per job, %d jobs at a time on this machine (%s), which was "
-        "shared with other work (load average %s at the end): CPU time is the steadier figure."
-        % (args.jobs, os.uname().machine, " ".join("%.1f" % v for v in os.getloadavg())))
+        "shared with other work%s: CPU time is the steadier figure."
+        % (args.jobs, os.uname().machine,
+           " (load average %s at the end)" % " ".join("%.1f" % v for v in run_load)
+           if run_load else ""))
     drained = [w for name, runs, fig in results if name.startswith("drained") for _, w, _ in runs]
     if drained:
         notes.append(
@@ -627,56 +631,9 @@ def against_paper(found, results):
     return rows
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--spheres", type=int, default=10000)
-    ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--draws", type=int, default=1, help="samples per state (seeds)")
-    ap.add_argument("--tolerance", type=float, default=0.003, help="on n0, over the draws")
-    ap.add_argument("--inertial-number", type=float, default=3e-3)
-    ap.add_argument("--generation-inertial-number", type=float,
-                    default=GENERATION_INERTIAL_NUMBER)
-    ap.add_argument("--steps-include-generation", action="store_true",
-                    help="the database's test summaries were written before 897fe33, when a "
-                    "test's steps counted its sample's generation too: subtract it")
-    ap.add_argument("--quick", action="store_true", help="shorter paths (5 %% strain, 20 cycles)")
-    ap.add_argument("--vsl", default=os.path.join(ROOT, "build", "vsl"))
-    ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
-    ap.add_argument("--jobs", type=int, default=2,
-                    help="jobs run at a time, each on one thread (default 2: this project's machines)")
-    ap.add_argument("--resume", action="store_true",
-                    help="keep the database of an interrupted run with the same arguments and "
-                    "run only the jobs it has not ended")
-    ap.add_argument("--from-db", help="write the page from the database of an earlier run of "
-                    "this script with the same arguments (its jobs found by name)")
-    ap.add_argument("--liquefaction-spec",
-                    default=os.path.join(ROOT, "docs", "campaigns", "liquefaction_n0_10000.json"),
-                    help="the Fig. 15 campaign file (run apart: vsl campaign FILE --json REPORT)")
-    ap.add_argument("--liquefaction",
-                    default=os.path.join(ROOT, "docs", "liquefaction_n0_10000", "campaign.json"),
-                    help="that campaign's report; the page has the section when it exists")
-    ap.add_argument("--long-cyclic-dir", default=os.path.join(ROOT, "docs", "liquefaction_n0_10000"),
-                    help="the smallest amplitude's job files (csr*_seed*.json), run apart, and "
-                    "their summaries beside them (*.summary.json)")
-    ap.add_argument("--long-cyclic-db", action="append", default=[],
-                    help="a database that `vsl run FILE --db DB` stored such jobs in: their "
-                    "summaries are written first (repeatable)")
-    args = ap.parse_args()
-    for db in args.long_cyclic_db:
-        store_long_cyclic(args, db)
-    figdir = os.path.join(args.out, "replication")
-    os.makedirs(figdir, exist_ok=True)
-    db = args.from_db or os.path.join(figdir, "replication.db")
-    if not args.from_db and not args.resume and os.path.exists(db):
-        os.remove(db)
-        # the job files of an earlier run (the figures are written again; fig5.png is not ours)
-        for f in os.listdir(figdir):
-            if f.endswith(".json"):
-                os.remove(os.path.join(figdir, f))
-    numerics = {"inertial_number": args.inertial_number, "records": 200}
-
-    if args.from_db or args.resume:
-        load_cpu(figdir)
+def run_and_gather(args, db, figdir, numerics):
+    """Runs (or finds in the database) the states and the tests: (found, results), where
+    results is [(test name, [(summary, wall s, draw name)], figure file)]."""
     found = find_states(args, db, figdir)
     planned = tests(numerics, args.quick)
 
@@ -700,6 +657,108 @@ def main():
                    figdir)
         results.append((name, runs, fig))
         print("%s: done in %s s" % (name, mean_sd([w for _, w, _ in runs], "%.1f")), flush=True)
+    return found, results
+
+
+def results_path(figdir):
+    return os.path.join(figdir, "results.json")
+
+
+def save_results(figdir, found, results):
+    """What the page is written from, kept beside it (the database is not): --from-results
+    writes the page again without the database."""
+    with open(results_path(figdir), "w") as f:
+        json.dump({"load_average": run_load, "states": {k: {"sample_ids": sids, "generations": gens, "search_wall_s": wall}
+                              for k, (sids, gens, _, wall) in found.items()},
+                   "tests": [{"name": name, "figure": fig,
+                              "draws": [{"name": n, "summary": r, "wall_s": w,
+                                         "error": failures.get(n)} for r, w, n in runs]}
+                             for name, runs, fig in results]}, f, indent=1)
+
+
+def load_results(figdir):
+    """(found, results) as save_results kept them; the states' reports are the campaign
+    reports beside them."""
+    global run_load
+    with open(results_path(figdir)) as f:
+        saved = json.load(f)
+    run_load = saved.get("load_average")
+    found = {}
+    for key, st in saved["states"].items():
+        with open(os.path.join(figdir, "sample_target_%s.report.json" % key)) as f:
+            report = json.load(f)
+        found[key] = (st["sample_ids"], st["generations"], report, st["search_wall_s"])
+    results = []
+    for t in saved["tests"]:
+        for d in t["draws"]:
+            if d["error"]:
+                failures[d["name"]] = d["error"]
+        results.append((t["name"], [(d["summary"], d["wall_s"], d["name"]) for d in t["draws"]],
+                        t["figure"]))
+    return found, results
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--spheres", type=int, default=10000)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--draws", type=int, default=1, help="samples per state (seeds)")
+    ap.add_argument("--tolerance", type=float, default=0.003, help="on n0, over the draws")
+    ap.add_argument("--inertial-number", type=float, default=3e-3)
+    ap.add_argument("--generation-inertial-number", type=float,
+                    default=GENERATION_INERTIAL_NUMBER)
+    ap.add_argument("--steps-include-generation", action="store_true",
+                    help="the database's test summaries were written before 897fe33, when a "
+                    "test's steps counted its sample's generation too: subtract it")
+    ap.add_argument("--quick", action="store_true", help="shorter paths (5 %% strain, 20 cycles)")
+    ap.add_argument("--vsl", default=os.path.join(ROOT, "build", "vsl"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs"))
+    ap.add_argument("--jobs", type=int, default=2,
+                    help="jobs run at a time, each on one thread (default 2: this project's machines)")
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the database of an interrupted run with the same arguments and "
+                    "run only the jobs it has not ended")
+    ap.add_argument("--from-db", help="write the page from the database of an earlier run of "
+                    "this script with the same arguments (its jobs found by name)")
+    ap.add_argument("--from-results", action="store_true",
+                    help="write the page again from replication/results.json, which every run "
+                    "writes (no database needed; the figures are not redrawn)")
+    ap.add_argument("--liquefaction-spec",
+                    default=os.path.join(ROOT, "docs", "campaigns", "liquefaction_n0_10000.json"),
+                    help="the Fig. 15 campaign file (run apart: vsl campaign FILE --json REPORT)")
+    ap.add_argument("--liquefaction",
+                    default=os.path.join(ROOT, "docs", "liquefaction_n0_10000", "campaign.json"),
+                    help="that campaign's report; the page has the section when it exists")
+    ap.add_argument("--long-cyclic-dir", default=os.path.join(ROOT, "docs", "liquefaction_n0_10000"),
+                    help="the smallest amplitude's job files (csr*_seed*.json), run apart, and "
+                    "their summaries beside them (*.summary.json)")
+    ap.add_argument("--long-cyclic-db", action="append", default=[],
+                    help="a database that `vsl run FILE --db DB` stored such jobs in: their "
+                    "summaries are written first (repeatable)")
+    args = ap.parse_args()
+    for db in args.long_cyclic_db:
+        store_long_cyclic(args, db)
+    figdir = os.path.join(args.out, "replication")
+    os.makedirs(figdir, exist_ok=True)
+    db = args.from_db or os.path.join(figdir, "replication.db")
+    if not (args.from_db or args.resume or args.from_results) and os.path.exists(db):
+        os.remove(db)
+        # the job files of an earlier run (the figures are written again; fig5.png is not ours)
+        for f in os.listdir(figdir):
+            if f.endswith(".json"):
+                os.remove(os.path.join(figdir, f))
+    numerics = {"inertial_number": args.inertial_number, "records": 200}
+
+    if args.from_db or args.resume or args.from_results:
+        load_cpu(figdir)
+    if args.from_results:
+        found, results = load_results(figdir)
+    else:
+        global run_load
+        found, results = run_and_gather(args, db, figdir, numerics)
+        if not args.from_db:
+            run_load = os.getloadavg()
+        save_results(figdir, found, results)
 
     md = ["# Replication of the reference paper's element tests", "",
           "Produced by `docs/replicate.py --spheres %d --draws %d --inertial-number %g "
@@ -760,7 +819,7 @@ def main():
     for name, runs, fig in results:
         md.append("![%s](replication/%s)" % (name, fig))
     md += [""] + reading_notes(args, found, results)
-    if not args.from_db:
+    if not (args.from_db or args.from_results):
         save_cpu(figdir)
     with open(os.path.join(args.out, "replication.md"), "w") as f:
         f.write("\n".join(md) + "\n")
