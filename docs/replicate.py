@@ -507,12 +507,12 @@ def slope_over(lo, hi, points):
 
 
 def slopes_by_range(amplitudes, points):
-    """The slope over each pair of neighbouring amplitudes, and over the amplitudes up to 0.1
-    (None when fewer than three): the curve is not a straight line in log N, so a slope is a
-    statement about an amplitude range."""
+    """The slope over each pair of neighbouring amplitudes, and over the amplitudes up to 0.1,
+    where N is of the paper's order (None when fewer than two): the curve is not a straight
+    line in log N, so a slope is a statement about an amplitude range."""
     pairs = [slope_over(a, b, points) for a, b in zip(amplitudes, amplitudes[1:])]
     low = [a for a in amplitudes if a <= 0.1]
-    return [r for r in pairs if r], (slope_over(low[0], low[-1], points) if len(low) > 2 else None)
+    return [r for r in pairs if r], (slope_over(low[0], low[-1], points) if len(low) > 1 else None)
 
 
 def liquefaction_curve(args):
@@ -562,9 +562,10 @@ def liquefaction_curve(args):
         sec += ["The curve bends: its slope over neighbouring amplitudes (the regression over "
                 "the runs between them that liquefied) steepens with the amplitude, so which "
                 "amplitudes a fit spans decides its slope. The paper does not list its "
-                "amplitudes in the text.", "",
+                "amplitudes in the text ([protocol.md](protocol.md), \"Fig. 15's slope\", has "
+                "the curve's low end at 0.065).", "",
                 "| q_cyc/(2 p0) range | runs | slope | r2 | against -0.0365 |", "|---|---|---|---|---|"]
-        for (lo, hi), n, slope, r2 in pairs + ([low] if low else []):
+        for (lo, hi), n, slope, r2 in pairs + ([low] if low and low not in pairs else []):
             sec.append("| %g-%g | %d | %.4f | %.2f | %+.0f %% |" % (
                 lo, hi, n, slope, r2, 100 * (slope / -0.0365 - 1)))
         sec.append("")
