@@ -408,7 +408,9 @@ def reading_notes(args, found, results):
         "it from Fig. 15's experimental line (slope -0.0299, 500 to 1000 cycles at 0.05) at its "
         "experiment's N = 5, and p0 = 200 kPa from the onset's p' + du = p0 + q/3 ([protocol.md]"
         "(protocol.md), \"Fig. 13's amplitude\"); the tests at 0.1 are the issue's earlier "
-        "reading. The paper's N_liq is compared with each.")
+        "reading. The paper's N_liq is compared with each. At I = 1e-3 the p0 = 200 kPa test "
+        "at 0.115 gives N_liq 43.3 +- 6.4 on the same samples (replication/rate/): the match "
+        "at the default rate is partly the rate's.")
     notes.append(
         "- The cyclic numbers against the paper (N_liq, the onset, the curve's slope) are what "
         "the preparation's open choices move at a fixed n0 and contact law: "
