@@ -25,6 +25,9 @@ ALPHA_T = 0.3       # kt = ALPHA_T * kn
 MU = 0.5            # Coulomb friction coefficient (constant for the bench)
 ALPHA_R = 5.0       # kr = ALPHA_R * R1 * R2 * kt
 ETA_R = 0.25        # |Mr| <= |Fn| * ETA_R * min(R1, R2)
+MU_MIN = 0.35       # Eq. 4: mu at a large contact normal stress
+MU_MAX = 1.22       # Eq. 4: mu at a nil contact normal stress
+SIGMA_REF = 167e3   # Pa, Eq. 4's sigma_c^R
 DENSITY = 2650.0    # kg/m^3
 LOCAL_DAMPING = 0.2 # Cundall local (non-viscous) damping where the peer has it
 DT_FACTOR = 0.5     # dt = DT_FACTOR * sqrt(m_min / kn_max)

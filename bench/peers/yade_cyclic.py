@@ -60,7 +60,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 import peerlib as pl  # noqa: E402
-from yade_scene import load_table1_packing  # noqa: E402
+from yade_scene import contact_engines, load_table1_packing  # noqa: E402
 
 from yade import *  # noqa: F401,F403,E402
 from yade import utils  # noqa: E402
@@ -78,9 +78,10 @@ ap.add_argument('--mu', type=float, default=pl.MU, help='constant mu (--mu-law c
 ap.add_argument('--mu-law', choices=['constant', 'eq4'], default='constant',
                 help="eq4: the paper's Eq. 4 from each contact's normal stress (Eq. 5), every "
                      "--mu-every steps")
-ap.add_argument('--mu-min', type=float, default=0.35)
-ap.add_argument('--mu-max', type=float, default=1.22)
-ap.add_argument('--sigma-ref', type=float, default=167e3, help='sigma_c^R of Eq. 4, Pa')
+ap.add_argument('--mu-min', type=float, default=pl.MU_MIN)
+ap.add_argument('--mu-max', type=float, default=pl.MU_MAX)
+ap.add_argument('--sigma-ref', type=float, default=pl.SIGMA_REF,
+                help='sigma_c^R of Eq. 4, Pa')
 ap.add_argument('--mu-every', type=int, default=10)
 ap.add_argument('--max-cycles', type=float, default=100)
 ap.add_argument('--p-ratio', type=float, default=0.05)
@@ -128,12 +129,9 @@ triax = PeriTriaxController(goal=(-p0, -p0, -p0), stressMask=0b111,
                             maxStrainRate=(rate, rate, rate), maxUnbalanced=0.01,
                             relStressTol=0.01, growDamping=args.grow, globUpdate=1,
                             doneHook='consolidated()', label='triax')
-law = [Ig2_Sphere_Sphere_ScGeom6D()], [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()], \
-      [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(useIncrementalForm=True,
-                                                 always_use_moment_law=True)]
-collider = InsertionSortCollider([Bo1_Sphere_Aabb()], verletDist=0.5 * rmin)
+contact = contact_engines(rmin)
 newton = NewtonIntegrator(damping=pl.LOCAL_DAMPING)
-O.engines = [ForceResetter(), collider, InteractionLoop(*law)] + friction + [triax, newton]
+O.engines = contact + friction + [triax, newton]
 O.dt = args.dt if args.dt > 0 else 0.5 * utils.PWaveTimeStep()
 
 
@@ -259,8 +257,7 @@ def servo():
     O.cell.velGrad = Matrix3(-r, 0, 0, 0, lateral, 0, 0, 0, lateral)
 
 
-O.engines = [ForceResetter(), collider, InteractionLoop(*law)] + friction + [
-    PyRunner(iterPeriod=1, command='servo()'), newton]
+O.engines = contact + friction + [PyRunner(iterPeriod=1, command='servo()'), newton]
 O.cell.velGrad = Matrix3.Zero
 t1 = time.time()
 O.run()

@@ -26,7 +26,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 import peerlib as pl  # noqa: E402
-from yade_scene import load_table1_packing  # noqa: E402
+from yade_scene import contact_engines, load_table1_packing  # noqa: E402
 
 from yade import *  # noqa: F401,F403,E402
 from yade import utils  # noqa: E402
@@ -58,15 +58,7 @@ triax = PeriTriaxController(goal=(-args.p0, -args.p0, -args.p0), stressMask=0b11
                             # lagged by 15 % at 30 /s; at 1 it stays within 0.4 %
                             globUpdate=1,
                             doneHook='consolidated()', label='triax')
-engines = [
-    ForceResetter(),
-    InsertionSortCollider([Bo1_Sphere_Aabb()], verletDist=0.5 * rmin),
-    InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()], [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()],
-                    [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(useIncrementalForm=True,
-                                                               always_use_moment_law=True)]),
-    triax,
-    NewtonIntegrator(damping=pl.LOCAL_DAMPING),
-]
+engines = contact_engines(rmin) + [triax, NewtonIntegrator(damping=pl.LOCAL_DAMPING)]
 O.dt = 0.5 * utils.PWaveTimeStep()
 if args.dt_rule == 'gsts':
     engines.insert(3, GlobalStiffnessTimeStepper(timeStepUpdateInterval=100, defaultDt=O.dt))

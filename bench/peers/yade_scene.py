@@ -8,7 +8,9 @@ import math
 
 import peerlib as pl
 
-from yade import CohFrictMat, Matrix3, O, Vector3, utils
+from yade import (Bo1_Sphere_Aabb, CohFrictMat, ForceResetter, Ig2_Sphere_Sphere_ScGeom6D,
+                  InsertionSortCollider, InteractionLoop, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
+                  Law2_ScGeom6D_CohFrictPhys_CohesionMoment, Matrix3, O, Vector3, utils)
 
 
 def load_table1_packing(path, mu):
@@ -27,3 +29,14 @@ def load_table1_packing(path, mu):
         label='grain'))
     O.bodies.append([utils.sphere(Vector3(x, y, z), r, material=mat) for (x, y, z, r) in spheres])
     return H, spheres
+
+
+def contact_engines(rmin, verlet=0.5):
+    """The first engines of every peer's scene: force reset, the collider (Verlet skin `verlet`
+    times the smallest radius) and the benchmark's law in its incremental form."""
+    return [ForceResetter(),
+            InsertionSortCollider([Bo1_Sphere_Aabb()], verletDist=verlet * rmin),
+            InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()],
+                            [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()],
+                            [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(
+                                useIncrementalForm=True, always_use_moment_law=True)])]
