@@ -408,9 +408,10 @@ def reading_notes(args, found, results):
         "it from Fig. 15's experimental line (slope -0.0299, 500 to 1000 cycles at 0.05) at its "
         "experiment's N = 5, and p0 = 200 kPa from the onset's p' + du = p0 + q/3 ([protocol.md]"
         "(protocol.md), \"Fig. 13's amplitude\"); the tests at 0.1 are the issue's earlier "
-        "reading. The paper's N_liq is compared with each. At I = 1e-3 the p0 = 200 kPa test "
-        "at 0.115 gives N_liq 43.3 +- 6.4 on the same samples (replication/rate/): the match "
-        "at the default rate is partly the rate's.")
+        "reading. The paper's N_liq is compared with each.")
+    for name, n in slower_rate_runs(os.path.join(args.out, "replication", "rate")):
+        notes.append("- %s at I = 1e-3 on the same samples (replication/rate/): N_liq %s, "
+                     "against the default rate's above." % (name, mean_sd(n, "%.3g")))
     notes.append(
         "- The cyclic numbers against the paper (N_liq, the onset, the curve's slope) are what "
         "the preparation's open choices move at a fixed n0 and contact law: "
@@ -431,6 +432,20 @@ def reading_notes(args, found, results):
             "- The slope of the liquefaction curve over amplitudes and draws is a campaign "
             "(--liquefaction-spec), not run for this page.")
     return notes
+
+
+def slower_rate_runs(ratedir):
+    """[(test, N_liq per draw)] of the page's tests rerun at a slower rate (job files and their
+    results.json in ratedir, run apart), by test name in order of appearance."""
+    path = os.path.join(ratedir, "results.json")
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        runs = json.load(f)["runs"]
+    by_test = {}
+    for r in runs:
+        by_test.setdefault(r["name"].split(", draw")[0], []).append(r["N_liq"])
+    return list(by_test.items())
 
 
 def long_cyclic_specs(args, sub=""):
@@ -492,11 +507,7 @@ def fit_log10(points):
     as the campaign's own regression over all its runs."""
     xs = [math.log10(n) for _, n in points]
     ys = [a for a, _ in points]
-    mx, my = statistics.fmean(xs), statistics.fmean(ys)
-    sxx = sum((x - mx) ** 2 for x in xs)
-    sxy = sum((x - mx) * (y - my) for x, y in zip(xs, ys))
-    syy = sum((y - my) ** 2 for y in ys)
-    return sxy / sxx, sxy * sxy / (sxx * syy)
+    return statistics.linear_regression(xs, ys).slope, statistics.correlation(xs, ys) ** 2
 
 
 def slope_over(lo, hi, points):
@@ -671,7 +682,8 @@ def save_results(figdir, found, results):
     """What the page is written from, kept beside it (the database is not): --from-results
     writes the page again without the database."""
     with open(results_path(figdir), "w") as f:
-        json.dump({"load_average": run_load, "states": {k: {"sample_ids": sids, "generations": gens, "search_wall_s": wall}
+        json.dump({"load_average": run_load,
+                   "states": {k: {"sample_ids": sids, "generations": gens, "search_wall_s": wall}
                               for k, (sids, gens, _, wall) in found.items()},
                    "tests": [{"name": name, "figure": fig,
                               "draws": [{"name": n, "summary": r, "wall_s": w,
@@ -702,6 +714,7 @@ def load_results(figdir):
 
 
 def main():
+    global run_load
     ap = argparse.ArgumentParser()
     ap.add_argument("--spheres", type=int, default=10000)
     ap.add_argument("--seed", type=int, default=1)
@@ -757,7 +770,6 @@ def main():
     if args.from_results:
         found, results = load_results(figdir)
     else:
-        global run_load
         found, results = run_and_gather(args, db, figdir, numerics)
         if not args.from_db:
             run_load = os.getloadavg()
