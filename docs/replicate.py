@@ -201,6 +201,12 @@ def mean_sd(values, fmt="%.4g"):
     return (fmt + " +- %.2g") % (statistics.mean(v), statistics.stdev(v))
 
 
+def range_text(values):
+    """'a to b' of a list of numbers, or 'a' when they are all a."""
+    lo, hi = min(values), max(values)
+    return "%g" % lo if lo == hi else "%g to %g" % (lo, hi)
+
+
 def mean(values):
     v = [x for x in values if x is not None]
     return statistics.mean(v) if v else None
@@ -409,6 +415,19 @@ def reading_notes(args, found, results):
         "experiment's N = 5, and p0 = 200 kPa from the onset's p' + du = p0 + q/3 ([protocol.md]"
         "(protocol.md), \"Fig. 13's amplitude\"); the tests at 0.1 are the issue's earlier "
         "reading. The paper's N_liq is compared with each.")
+    leads = {key: [s["N_liq"] - s[key]["cycle"] for name, runs, _ in results
+                   if name.startswith("cyclic") for s, _, _ in runs
+                   if s and s.get(key) and s.get("N_liq") is not None] for key, _ in ONSETS}
+    if all(leads.values()):
+        notes.append(
+            "- The onset: the text gives no criterion for its \"initiation threshold of the "
+            "instability\". The summaries mark two points: `softening_onset`, where a half "
+            "cycle's axial strain since its reversal first exceeds twice the first cycle's "
+            "double amplitude (its secant stiffness halved against the first cycle's), %s "
+            "cycles before N_liq on these runs; and `instability`, the first |eps1| > 0.5 %%, "
+            "%s cycles before, inside the collapse itself. [protocol.md](protocol.md) (\"The "
+            "onset\") has the readings between and why the first is the paper's."
+            % (range_text(leads["softening_onset"]), range_text(leads["instability"])))
     for name, n in slower_rate_runs(os.path.join(args.out, "replication", "rate")):
         notes.append("- %s at I = 1e-3 on the same samples (replication/rate/): N_liq %s, "
                      "against the default rate's above." % (name, mean_sd(n, "%.3g")))
@@ -611,6 +630,12 @@ def liquefaction_curve(args):
     return rows, sec
 
 
+# The cyclic summaries' two readings of the paper's "initiation threshold of the instability"
+# (section 6.3): the key and what it marks.
+ONSETS = (("softening_onset", "a half cycle's secant stiffness halved"),
+          ("instability", "|eps1| > 0.5 %"))
+
+
 def against_paper(found, results):
     """The issue's comparison: paper value, ours (mean, spread over draws), difference."""
     rows = ["## Against the paper", "",
@@ -636,11 +661,11 @@ def against_paper(found, results):
             name, mean_sd(n, "%.3g"), ", ".join("%g" % v if v is not None else "none in %g" %
                                                 s.get("cycles_run", 0) for v, s in zip(n, ss)),
             "-" if mean(n) is None else "%+.3g" % (mean(n) - 31)))
-        inst = [s.get("instability") or {} for s in ss]
-        row("onset of instability, %s: p' (kPa)" % name, 100, [i.get("p_kPa") for i in inst],
-            "%.0f")
-        row("onset of instability, %s: du (kPa)" % name, 100, [i.get("du_kPa") for i in inst],
-            "%.0f")
+        for key, reading in ONSETS:
+            onset = [s.get(key) or {} for s in ss]
+            for what in ("p'", "du"):
+                row("onset (%s), %s: %s (kPa)" % (reading, name, what), 100,
+                    [o.get("p_kPa" if what == "p'" else "du_kPa") for o in onset], "%.0f")
     rows.append("")
     return rows
 

@@ -411,6 +411,8 @@ json summarise_liquefaction(const CampaignPlan& plan, const std::vector<Campaign
                     result += " in " + number_text(r["cycles_run"].get<double>()) + " cycles";
             }
             if (run.summary.contains("instability")) r["instability"] = run.summary["instability"];
+            if (run.summary.contains("softening_onset"))
+                r["softening_onset"] = run.summary["softening_onset"];
         } else if (run.state == "failed") {
             ++counts[k][3];
             r["error"] = run.error.value_or("");

@@ -82,6 +82,8 @@ struct CyclicVars {
     double p_min_cycle = 0;            ///< Pa, the smallest p' of the current cycle
     double du_max_cycle = 0;           ///< Pa, the largest excess pore pressure of the cycle
     double da_strain = 0;              ///< double-amplitude axial strain of the last cycle
+    double da_first = 0;               ///< double-amplitude axial strain of the first cycle
+    double eps1_reversal = 0;          ///< axial strain at the last reversal of q
     double record_dt = 0;              ///< s between rows
     double next_record_time = 0;       ///< s after t0 of the next row
 
@@ -169,6 +171,8 @@ void for_each_var(Vars& v, F&& f) {
     f("p_min_cycle", v.cyclic.p_min_cycle);
     f("du_max_cycle", v.cyclic.du_max_cycle);
     f("da_strain", v.cyclic.da_strain);
+    f("da_first", v.cyclic.da_first);
+    f("eps1_reversal", v.cyclic.eps1_reversal);
     f("record_dt", v.cyclic.record_dt);
     f("next_record_time", v.cyclic.next_record_time);
     f("turn", v.proportional.turn);

@@ -267,6 +267,7 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
         t.liquefaction_double_amplitude =
             r.number("liquefaction_double_amplitude", 0, 0, 1, false, false);
         t.instability_strain = r.number("instability_strain", t.instability_strain, 0, 1, true);
+        t.softening_ratio = r.number("softening_ratio", t.softening_ratio, 1, 1000, true);
         t.q_rate = read_rate(r, "q_rate_kPa_s", 1e12) * kPa;
         break;
     case TestKind::proportional: {
@@ -485,6 +486,7 @@ nlohmann::json canonical_spec(const JobSpec& s) {
             j["liquefaction_p_ratio"] = t.liquefaction_p_ratio;
             j["liquefaction_double_amplitude"] = t.liquefaction_double_amplitude;
             j["instability_strain"] = t.instability_strain;
+            j["softening_ratio"] = t.softening_ratio;
             j["q_rate_kPa_s"] = t.q_rate / kPa;
             break;
         case TestKind::proportional:

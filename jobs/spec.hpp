@@ -123,7 +123,10 @@ struct TestSpec {
     double liquefaction_p_ratio = 0.05;
     double liquefaction_double_amplitude = 0; ///< if > 0, also stop at this DA axial strain
     double instability_strain = 0.005;        ///< |eps1| marking the onset of instability
-    double q_rate = 0;                        ///< Pa/s; 0: derived from the loading rate
+    /// The softening onset: a half cycle's axial strain excursion above this many times the
+    /// first cycle's double amplitude (its secant stiffness below 1/ratio of the first cycle's).
+    double softening_ratio = 2;
+    double q_rate = 0; ///< Pa/s; 0: derived from the loading rate
     // proportional (Eqs. 13-15)
     double b = 0;
     std::vector<double> strain_turning_points; ///< eps1 targets in sequence

@@ -32,6 +32,8 @@ class Cyclic final : public LoadingPath {
         cv.half_cycles = 0;
         cv.eps1_min = 0;
         cv.eps1_max = 0;
+        cv.da_first = 0;
+        cv.eps1_reversal = 0;
         cv.p_min_cycle = p0;
         cv.du_max_cycle = 0;
         auto& ctl = s.controller;
@@ -92,6 +94,7 @@ class Cyclic final : public LoadingPath {
         // Reversal.
         cv.direction = -dir;
         cv.half_cycles += 1;
+        cv.eps1_reversal = sp.eps[0];
         axis = AxisControl::combination(deviator, sp.q, -dir * cv.q_rate, s.time);
         if (!(dir < 0)) return;
         // A full cycle (compression then extension) is complete.
@@ -101,14 +104,16 @@ class Cyclic final : public LoadingPath {
         cv.p_min_cycle = sp.p;
         cv.du_max_cycle = du;
         cv.da_strain = cv.eps1_max - cv.eps1_min;
+        if (cv.half_cycles == 2) cv.da_first = cv.da_strain;
         cv.eps1_min = sp.eps[0];
         cv.eps1_max = sp.eps[0];
     }
 
-    /// Progress, rows at a fixed time interval, and the instability state once passed.
+    /// Progress, rows at a fixed time interval, and the onsets once passed.
     static void record(ElementTest& t, const StatePoint& sp, double du, double cycles) {
         const TestSpec& spec = t.spec();
         ProtocolVars& v = t.vars();
+        const CyclicVars& cv = v.cyclic;
         const double time = t.scene().time, p0 = v.test.p0;
         v.test.progress = std::max(cycles / double(spec.max_cycles), 1 - sp.p / p0);
         if (time - v.test.t0 >= v.cyclic.next_record_time) {
@@ -116,11 +121,25 @@ class Cyclic final : public LoadingPath {
             t.record_row();
         }
         auto& sm = t.summary();
+        const auto state = [&] {
+            return nlohmann::json{{"p_kPa", sp.p / kPa},
+                                  {"du_kPa", du / kPa},
+                                  {"q_kPa", sp.q / kPa},
+                                  {"cycle", cycles},
+                                  {"eps1", sp.eps[0]}};
+        };
+        // Two readings of the onset of instability: an absolute strain, and the end of the
+        // quasi-elastic cycles, where a half cycle strains the sample ratio times as much as the
+        // first cycle did (its secant stiffness 2 q_cyc / excursion below 1/ratio of the first
+        // cycle's; ratio 2 is Hardin and Drnevich's reference strain, G/G0 = 1/2). The second
+        // does not depend on how stiff the contacts make the sample.
         if (!sm.contains("instability") && std::abs(sp.eps[0]) > spec.instability_strain)
-            sm["instability"] = {{"p_kPa", sp.p / kPa},
-                                 {"du_kPa", du / kPa},
-                                 {"cycle", cycles},
-                                 {"eps1", sp.eps[0]}};
+            sm["instability"] = state();
+        if (!sm.contains("softening_onset") && cv.da_first > 0 &&
+            std::abs(sp.eps[0] - cv.eps1_reversal) > spec.softening_ratio * cv.da_first) {
+            sm["softening_onset"] = state();
+            sm["softening_onset"]["first_cycle_da"] = cv.da_first;
+        }
     }
 
     /// Liquefaction by p', by the double-amplitude strain or by a runaway; or the cycle cap.

@@ -107,7 +107,16 @@ TEST_CASE("cyclic undrained: p' decreases cycle after cycle until liquefaction",
     const double n = s["N_liq"];
     CHECK(n >= 1);
     CHECK(n < 40);
-    CHECK(s.contains("instability"));
+    REQUIRE(s.contains("instability"));
+    // The softening onset (the secant stiffness of a half cycle halved against the first
+    // cycle's) comes before the sample has strained by 0.5 %, at a higher p'.
+    REQUIRE(s.contains("softening_onset"));
+    const auto& soft = s["softening_onset"];
+    const auto& inst = s["instability"];
+    CHECK(soft["first_cycle_da"].get<double>() > 0);
+    CHECK(soft["cycle"].get<double>() >= 1);
+    CHECK(soft["cycle"].get<double>() <= inst["cycle"].get<double>());
+    CHECK(soft["p_kPa"].get<double>() > inst["p_kPa"].get<double>());
     const Series* cycles = nullptr;
     for (const auto& t : o.series)
         if (t.name == "cycles") cycles = &t;
@@ -144,6 +153,7 @@ TEST_CASE("a cycle cap is reported as no liquefaction, not as N = cap", "[jobs][
     CHECK_FALSE(o.summary["liquefied"].get<bool>());
     CHECK(o.summary["N_liq"].is_null());
     CHECK(o.summary["cycles_run"].get<double>() == 2.0);
+    CHECK_FALSE(o.summary.contains("softening_onset"));
 }
 
 TEST_CASE("stress-proportional path keeps b and p constant (Eqs. 13-15)", "[jobs][true_triaxial]") {

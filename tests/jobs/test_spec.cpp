@@ -79,6 +79,9 @@ TEST_CASE("sphere count above the limit, bad kinds and test fields", "[jobs][spe
     CHECK(names(problems_of(d), "cyclic_stress_ratio", "(0, 5]"));
     d["cyclic_stress_ratio"] = 0.1;
     CHECK(problems_of(d).empty());
+    d["softening_ratio"] = 1; // a half cycle that strains no more than the first is no onset
+    CHECK(names(problems_of(d), "softening_ratio", "(1, 1000]"));
+    d.erase("softening_ratio");
     d["q_cyc_kPa"] = 60;
     CHECK(names(problems_of(d), "q_cyc_kPa", "exactly one"));
     auto by_job = test_spec("drained", 1);

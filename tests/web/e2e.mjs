@@ -102,6 +102,27 @@ async function checkInvalidField(page, base, allow400) {
     check(/must be/.test(await problem.textContent()), 'the submission did not show the spheres problem');
 }
 
+/// The Fig. 13 preset picks the cyclic kind and fills the reading of docs/protocol.md, and the
+/// service accepts the spec; the form goes back to the drained test the rest of the run uses.
+async function checkFig13Preset(page) {
+    await page.selectOption('#f-preset', { label: 'Fig. 13 (cyclic, loose)' });
+    await page.waitForSelector('#job-form input[name="cyclic_stress_ratio"]');
+    const value = (name) => page.inputValue(`#job-form input[name="${name}"]`);
+    check(await page.inputValue('#f-kind') === 'cyclic_undrained', `the Fig. 13 preset left the kind at ${await page.inputValue('#f-kind')}`);
+    const filled = {
+        cyclic_stress_ratio: await value('cyclic_stress_ratio'), q_cyc_kPa: await value('q_cyc_kPa'),
+        p0_kPa: await value('p0_kPa'), n_t: await value('sample.generate.target_porosity'),
+    };
+    check(filled.cyclic_stress_ratio === '0.115' && filled.q_cyc_kPa === '' && filled.p0_kPa === '200' && filled.n_t === '0.4445',
+        `the Fig. 13 preset filled ${JSON.stringify(filled)}`);
+    await page.click('#check-job');
+    await page.locator('#submit-status', { hasText: 'the spec is valid' }).waitFor({ timeout: 10000 });
+    log(`the Fig. 13 preset: ${JSON.stringify(filled)}, accepted by the service's check`);
+    await page.selectOption('#f-kind', 'drained');
+    await page.fill('#job-form input[name="p0_kPa"]', '');
+    await page.selectOption('#f-preset', { label: 'Hostun RF dense' });
+}
+
 /// The curve viewer: every row of the job's series, strains in %, exports, references.
 async function checkCurves(page, base, id, checkClean) {
     // The comparison view: the chart must hold every row of the job's series, strains in %.
@@ -180,6 +201,7 @@ async function run() {
     await page.waitForSelector('#job-form input[name="sample.generate.spheres"]');
     await checkClean('page load');
 
+    await checkFig13Preset(page);
     await checkInvalidField(page, base, () => { expect400 = true; });
 
     const campaignId = await startCampaign(page);

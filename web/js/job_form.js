@@ -95,7 +95,7 @@ export class JobForm {
         const parts = [
             el('div', { class: 'form-head' },
                 el('label', {}, 'kind ', kindSelect),
-                el('label', {}, 'preset (Table 1) ', presetSelect),
+                el('label', {}, 'preset (Table 1, Fig. 13) ', presetSelect),
                 fieldRow('name', { label: 'name', unit: '' }, keep('name', ''))),
             el('div', { class: 'problem general', id: 'form-problems', 'aria-live': 'polite' }),
         ];
@@ -155,11 +155,14 @@ export class JobForm {
     }
 
     applyPreset(name) {
+        const preset = PRESETS[name];
+        this.preset = name;
+        if (preset.kind && preset.kind !== this.kind) this.render(preset.kind);
         const gen = generationPrefix(this.kind);
         const set = (path, v) => { const i = this.root.querySelector(`input[name="${path}"]`); if (i) i.value = v; };
         for (const f of TABLE1_CONTACT) set(gen + 'contact.' + f.key, f.value);
-        for (const [k, v] of Object.entries(PRESETS[name])) set(gen + k, v);
-        this.preset = name;
+        for (const [k, v] of Object.entries(preset.generation)) set(gen + k, v);
+        for (const [k, v] of Object.entries(preset.test ?? {})) set(k, v);
         const select = this.root.querySelector('#f-preset');
         if (select) select.value = name;
     }

@@ -58,6 +58,7 @@ export const TEST_FIELDS = {
         { key: 'liquefaction_p_ratio', label: "liquefied at p'/p0 <", unit: '-', value: 0.05, help: 'the test ends as liquefied when the mean effective stress falls below this fraction of p0' },
         { key: 'liquefaction_double_amplitude', label: 'or DA strain ≥ (0: off)', unit: '%', value: 0, percent: true, help: 'double amplitude: peak-to-peak axial strain within a cycle' },
         { key: 'instability_strain', label: 'instability at |ε1| >', unit: '%', value: 0.5, percent: true },
+        { key: 'softening_ratio', label: 'softening onset at half-cycle strain ×', unit: '-', value: 2, help: "the onset is marked where one half cycle strains the sample this many times as much as the first cycle did (its secant stiffness below 1/ratio of the first cycle's)" },
         { key: 'q_rate_kPa_s', label: 'q rate (0: derived)', unit: 'kPa/s', value: 0 },
     ],
     proportional: [
@@ -78,7 +79,16 @@ export const TEST_KINDS = Object.keys(TEST_FIELDS);
 /// sample is the target porosity of step 1, the adhesion of steps 1-2 and p0. The n_t are those
 /// sample_target found for Table 1's n0 (0.369, 0.444) at 10 000 spheres, generated at I = 3e-4
 /// (docs/replication.md); a sample_target campaign finds them anew for another size or rate.
+/// A preset may also choose the kind and fill its test fields: Fig. 13's cyclic test as
+/// docs/protocol.md reads it from the text (p0 = 200 kPa from the onset's p' + du = p0 + q/3,
+/// q_cyc/(2 p0) = 0.115 from Fig. 15's experimental line at its experiment's N = 5).
+const LOOSE = { target_porosity: 0.4445, adhesion_kPa: 3000, p0_kPa: 300 };
 export const PRESETS = {
-    'Hostun RF dense': { target_porosity: 0.3691, adhesion_kPa: 300, p0_kPa: 350 },
-    'Hostun RF loose': { target_porosity: 0.4445, adhesion_kPa: 3000, p0_kPa: 300 },
+    'Hostun RF dense': { generation: { target_porosity: 0.3691, adhesion_kPa: 300, p0_kPa: 350 } },
+    'Hostun RF loose': { generation: LOOSE },
+    'Fig. 13 (cyclic, loose)': {
+        generation: LOOSE,
+        kind: 'cyclic_undrained',
+        test: { p0_kPa: 200, q_cyc_kPa: '', cyclic_stress_ratio: 0.115, max_cycles: 200 },
+    },
 };
