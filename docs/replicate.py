@@ -426,7 +426,7 @@ def reading_notes(args, found, results):
             "double amplitude (its secant stiffness halved against the first cycle's), %s "
             "cycles before N_liq on these runs; and `instability`, the first |eps1| > 0.5 %%, "
             "%s cycles before, inside the collapse itself. [protocol.md](protocol.md) (\"The "
-            "onset\") has the readings between and why the first is the paper's."
+            "onset\") has the readings between and what each threshold gives."
             % (range_text(leads["softening_onset"]), range_text(leads["instability"])))
     for name, n in slower_rate_runs(os.path.join(args.out, "replication", "rate")):
         notes.append("- %s at I = 1e-3 on the same samples (replication/rate/): N_liq %s, "
@@ -633,7 +633,7 @@ def liquefaction_curve(args):
 # The cyclic summaries' two readings of the paper's "initiation threshold of the instability"
 # (section 6.3): the key and what it marks.
 ONSETS = (("softening_onset", "a half cycle's secant stiffness halved"),
-          ("instability", "|eps1| > 0.5 %"))
+          ("instability", "\\|eps1\\| > 0.5 %"))  # escaped: the text goes in a table
 
 
 def against_paper(found, results):
