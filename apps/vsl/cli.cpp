@@ -16,8 +16,9 @@ constexpr const char* usage_text = R"(vsl — virtual soil laboratory
 
 usage:
   vsl run SPEC.json [--db PATH]        run one job here (progress on stderr), store it, print its id
-  vsl show ID [--db PATH] [--csv SERIES [--columns a,b]] [--vtk DIR]
-                                       a job's state and summary, or one series as CSV
+  vsl show ID [--db PATH] [--csv SERIES [--columns a,b]] [--vtk DIR] [--packing FILE]
+                                       a job's state and summary, or one series as CSV, or
+                                       its sample as VTK files or as packing text
   vsl validate SPEC.json               check a spec: every problem, or the canonical spec
   vsl campaign CAMPAIGN.json [--db PATH] [--workers K] [--json FILE] [--svg FILE]
                                        queue a campaign (liquefaction curve, sweep, accuracy
@@ -77,7 +78,8 @@ int cli_main(int argc, char** argv) {
     try {
         if (cmd == "run") return cmd_run(parse_args(argc, argv, 2, {"db"}, {}));
         if (cmd == "show")
-            return cmd_show(parse_args(argc, argv, 2, {"db", "csv", "columns", "vtk"}, {}));
+            return cmd_show(
+                parse_args(argc, argv, 2, {"db", "csv", "columns", "vtk", "packing"}, {}));
         if (cmd == "validate") return cmd_validate(parse_args(argc, argv, 2, {}, {}));
         if (cmd == "campaign")
             return cmd_campaign(parse_args(argc, argv, 2, {"db", "workers", "json", "svg"}, {}));

@@ -4,6 +4,7 @@
 #include "analysis/vtk.hpp"
 #include "apps/vsl/commands.hpp"
 #include "apps/vsl/progress.hpp"
+#include "engine/packing_io.hpp"
 #include "jobs/spec.hpp"
 #include "service/http/api.hpp"
 #include "service/queue/execution.hpp"
@@ -98,8 +99,9 @@ int cmd_run(const Args& a) {
 
 namespace {
 
-/// `vsl show ID --vtk DIR`: the job's sample as DIR/job-ID-particles.vtu and -contacts.vtu.
-int write_vtk(db::Store& store, const db::JobRow& job, const std::string& dir) {
+/// The job's sample (its stored sample, else its latest checkpoint), or nullopt with the reason
+/// printed.
+std::optional<JobSnapshot> snapshot_or_say_why(db::Store& store, const db::JobRow& job) {
     std::string why;
     std::optional<JobSnapshot> snap;
     try {
@@ -107,28 +109,51 @@ int write_vtk(db::Store& store, const db::JobRow& job, const std::string& dir) {
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vsl: job %lld: its stored state cannot be read: %s\n",
                      static_cast<long long>(job.id), e.what());
-        return 1;
+        return std::nullopt;
     }
-    if (!snap) {
-        std::fprintf(stderr, "vsl: %s\n", why.c_str());
-        return 1;
-    }
+    if (!snap) std::fprintf(stderr, "vsl: %s\n", why.c_str());
+    return snap;
+}
+
+bool write_text(const std::string& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    if (!out) std::fprintf(stderr, "vsl: cannot write %s\n", path.c_str());
+    return bool(out);
+}
+
+/// `vsl show ID --vtk DIR`: the job's sample as DIR/job-ID-particles.vtu and -contacts.vtu.
+int write_vtk(db::Store& store, const db::JobRow& job, const std::string& dir) {
+    const auto snap = snapshot_or_say_why(store, job);
+    if (!snap) return 1;
     fs::create_directories(dir);
     const std::string stem = (fs::path(dir) / ("job-" + std::to_string(job.id))).string();
     for (const auto& [part, text] : {std::pair{"particles", particles_vtu(snap->snapshot)},
                                      std::pair{"contacts", contacts_vtu(snap->snapshot)}}) {
         const std::string path = stem + "-" + part + ".vtu";
-        std::ofstream out(path, std::ios::binary);
-        out << text;
-        if (!out) {
-            std::fprintf(stderr, "vsl: cannot write %s\n", path.c_str());
-            return 1;
-        }
+        if (!write_text(path, text)) return 1;
         std::printf("%s\n", path.c_str());
     }
     std::fprintf(stderr, "vsl: job %lld: %zu spheres, %zu contacts, from the %s\n",
                  static_cast<long long>(job.id), snap->snapshot.position.size(),
                  snap->snapshot.contacts.size(), snap->source.c_str());
+    return 0;
+}
+
+/// `vsl show ID --packing FILE`: the job's sample as packing text (positions, radii, cell; no
+/// contact history), the format other codes read (engine/packing_io.hpp).
+int write_packing(db::Store& store, const db::JobRow& job, const std::string& path) {
+    const auto snap = snapshot_or_say_why(store, job);
+    if (!snap) return 1;
+    Packing p;
+    p.h = snap->snapshot.h;
+    p.positions = snap->snapshot.position;
+    p.radii = snap->snapshot.radius;
+    const std::string comment = "vsl job " + std::to_string(job.id) + ": " + snap->source;
+    if (!write_text(path, format_packing(p, comment))) return 1;
+    std::fprintf(stderr, "vsl: job %lld: %zu spheres from the %s -> %s\n",
+                 static_cast<long long>(job.id), p.radii.size(), snap->source.c_str(),
+                 path.c_str());
     return 0;
 }
 
@@ -155,6 +180,7 @@ int cmd_show(const Args& a) {
         return 1;
     }
     if (a.options.count("vtk")) return write_vtk(store, *job, a.options.at("vtk"));
+    if (a.options.count("packing")) return write_packing(store, *job, a.options.at("packing"));
     if (a.options.count("csv")) {
         const std::string name = a.options.at("csv");
         std::vector<std::string> cols;

@@ -24,8 +24,8 @@
 #   STORED=1               also vsl on its own stored sample (contact history and Eq. 4 kept),
 #                          the configuration of docs/replicate.py, for each rate
 #
-# The packing leaves vsl as positions and radii only (GET /api/samples/ID?format=packing, from a
-# `vsl serve` started here on WORK's database and stopped after): both codes start it without
+# The packing leaves vsl as positions and radii only (`vsl show ID --packing FILE`, the text of
+# GET /api/samples/ID?format=packing): both codes start it without
 # contact history and consolidate it to p0 isotropically (each axis within 1 %, unbalanced force
 # below 0.01) at the test's rate, then run the isochoric cyclic test (section 6.3) with q driven
 # on a ramp to +-q_cyc; N counts half cycles (N_liq = reversals / 2), liquefaction at p' < 0.05 p0
@@ -53,7 +53,7 @@ echo "# vsl $(git rev-parse --short HEAD 2>/dev/null || echo '?')," \
     "$(yade --version 2>/dev/null | head -1)"
 echo "# $(date -u '+%Y-%m-%d %H:%M UTC'), WORK=$WORK"
 
-# 1. The sample: vsl's loose recipe, then its packing text through the service.
+# 1. The sample: vsl's loose recipe, then its packing text.
 if [ -n "${PACKING:-}" ]; then
     cp "$PACKING" "$WORK/packing.txt"
     echo "# packing: $PACKING"
@@ -79,19 +79,9 @@ print("n0 %.4f, 2C/N %.3f, zm0 %.3f, p %.1f kPa" % (s["n0"], s["z0"], s["zm0"], 
 EOF
 )
     echo "# generation: job $gen_id, $(python3 -c "print(f'{$t1 - $t0:.1f}')") s; $gen_state"
-    rm -f "$WORK/port"
-    "$vsl" serve --db "$db" --port 0 --port-file "$WORK/port" --workers 1 > "$WORK/serve.log" 2>&1 &
-    serve_pid=$!
-    trap 'kill "$serve_pid" 2>/dev/null || true' EXIT
-    for _ in $(seq 100); do [ -s "$WORK/port" ] && break; sleep 0.2; done
-    # the generation job's sample (its id in the job's view)
-    sample_id=$(curl -sf "http://127.0.0.1:$(cat "$WORK/port")/api/jobs/$gen_id" |
-        python3 -c "import json,sys; print(json.load(sys.stdin)['samples'][0])")
-    curl -sf "http://127.0.0.1:$(cat "$WORK/port")/api/samples/$sample_id?format=packing" \
-        > "$WORK/packing.txt"
-    kill "$serve_pid"
-    wait "$serve_pid" 2>/dev/null || true
-    trap - EXIT
+    # the generation job's sample: its id for the stored-sample runs, its text for the others
+    "$vsl" show "$gen_id" --db "$db" --packing "$WORK/packing.txt" 2>/dev/null
+    sample_id=$(sed -n 's/^# vsl job [0-9]*: sample \([0-9]*\) .*/\1/p' "$WORK/packing.txt")
     echo "# packing: sample $sample_id -> $WORK/packing.txt" \
         "($(grep -vc '^#' "$WORK/packing.txt") lines)"
 fi

@@ -1,6 +1,7 @@
 // The `vsl` command line: run (exit 2 listing every problem of an invalid spec; a valid one runs
 // and prints its id), show (summary; a series as CSV), demo (serves, submits through the API,
 // prints the q-eps1 curve).
+#include "engine/packing_io.hpp"
 #include "service_fixtures.hpp"
 
 #include <cstdlib>
@@ -61,6 +62,28 @@ TEST_CASE("vsl run stores the job, vsl show prints it and exports a series", "[s
     CHECK(run_vsl(dir, "show 1 --db none.db").code == 1);
     CHECK_FALSE(std::filesystem::exists(dir.file("none.db"))); // show creates nothing
     CHECK(run_vsl(dir, "show 1 --db lab.db --csv nope").code == 1);
+
+    // a generation job's sample as packing text, read back: every sphere and the cell, and a
+    // job imports it; a test that stored no sample has none to give
+    json generation = small_spec()["sample"]["generate"];
+    generation["kind"] = "generate";
+    write(dir.file("generate.json"), generation.dump());
+    REQUIRE(run_vsl(dir, "run generate.json --db lab.db").out == "2\n");
+    const Run pack = run_vsl(dir, "show 2 --db lab.db --packing pack.txt");
+    INFO(pack.err);
+    REQUIRE(pack.code == 0);
+    std::stringstream text;
+    text << std::ifstream(dir.file("pack.txt")).rdbuf();
+    CHECK(text.str().find("\n# vsl job 2: sample 1 (made by job 2)\n") != std::string::npos);
+    const vsl::Packing p = vsl::parse_packing(text.str());
+    CHECK(p.radii.size() == 300);
+    CHECK(p.h.determinant() > 0);
+    json imported = small_spec();
+    imported["sample"] = {{"packing", text.str()}};
+    write(dir.file("imported.json"), imported.dump());
+    CHECK(run_vsl(dir, "run imported.json --db lab.db").code == 0);
+    CHECK(run_vsl(dir, "show 2 --db lab.db --packing no/such/dir/pack.txt").code == 1);
+    CHECK(run_vsl(dir, "show 1 --db lab.db --packing test.txt").code == 1);
 
     // the default database is ./vsl.db
     CHECK(run_vsl(dir, "run spec.json").code == 0);
