@@ -30,7 +30,8 @@
 # below 0.01) at the test's rate, then run the isochoric cyclic test (section 6.3) with q driven
 # on a ramp to +-q_cyc; N counts half cycles (N_liq = reversals / 2), liquefaction at p' < 0.05 p0
 # (yade_cyclic.py says how its loading follows vsl's jobs/paths/cyclic.cpp).
-# Prints per run: N_liq, the criterion, p'/p0 at the end of cycles 1, 5, 10, 20, steps, wall and
+# Prints per run: N_liq, the criterion, p'/p0 at the end of cycles 1, 5, 10, 20, p' (kPa) at the
+# softening onset (a half cycle straining twice the first cycle's double amplitude), steps, wall and
 # CPU seconds (whole process, consolidation included) and the YADE/vsl ratios.
 # Needs yade (bench/peers/install.sh) and a build (scripts/build.sh).
 set -euo pipefail
@@ -172,7 +173,8 @@ def p_ratio(rows, k):
             return "%.3f" % (float(r["p_end_kPa"]) / p0)
     return "-"
 print(f"\n{'run':<34}{'N_liq':>7}{'criterion':>16}{'p/p0@1':>8}{'@5':>7}{'@10':>7}{'@20':>7}"
-      f"{'steps':>10}{'dt s':>11}{'wall s':>9}{'CPU s':>8}  n0 / zm0 after consolidation")
+      f"{'onset p':>8}{'steps':>10}{'dt s':>11}{'wall s':>9}{'CPU s':>8}"
+      "  n0 / zm0 after consolidation")
 info = {}
 for line in open(runs):
     code, tag = line.split()
@@ -187,6 +189,7 @@ for line in open(runs):
         steps, dt = s["steps"], s["dt"]
         sm = s if "n0" in s else s.get("sample", {})  # a stored sample's state is its own
         state = "%.4f / %.3f" % (sm.get("n0", float("nan")), sm.get("zm0", float("nan")))
+        onset = "%.1f" % s["softening_onset"]["p_kPa"] if "softening_onset" in s else "none"
     else:
         log = open(f"{work}/{tag}.log").read()
         m = re.search(r"^RESULT .*$", log, re.M)
@@ -196,9 +199,11 @@ for line in open(runs):
         kv = dict(t.split("=", 1) for t in m.group(0).split()[1:])
         n, crit, steps, dt = kv["N_liq"], kv["criterion"], int(kv["steps"]), float(kv["dt"])
         state = "%.4f / %.3f" % (float(kv["n0"]), float(kv["zm0"]))
+        onset = kv.get("softening_p_kPa", "-")
     info[tag] = (n, wall, cpu(tag))
     print(f"{tag:<34}{n:>7}{crit:>16}{p_ratio(cycles, 1):>8}{p_ratio(cycles, 5):>7}"
-          f"{p_ratio(cycles, 10):>7}{p_ratio(cycles, 20):>7}{steps:>10}{dt:>11.4e}{wall:>9.1f}"
+          f"{p_ratio(cycles, 10):>7}{p_ratio(cycles, 20):>7}{onset:>8}{steps:>10}{dt:>11.4e}"
+          f"{wall:>9.1f}"
           f"{cpu(tag):>8.1f}  {state}")
 print("\npairs (same law, rate and dt): N_liq yade / vsl, wall yade / vsl, CPU yade / vsl")
 for tag in info:

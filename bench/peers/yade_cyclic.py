@@ -94,6 +94,7 @@ args = ap.parse_args(sys.argv[1:])
 GAIN, INTEGRAL_GAIN, STIFFNESS_EVERY = 0.05, 0.01, 10
 CHUNK_STEPS, HOLD_STEPS = 50, 5
 REVERSAL_FRACTION, RUNAWAY_STRAIN, INSTABILITY_STRAIN = 0.999, 0.3, 0.005
+SOFTENING_RATIO = 2.0  # vsl's softening_ratio default (TestSpec, jobs/paths/cyclic.cpp)
 
 # With Eq. 4 a contact is born at mu_max (nil normal stress), so that is the material's value.
 H, spheres = load_table1_packing(args.packing, args.mu_max if args.mu_law == 'eq4' else args.mu)
@@ -179,7 +180,8 @@ lx0, v0 = O.cell.hSize[0, 0], O.cell.volume
 st = {'dir': 1.0, 'half': 0, 'target': Ramp(0.0, q_rate, O.time), 'stiff': None,
       'stiff_iter': -1, 'chunk_left': CHUNK_STEPS, 'it0': O.iter, 't0': O.time,
       'eps_min': 0.0, 'eps_max': 0.0, 'p_min': p0, 'rows': [], 'cycles': [],
-      'N_liq': None, 'criterion': 'none', 'instability': None, 'max_rate': 0.0}
+      'N_liq': None, 'criterion': 'none', 'instability': None, 'max_rate': 0.0,
+      'da_first': 0.0, 'eps_rev': 0.0, 'softening': None}
 
 
 def eps1():
@@ -213,14 +215,22 @@ def end_of_chunk(p, q):
         st['dir'] = -d
         st['half'] += 1
         st['target'] = Ramp(q, -d * q_rate, t)
+        st['eps_rev'] = e1
         if d < 0:  # compression then extension: a full cycle
             st['cycles'].append((st['half'] / 2, st['p_min'] / 1e3, p / 1e3, st['eps_min'],
                                  st['eps_max']))
+            if st['half'] == 2:
+                st['da_first'] = st['eps_max'] - st['eps_min']
             st['p_min'], st['eps_min'], st['eps_max'] = p, e1, e1
     st['chunk_left'] = steps_to_target()
     n = st['half'] / 2
     if st['instability'] is None and abs(e1) > INSTABILITY_STRAIN:
         st['instability'] = (n, p / 1e3, e1)
+    # vsl's softening_onset: a half cycle strains the sample SOFTENING_RATIO times the first
+    # cycle's double amplitude since its reversal
+    if (st['softening'] is None and st['da_first'] > 0
+            and abs(e1 - st['eps_rev']) > SOFTENING_RATIO * st['da_first']):
+        st['softening'] = (n, p / 1e3, e1)
     if p < args.p_ratio * p0 or abs(e1) > RUNAWAY_STRAIN:
         st['N_liq'] = n
         st['criterion'] = 'p_ratio' if p < args.p_ratio * p0 else 'strain_runaway'
@@ -269,10 +279,12 @@ st['rows'].append((st['half'] / 2, eps1(), q_end / 1e3, p_end / 1e3, O.time - st
 n_liq = 'none' if st['N_liq'] is None else '%g' % st['N_liq']
 result = ('RESULT code=yade mu_law=%s particles=%d N_liq=%s criterion=%s cycles_run=%g '
           'steps=%d seconds=%.4g consolidation_s=%.4g dt=%.4e rate=%.5g q_cyc_kPa=%.6g '
-          'p0_kPa=%.6g n0=%.5f z0=%.4f zm0=%.4f volume_change=%.2e max_axial_rate=%.4g'
+          'p0_kPa=%.6g n0=%.5f z0=%.4f zm0=%.4f volume_change=%.2e max_axial_rate=%.4g '
+          'softening_p_kPa=%s'
           % (args.mu_law, len(spheres), n_liq, st['criterion'], st['half'] / 2, steps, wall,
              t_cons, O.dt, rate, q_cyc / 1e3, p0 / 1e3, n_cons, z_cons, zm_cons,
-             O.cell.volume / v0 - 1, st['max_rate']))
+             O.cell.volume / v0 - 1, st['max_rate'],
+             'none' if st['softening'] is None else '%.4g' % st['softening'][1]))
 with open(args.out, 'w') as f:
     f.write('cycle,eps1,q_kPa,p_kPa,time_s\n')
     for row in st['rows']:
