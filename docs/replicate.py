@@ -538,13 +538,34 @@ def slope_over(lo, hi, points):
     return ((lo, hi), len(pts)) + fit_log10(pts)
 
 
+# The amplitude ranges the text admits for Fig. 15's model runs (docs/protocol.md, "Fig. 15's
+# slope"): from Fig. 13's N = 31 at about 0.115 down to where N is some ten times the
+# experiments' 500-1000 cycles at 0.05.
+PAPER_RANGES = ((0.08, 0.1), (0.065, 0.1), (0.065, 0.125))
+
+
 def slopes_by_range(amplitudes, points):
-    """The slope over each pair of neighbouring amplitudes, and over the amplitudes up to 0.1,
-    where N is of the paper's order (None when fewer than two): the curve is not a straight
-    line in log N, so a slope is a statement about an amplitude range."""
+    """The slope over each pair of neighbouring amplitudes, and over each of PAPER_RANGES that
+    the amplitudes span: the curve is not a straight line in log N, so a slope is a statement
+    about an amplitude range."""
     pairs = [slope_over(a, b, points) for a, b in zip(amplitudes, amplitudes[1:])]
-    low = [a for a in amplitudes if a <= 0.1]
-    return [r for r in pairs if r], (slope_over(low[0], low[-1], points) if len(low) > 1 else None)
+    paper = [slope_over(lo, hi, points) for lo, hi in PAPER_RANGES
+             if lo in amplitudes and hi in amplitudes]
+    return [r for r in pairs if r], [r for r in paper if r]
+
+
+def low_end_runs(args):
+    """The runs of Fig. 15's low end, run apart from the campaign (docs/liquefaction_n0_10000/
+    csr*.json beside the campaign's report, each with its campaign file)."""
+    runs, files = [], []
+    for path in sorted(glob.glob(os.path.join(os.path.dirname(args.liquefaction), "csr*.json"))):
+        if "_seed" in os.path.basename(path):
+            continue  # the smallest amplitude's job files (long_cyclic_specs)
+        with open(path) as f:
+            extra = json.load(f)
+        runs += extra["runs"]
+        files.append(extra["campaign_file"])
+    return runs, files
 
 
 def liquefaction_curve(args):
@@ -559,13 +580,16 @@ def liquefaction_curve(args):
     reg = liq.get("regression") or {}
     spec = report["spec"]
     seeds = spec["seeds"]
-    by = {(r["amplitude"], r["seed"]): r for r in liq["runs"]}
+    low_runs, low_files = low_end_runs(args)
+    all_runs = liq["runs"] + low_runs
+    amplitudes = sorted(set(spec["amplitudes"]) | {r["amplitude"] for r in low_runs})
+    by = {(r["amplitude"], r["seed"]): r for r in all_runs}
     rel = os.path.relpath(os.path.dirname(args.liquefaction), args.out)
 
     def cell(r):
         if r is None:
             return "-"
-        if r.get("state") != "done":
+        if r.get("state", "done") != "done":
             return r.get("state", "-")
         if r.get("liquefied"):
             return "%g" % r["N_liq"]
@@ -577,7 +601,7 @@ def liquefaction_curve(args):
                spec["sample"]["generate"]["target_porosity"], spec["max_cycles"]), "",
            "| q_cyc/(2 p0) | " + " | ".join("seed %d" % x for x in seeds) + " | mean N |",
            "|---|" + "---|" * (len(seeds) + 1)]
-    for a in spec["amplitudes"]:
+    for a in amplitudes:
         runs = [by.get((a, x)) for x in seeds]
         n = [r["N_liq"] for r in runs if r and r.get("liquefied")]
         sec.append("| %g | %s | %s |" % (a, " | ".join(cell(r) for r in runs), mean_sd(n, "%.3g")))
@@ -589,20 +613,24 @@ def liquefaction_curve(args):
         rows.append("| liquefaction curve slope (Fig. 15) | -0.0365 | %.4f (%d runs, %d seeds) | "
                     "%+.0f %% |" % (reg["slope"], reg["points"], len(seeds),
                                     100 * (reg["slope"] / -0.0365 - 1)))
-        points = [(r["amplitude"], r["N_liq"]) for r in liq["runs"] if r.get("liquefied")]
-        pairs, low = slopes_by_range(sorted(spec["amplitudes"]), points)
+        if low_runs:
+            sec += ["The amplitudes below the campaign's were run apart (%s, up to 2000 cycles; "
+                    "their runs are in %s); the regression above is the campaign's own." % (
+                        ", ".join("`vsl campaign %s`" % f for f in low_files),
+                        os.path.relpath(os.path.dirname(args.liquefaction), args.out)), ""]
+        points = [(r["amplitude"], r["N_liq"]) for r in all_runs if r.get("liquefied")]
+        pairs, paper_ranges = slopes_by_range(amplitudes, points)
         sec += ["The curve bends: its slope over neighbouring amplitudes (the regression over "
                 "the runs between them that liquefied) steepens with the amplitude, so which "
                 "amplitudes a fit spans decides its slope. The paper does not list its "
                 "amplitudes in the text ([protocol.md](protocol.md), \"Fig. 15's slope\", has "
                 "the curve's low end at 0.065).", "",
                 "| q_cyc/(2 p0) range | runs | slope | r2 | against -0.0365 |", "|---|---|---|---|---|"]
-        for (lo, hi), n, slope, r2 in pairs + ([low] if low and low not in pairs else []):
+        for (lo, hi), n, slope, r2 in pairs + [r for r in paper_ranges if r not in pairs]:
             sec.append("| %g-%g | %d | %.4f | %.2f | %+.0f %% |" % (
                 lo, hi, n, slope, r2, 100 * (slope / -0.0365 - 1)))
         sec.append("")
-        if low:
-            (lo, hi), n, slope, _ = low
+        for (lo, hi), n, slope, _ in paper_ranges:
             rows.append("| liquefaction curve slope over q_cyc/(2 p0) %g-%g | -0.0365 | %.4f "
                         "(%d runs) | %+.0f %% |" % (lo, hi, slope, n, 100 * (slope / -0.0365 - 1)))
     svg = os.path.join(os.path.dirname(args.liquefaction), "curve.svg")
