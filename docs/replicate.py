@@ -17,6 +17,7 @@ import io
 import json
 import math
 import os
+import re
 import sqlite3
 import statistics
 import subprocess
@@ -429,8 +430,8 @@ def reading_notes(args, found, results):
             "onset\") has the readings between and what each threshold gives."
             % (range_text(leads["softening_onset"]), range_text(leads["instability"])))
     for name, n in slower_rate_runs(os.path.join(args.out, "replication", "rate")):
-        notes.append("- %s at I = 1e-3 on the same samples (replication/rate/): N_liq %s, "
-                     "against the default rate's above." % (name, mean_sd(n, "%.3g")))
+        notes.append("- %s, on the same samples (replication/rate/): N_liq %s, against the "
+                     "default rate's above." % (name, mean_sd(n, "%.3g")))
     notes.append(
         "- The cyclic numbers against the paper (N_liq, the onset, the curve's slope) are what "
         "the preparation's open choices move at a fixed n0 and contact law: "
@@ -463,7 +464,7 @@ def slower_rate_runs(ratedir):
         runs = json.load(f)["runs"]
     by_test = {}
     for r in runs:
-        by_test.setdefault(r["name"].split(", draw")[0], []).append(r["N_liq"])
+        by_test.setdefault(re.sub(r", draw \d+", "", r["name"]), []).append(r["N_liq"])
     return list(by_test.items())
 
 

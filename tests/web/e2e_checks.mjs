@@ -82,6 +82,15 @@ export async function checkCampaignCurve(page, base, id) {
     const slope = Number(await page.textContent('#liq-slope'));
     check(Math.abs(slope - liq.regression.slope) <= 1e-3 * Math.abs(liq.regression.slope), `the page's slope ${slope}, the API's ${liq.regression.slope}`);
     check(points['paper-model'] === 2 && points['paper-experiments'] === 2, "the paper's regression lines are not overlaid");
+    // each run's onset of instability (its summary's softening_onset) is marked on q vs p'
+    const withOnset = liq.runs.filter((r) => r.softening_onset);
+    check(withOnset.length >= 1, 'no run of the campaign has a softening onset');
+    await page.click('[data-plot="q_p"]');
+    const onsetKeys = withOnset.map((r) => `onset:${r.job_id}`);
+    await page.waitForFunction((keys) => keys.every((k) => JSON.parse(document.getElementById('curve-chart').dataset.points || '{}')[k] === 1),
+        onsetKeys, { timeout: 15000 });
+    log(`q vs p': the onset marked for ${onsetKeys.join(', ')}`);
+    await page.click('[data-plot="liquefaction"]');
     return liq;
 }
 

@@ -14,6 +14,11 @@ const REF_CSR_COLUMNS = ['CSR', 'q_cyc_2p0'];
 // A running job's series grow every few seconds: until it ends the viewer looks again this often.
 const UNFINISHED_POLL_MS = 2000;
 
+/// A cyclic test's onset of instability (summary.softening_onset: where a half cycle's secant
+/// stiffness has halved against the first cycle's, docs/protocol.md "The onset") is marked on
+/// the plots whose columns its state holds: the summary key of each column.
+const ONSET_KEYS = { eps1: 'eps1', q_kPa: 'q_kPa', p_kPa: 'p_kPa', cycle: 'cycle', du_max_kPa: 'du_kPa', p_min_kPa: 'p_kPa' };
+
 /// Points of two columns, each scaled to the unit shown (strains in %).
 function rowsToPoints(xs, ys, xLog, fx = 1, fy = 1) {
     const pts = [];
@@ -242,6 +247,12 @@ export class CurveViewer {
                 datasets.push({ key: `job:${j.id}${y.name ? ':' + y.col : ''}`, label, points, colour: j.colour, dash: y.dash, pointStyle: y.pointStyle });
             }
             if (s.columns.includes(p.y[0].col)) compared.push({ type: 'job', id: j.id, colour: j.colour });
+            const onset = j.detail.summary?.softening_onset;
+            if (!onset || !ONSET_KEYS[p.x.col]) continue;
+            for (const y of p.y.filter((y) => ONSET_KEYS[y.col])) {
+                const points = rowsToPoints([onset[ONSET_KEYS[p.x.col]]], [onset[ONSET_KEYS[y.col]]], p.x.log, displayFactor(p.x.col), displayFactor(y.col));
+                datasets.push({ key: `onset:${j.id}${y.name ? ':' + y.col : ''}`, label: `job ${j.id} onset (half-cycle stiffness halved)${y.name ? ' ' + y.name : ''}`, points, colour: j.colour, style: 'markers', pointStyle: 'star', radius: 9 });
+            }
         }
         for (const r of refs) {
             const cols = r.data.columns;
