@@ -429,9 +429,10 @@ def reading_notes(args, found, results):
             "%s cycles before, inside the collapse itself. [protocol.md](protocol.md) (\"The "
             "onset\") has the readings between and what each threshold gives."
             % (range_text(leads["softening_onset"]), range_text(leads["instability"])))
-    for name, n in slower_rate_runs(os.path.join(args.out, "replication", "rate")):
+    for name, draws, _ in slower_rate_results(os.path.join(args.out, "replication", "rate")):
         notes.append("- %s, on the same samples (replication/rate/): N_liq %s, against the "
-                     "default rate's above." % (name, mean_sd(n, "%.3g")))
+                     "default rate's above." % (name, mean_sd([r["N_liq"] for r, _, _ in draws],
+                                                            "%.3g")))
     notes.append(
         "- The cyclic numbers against the paper (N_liq, the onset, the curve's slope) are what "
         "the preparation's open choices move at a fixed n0 and contact law: "
@@ -454,9 +455,10 @@ def reading_notes(args, found, results):
     return notes
 
 
-def slower_rate_runs(ratedir):
-    """[(test, N_liq per draw)] of the page's tests rerun at a slower rate (job files and their
-    results.json in ratedir, run apart), by test name in order of appearance."""
+def slower_rate_results(ratedir):
+    """The page's tests rerun at a slower rate (job files and their results.json in ratedir, run
+    apart), as run_and_gather's results: [(test, [(run, wall s, draw name)], None)], by test name
+    (the draw left out) in order of appearance. A run holds N_liq and the onsets."""
     path = os.path.join(ratedir, "results.json")
     if not os.path.exists(path):
         return []
@@ -464,8 +466,9 @@ def slower_rate_runs(ratedir):
         runs = json.load(f)["runs"]
     by_test = {}
     for r in runs:
-        by_test.setdefault(re.sub(r", draw \d+", "", r["name"]), []).append(r["N_liq"])
-    return list(by_test.items())
+        by_test.setdefault(re.sub(r", draw \d+", "", r["name"]), []).append(
+            (r, r.get("wall_s"), r["name"]))
+    return [(name, draws, None) for name, draws in by_test.items()]
 
 
 def long_cyclic_specs(args, sub=""):
@@ -692,6 +695,8 @@ def against_paper(found, results):
             "-" if mean(n) is None else "%+.3g" % (mean(n) - 31)))
         for key, reading in ONSETS:
             onset = [s.get(key) or {} for s in ss]
+            if not any(onset):
+                continue  # runs from before the reading
             for what in ("p'", "du"):
                 row("onset (%s), %s: %s (kPa)" % (reading, name, what), 100,
                     [o.get("p_kPa" if what == "p'" else "du_kPa") for o in onset], "%.0f")
@@ -841,7 +846,8 @@ def main():
           "are cheaper. Wall and CPU times are per job (one thread), %d jobs at a time; with "
           "several draws, the mean over them." % args.jobs, ""]
     liquefaction_rows, liquefaction_section = liquefaction_curve(args)
-    md += against_paper(found, results)[:-1] + liquefaction_rows + [""]
+    md += against_paper(found, results + slower_rate_results(
+        os.path.join(figdir, "rate")))[:-1] + liquefaction_rows + [""]
     md += ["## Initial states (Table 1)", "",
            "| setup | n_t found | n0 paper | n0 ours | z0 paper | z0 ours (2C/N) | zm0 ours (Thornton) "
            "| zm0 paper | search: generations | search wall (s) |",
