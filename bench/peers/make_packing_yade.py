@@ -30,6 +30,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 import peerlib as pl  # noqa: E402
+from yade_scene import contact_engines  # noqa: E402
 
 from yade import *  # noqa: F401,F403,E402
 from yade import utils  # noqa: E402
@@ -172,13 +173,7 @@ for (p, r) in placed:
     O.bodies.append(utils.sphere(Vector3(*p), r, material=mat))
 
 rmin = min(radii)
-O.engines = [
-    ForceResetter(),
-    InsertionSortCollider([Bo1_Sphere_Aabb()], verletDist=0.5 * rmin),
-    InteractionLoop(
-        [Ig2_Sphere_Sphere_ScGeom6D()],
-        [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()],
-        [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(useIncrementalForm=True, always_use_moment_law=True)]),
+O.engines = contact_engines(rmin) + [
     PeriTriaxController(label='triax', dynCell=True, goal=(-0.1 * args.p,) * 3, stressMask=7,
                         maxStrainRate=(200., 200., 200.), maxUnbalanced=0.5, relStressTol=0.05,
                         globUpdate=5, doneHook='phaseDone()'),

@@ -33,9 +33,10 @@ def load_table1_packing(path, mu):
 
 def contact_engines(rmin, verlet=0.5):
     """The first engines of every peer's scene: force reset, the collider (Verlet skin `verlet`
-    times the smallest radius) and the benchmark's law in its incremental form."""
+    times the smallest radius; labelled `collider`, so a script reads its numAction) and the
+    benchmark's law in its incremental form."""
     return [ForceResetter(),
-            InsertionSortCollider([Bo1_Sphere_Aabb()], verletDist=verlet * rmin),
+            InsertionSortCollider([Bo1_Sphere_Aabb()], verletDist=verlet * rmin, label='collider'),
             InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()],
                             [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()],
                             [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(

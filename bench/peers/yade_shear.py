@@ -29,7 +29,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 import peerlib as pl  # noqa: E402
-from yade_scene import load_table1_packing  # noqa: E402
+from yade_scene import contact_engines, load_table1_packing  # noqa: E402
 
 from yade import *  # noqa: F401,F403,E402
 from yade import utils  # noqa: E402
@@ -50,11 +50,7 @@ H, spheres = load_table1_packing(args.packing, args.mu)
 dt = args.dt if args.dt > 0 else pl.default_dt(spheres)
 rmin = min(s[3] for s in spheres)
 
-law = Law2_ScGeom6D_CohFrictPhys_CohesionMoment(useIncrementalForm=True, always_use_moment_law=True)
-O.engines = [
-    ForceResetter(),
-    InsertionSortCollider([Bo1_Sphere_Aabb()], verletDist=args.verlet * rmin, label='collider'),
-    InteractionLoop([Ig2_Sphere_Sphere_ScGeom6D()], [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()], [law]),
+O.engines = contact_engines(rmin, args.verlet) + [
     NewtonIntegrator(damping=pl.LOCAL_DAMPING, label='newton'),
 ]
 O.dt = dt
