@@ -247,7 +247,7 @@ async function run() {
     await checkClean('figures');
 
     const campaign = await campaignDone;
-    await checkCampaignCurve(page, base, campaignId);
+    await checkCampaignCurve(page, base, campaignId, outDir);
     await checkClean('campaign curve');
     await checkSample3D(page, base, campaign.jobs.find((j) => j.kind === 'cyclic_undrained').id);
     await checkClean('3D view');

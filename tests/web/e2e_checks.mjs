@@ -60,7 +60,7 @@ export async function waitForCampaign(base, id, bound_s) {
 }
 
 /// The campaign's curve in the curve viewer: every liquefied test, the API's slope, the paper's.
-export async function checkCampaignCurve(page, base, id) {
+export async function checkCampaignCurve(page, base, id, outDir) {
     const c = await getJson(base, `/api/campaigns/${id}`);
     const liq = c.liquefaction;
     const liquefied = liq.runs.filter((r) => r.liquefied).length;
@@ -90,6 +90,7 @@ export async function checkCampaignCurve(page, base, id) {
     await page.waitForFunction((keys) => keys.every((k) => JSON.parse(document.getElementById('curve-chart').dataset.points || '{}')[k] === 1),
         onsetKeys, { timeout: 15000 });
     log(`q vs p': the onset marked for ${onsetKeys.join(', ')}`);
+    await page.locator('#curve-chart').screenshot({ path: path.join(outDir, 'web-e2e-onset.png') });
     await page.click('[data-plot="liquefaction"]');
     return liq;
 }

@@ -25,7 +25,8 @@ const whiteBackground = {
 
 function datasetOptions(d) {
     const base = { label: d.label, data: d.points, borderColor: d.colour, backgroundColor: d.colour, parsing: false };
-    if (d.style === 'markers') return { ...base, showLine: false, pointRadius: d.radius || 4, pointStyle: d.pointStyle || 'circle' };
+    // a marker of a point of a curve (d.onTop) is drawn over the curves: Chart.js draws lower orders last
+    if (d.style === 'markers') return { ...base, showLine: false, pointRadius: d.radius || 4, pointStyle: d.pointStyle || 'circle', ...(d.onTop ? { order: -1, borderWidth: 3 } : {}) };
     if (d.style === 'regression') return { ...base, showLine: true, pointRadius: 0, pointStyle: 'line', borderWidth: 2, borderDash: d.dash || [8, 4] };
     // two curves of one job (du and p' per cycle) differ by their marker, which the legend shows
     return { ...base, showLine: true, pointRadius: d.pointStyle ? 2.5 : 1.5, pointStyle: d.pointStyle || 'circle', borderWidth: 1.8, borderDash: d.dash || [] };

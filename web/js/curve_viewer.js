@@ -251,7 +251,7 @@ export class CurveViewer {
             if (!onset || !ONSET_KEYS[p.x.col]) continue;
             for (const y of p.y.filter((y) => ONSET_KEYS[y.col])) {
                 const points = rowsToPoints([onset[ONSET_KEYS[p.x.col]]], [onset[ONSET_KEYS[y.col]]], p.x.log, displayFactor(p.x.col), displayFactor(y.col));
-                datasets.push({ key: `onset:${j.id}${y.name ? ':' + y.col : ''}`, label: `job ${j.id} onset (half-cycle stiffness halved)${y.name ? ' ' + y.name : ''}`, points, colour: j.colour, style: 'markers', pointStyle: 'star', radius: 9 });
+                datasets.push({ key: `onset:${j.id}${y.name ? ':' + y.col : ''}`, label: `job ${j.id} onset (half-cycle stiffness halved)${y.name ? ' ' + y.name : ''}`, points, colour: j.colour, style: 'markers', pointStyle: 'star', radius: 11, onTop: true });
             }
         }
         for (const r of refs) {
