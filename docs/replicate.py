@@ -159,8 +159,9 @@ def series(vsl, db, job_id, name="main"):
     return cols
 
 
-def plot(name, kind, draws, outdir):
-    """One figure per test, every draw's curve overlaid."""
+def plot(name, kind, draws, outdir, summaries=()):
+    """One figure per test, every draw's curve overlaid; a cyclic test's softening onset (from
+    its summary) is a star on each draw's curves."""
     fig, ax = plt.subplots(1, 2, figsize=(9, 3.6))
     for d, cols in enumerate(draws):
         lab = "draw %d" % (d + 1)
@@ -175,6 +176,11 @@ def plot(name, kind, draws, outdir):
             ax[0].plot(cols["p_kPa"], cols["q_kPa"], lw=0.6, label=lab)
             ax[0].set_xlabel("p' (kPa)"); ax[0].set_ylabel("q (kPa)")
             ax[1].plot(cols["cycle"], cols["du_kPa"], lw=0.6); ax[1].set_xlabel("cycles"); ax[1].set_ylabel("du (kPa)")
+            onset = summaries[d].get("softening_onset") if d < len(summaries) else None
+            if onset:
+                colour = ax[0].lines[-1].get_color()
+                ax[0].plot([onset["p_kPa"]], [onset["q_kPa"]], "*", ms=11, color=colour, mec="k", mew=0.5)
+                ax[1].plot([onset["cycle"]], [onset["du_kPa"]], "*", ms=11, color=colour, mec="k", mew=0.5)
         else:
             ax[0].plot(cols["dev_x"], cols["dev_y"], label=lab)
             ax[0].set_xlabel("deviatoric strain x"); ax[0].set_ylabel("y")
@@ -727,7 +733,7 @@ def run_and_gather(args, db, figdir, numerics):
                 failures[draw_name(name, d)] = error
             runs.append(({} if error else summary(db, job), wall, draw_name(name, d)))
         fig = plot(name, spec["kind"], [series(args.vsl, db, ran[n][0]) for r, _, n in runs if r],
-                   figdir)
+                   figdir, [r for r, _, _ in runs if r])
         results.append((name, runs, fig))
         print("%s: done in %s s" % (name, mean_sd([w for _, w, _ in runs], "%.1f")), flush=True)
     return found, results
