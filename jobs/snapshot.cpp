@@ -49,6 +49,14 @@ SampleSnapshot snapshot_from_checkpoint(const std::string& bytes) {
     return snapshot_of(load_checkpoint(bytes));
 }
 
+Packing packing_of(const SampleSnapshot& s) {
+    Packing p;
+    p.h = s.h;
+    p.positions = s.position;
+    p.radii = s.radius;
+    return p;
+}
+
 SampleSnapshot snapshot_from_job_state(const std::string& bytes) {
     const JobState st = load_job_state(bytes);
     if (!st.scene) throw std::runtime_error("the job's checkpoint holds no sample yet");

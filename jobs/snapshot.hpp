@@ -3,6 +3,7 @@
 // mean stress) and the touching contacts with their forces, read from a stored engine
 // checkpoint (a sample) or a job's resumable state (a running job's checkpoint). Plain data:
 // the layers above serialise it (the REST API as JSON, analysis/vtk.hpp as .vtu files).
+#include "engine/packing_io.hpp"
 #include "engine/scene.hpp"
 
 #include <string>
@@ -35,5 +36,8 @@ SampleSnapshot snapshot_from_checkpoint(const std::string& bytes);
 /// From a job's resumable state (save_job_state); std::runtime_error when it holds no scene yet
 /// (a job still making its cloud).
 SampleSnapshot snapshot_from_job_state(const std::string& bytes);
+/// Its spheres and cell as a packing (engine/packing_io.hpp: the text other codes read and
+/// sample.packing imports; no contact history).
+Packing packing_of(const SampleSnapshot& s);
 
 } // namespace vsl::jobs

@@ -4,7 +4,6 @@
 #include "analysis/vtk.hpp"
 #include "apps/vsl/commands.hpp"
 #include "apps/vsl/progress.hpp"
-#include "engine/packing_io.hpp"
 #include "jobs/spec.hpp"
 #include "service/http/api.hpp"
 #include "service/queue/execution.hpp"
@@ -115,13 +114,6 @@ std::optional<JobSnapshot> snapshot_or_say_why(db::Store& store, const db::JobRo
     return snap;
 }
 
-bool write_text(const std::string& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    if (!out) std::fprintf(stderr, "vsl: cannot write %s\n", path.c_str());
-    return bool(out);
-}
-
 /// `vsl show ID --vtk DIR`: the job's sample as DIR/job-ID-particles.vtu and -contacts.vtu.
 int write_vtk(db::Store& store, const db::JobRow& job, const std::string& dir) {
     const auto snap = snapshot_or_say_why(store, job);
@@ -131,7 +123,7 @@ int write_vtk(db::Store& store, const db::JobRow& job, const std::string& dir) {
     for (const auto& [part, text] : {std::pair{"particles", particles_vtu(snap->snapshot)},
                                      std::pair{"contacts", contacts_vtu(snap->snapshot)}}) {
         const std::string path = stem + "-" + part + ".vtu";
-        if (!write_text(path, text)) return 1;
+        write_text(path, text);
         std::printf("%s\n", path.c_str());
     }
     std::fprintf(stderr, "vsl: job %lld: %zu spheres, %zu contacts, from the %s\n",
@@ -145,14 +137,10 @@ int write_vtk(db::Store& store, const db::JobRow& job, const std::string& dir) {
 int write_packing(db::Store& store, const db::JobRow& job, const std::string& path) {
     const auto snap = snapshot_or_say_why(store, job);
     if (!snap) return 1;
-    Packing p;
-    p.h = snap->snapshot.h;
-    p.positions = snap->snapshot.position;
-    p.radii = snap->snapshot.radius;
-    const std::string comment = "vsl job " + std::to_string(job.id) + ": " + snap->source;
-    if (!write_text(path, format_packing(p, comment))) return 1;
+    write_text(path, format_packing(jobs::packing_of(snap->snapshot),
+                                    "vsl job " + std::to_string(job.id) + ": " + snap->source));
     std::fprintf(stderr, "vsl: job %lld: %zu spheres from the %s -> %s\n",
-                 static_cast<long long>(job.id), p.radii.size(), snap->source.c_str(),
+                 static_cast<long long>(job.id), snap->snapshot.radius.size(), snap->source.c_str(),
                  path.c_str());
     return 0;
 }

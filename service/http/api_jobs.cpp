@@ -2,8 +2,8 @@
 #include "service/http/api_handlers.hpp"
 
 #include "analysis/reference_csv.hpp"
-#include "engine/checkpoint.hpp"
 #include "engine/packing_io.hpp"
+#include "jobs/snapshot.hpp"
 #include "service/queue/submit.hpp"
 
 #include <algorithm>
@@ -192,23 +192,19 @@ Response Api::Handlers::get_sample(const Request& r) const {
     auto sample = store->get_sample(id);
     if (!sample) throw ApiError::not_found("no sample with id " + std::to_string(id));
     if (format == "packing") {
-        std::optional<Scene> loaded;
+        std::optional<jobs::SampleSnapshot> snap;
         try {
-            loaded.emplace(
-                load_checkpoint(std::string(sample->packing.begin(), sample->packing.end())));
+            snap = jobs::snapshot_from_checkpoint(
+                std::string(sample->packing.begin(), sample->packing.end()));
         } catch (const std::exception& e) {
             throw ApiError(422, "unreadable_sample",
                            "sample " + std::to_string(id) +
                                " holds no packing this build can read: " + e.what());
         }
-        const Scene& scene = *loaded;
-        Packing p;
-        p.h = scene.cell.h;
-        p.positions = scene.particles.pos;
-        p.radii = scene.particles.radius;
         return text_response(
             200, "text/plain; charset=utf-8",
-            format_packing(p, "vsl sample " + std::to_string(id) + ": " + sample->name));
+            format_packing(jobs::packing_of(*snap),
+                           "vsl sample " + std::to_string(id) + ": " + sample->name));
     }
     return json_response(
         200, {{"id", sample->id},
