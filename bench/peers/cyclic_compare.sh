@@ -80,24 +80,23 @@ print("n0 %.4f, 2C/N %.3f, zm0 %.3f, p %.1f kPa" % (s["n0"], s["z0"], s["zm0"], 
 EOF
 )
     echo "# generation: job $gen_id, $(python3 -c "print(f'{$t1 - $t0:.1f}')") s; $gen_state"
-    # the generation job's sample: its id for the stored-sample runs, its text for the others
+    # the generation job's sample as text; the stored-sample runs take it by its job
     "$vsl" show "$gen_id" --db "$db" --packing "$WORK/packing.txt" 2>/dev/null
-    sample_id=$(sed -n 's/^# vsl job [0-9]*: sample \([0-9]*\) .*/\1/p' "$WORK/packing.txt")
-    echo "# packing: sample $sample_id -> $WORK/packing.txt" \
+    echo "# packing: job $gen_id's sample -> $WORK/packing.txt" \
         "($(grep -vc '^#' "$WORK/packing.txt") lines)"
 fi
 
 # 2. The runs, one at a time.
 spec() { # spec OUT LAW I DT_SAFETY SOURCE(packing|stored)
-    python3 - "$@" "$WORK/packing.txt" "$P0" "$CSR" "$MU" "$MAX_CYCLES" "${sample_id:-0}" <<'EOF'
+    python3 - "$@" "$WORK/packing.txt" "$P0" "$CSR" "$MU" "$MAX_CYCLES" "${gen_id:-0}" <<'EOF'
 import json, sys
-out, law, inertial, dts, source, packing, p0, csr, mu, cap, sid = sys.argv[1:]
+out, law, inertial, dts, source, packing, p0, csr, mu, cap, gen_job = sys.argv[1:]
 num = {"inertial_number": float(inertial), "dt_safety": float(dts)}
 spec = {"kind": "cyclic_undrained", "name": "cyclic_compare %s I=%s" % (law, inertial),
         "p0_kPa": float(p0), "cyclic_stress_ratio": float(csr), "max_cycles": int(cap),
         "numerics": num}
 if source == "stored":
-    spec["sample"] = {"id": int(sid)}
+    spec["sample"] = {"job": int(gen_job)}
 else:
     # an imported packing is consolidated to p0 by the sample's consolidation block: the same
     # law and rate as the test, as YADE's PeriTriaxController stage
@@ -157,7 +156,7 @@ EOF
         done
     done
 done
-if [ "$STORED" = 1 ] && [ -n "${sample_id:-}" ]; then
+if [ "$STORED" = 1 ] && [ -n "${gen_id:-}" ]; then
     for rate in $RATES; do run_vsl "vsl_stored_I${rate}" eq4 "$rate" 0.95 stored; done
 fi
 
