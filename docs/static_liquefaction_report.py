@@ -1,0 +1,85 @@
+"""Writes the results section of docs/static_liquefaction.md from static_liquefaction/results.json
+(called by docs/static_liquefaction.py)."""
+import os
+import statistics
+
+TABLE1 = {"n0": 0.444, "zm0": 4.17, "z0": 2.73}
+
+
+def ms(values, fmt="%.3g"):
+    v = [x for x in values if x is not None]
+    if not v:
+        return "-"
+    if len(v) == 1:
+        return fmt % v[0]
+    return (fmt + " +- " + fmt) % (statistics.mean(v), statistics.stdev(v))
+
+
+def mean(values):
+    v = [x for x in values if x is not None]
+    return statistics.mean(v) if v else None
+
+
+def connectivity_distance(jobs):
+    zm, z = mean([j["zm0"] for j in jobs]), mean([j["z0"] for j in jobs])
+    if zm is None or z is None:
+        return None
+    return max(abs(zm / TABLE1["zm0"] - 1), abs(z / TABLE1["z0"] - 1))
+
+
+def sample_row(label, jobs):
+    return "| %s | %s | %s | %s | %s | %.3f |" % (
+        label, ms([j["n0"] for j in jobs], "%.4f"), ms([j["z0"] for j in jobs]),
+        ms([j["zm0"] for j in jobs]), ms([j["rattlers"] for j in jobs], "%.2f"),
+        connectivity_distance(jobs) or float("nan"))
+
+
+def test_row(label, jobs):
+    done = [j for j in jobs if j["state"] == "done"]
+    return "| %s | %s | %s | %s | %s | %s | %d / %d | %s |" % (
+        label, ms([j["n0"] for j in done], "%.4f"), ms([j["z0"] for j in done]),
+        ms([j["q_peak_kPa"] for j in done]), ms([j["eps1_at_q_peak"] * 100 for j in done], "%.2f"),
+        " / ".join("%.3f" % j["lowest_p_over_p0_5pc"] for j in done),
+        sum(1 for j in done if j["collapsed"]), len(jobs),
+        ms([j["wall_s"] for j in done], "%.0f"))
+
+
+def choose(results):
+    """The page's rule: n0 within 0.003 at 300 kPa, then the least connectivity distance."""
+    best = None
+    for stem, r in results.items():
+        if not (stem.startswith("map_") and stem.endswith("_generate300")):
+            continue
+        jobs = [j for j in r["jobs"] if j["state"] == "done"]
+        n0 = mean([j["n0"] for j in jobs])
+        d = connectivity_distance(jobs)
+        if n0 is None or d is None or abs(n0 - TABLE1["n0"]) > 0.003:
+            continue
+        if best is None or d < best[1]:
+            best = (stem[len("map_"):-len("_generate300")], d)
+    return best
+
+
+def write(results, out):
+    md = ["## Results", ""]
+    gens = [(s, r) for s, r in results.items() if s.endswith("_generate300")]
+    if gens:
+        md += ["### The map: samples made at 300 kPa (Table 1's p0), 2000 spheres", "",
+               "| variant | n0 | 2C/N | zm | rattlers | distance to Table 1 |",
+               "|---|---|---|---|---|---|"]
+        md += [sample_row(s[4:-12], r["jobs"]) for s, r in gens]
+        md += ["", "Table 1 (R-z0): n0 0.444, zm 4.17, 2C/N 2.73. Distance: max(|zm/4.17 - 1|, "
+               "|2C/N/2.73 - 1|).", ""]
+        best = choose(results)
+        md += ["**The rule's choice:** %s" % ("%s (distance %.3f)" % best if best else
+                                              "none: no variant has n0 within 0.003"), ""]
+    tests = [(s, r) for s, r in results.items() if "undrained" in s or s.startswith("rate_")]
+    if tests:
+        md += ["### Undrained compressions", "",
+               "| campaign | n0 | 2C/N | q peak (kPa) | eps1 at peak (%) | lowest p'/p0 by 5 %, "
+               "per draw | collapsed (R-fig11) | wall s |", "|---|---|---|---|---|---|---|---|"]
+        md += [test_row(s, r["jobs"]) for s, r in tests]
+        md += [""]
+    with open(os.path.join(out, "results.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    print("wrote", os.path.join(out, "results.md"))
