@@ -67,6 +67,17 @@ def undrained_base(spheres, variant, p0_kPa, rate):
                          "records": 400}}
 
 
+def q_constant_base(spheres, variant, q_kPa):
+    """R-fig12-collapse's test: made at 300 kPa, drained to q, then Eq. 18 with c = -p0 x the
+    strain rate; the engine's own collapse flag is set out of reach (factor 1e3, 20 %), so that
+    the test runs to p < 0.01 p0 or eps1 20 % and the reading judges the rows."""
+    return {"kind": "q_constant", "p0_kPa": 300, "q_kPa": q_kPa, "axial_strain_max": 0.20,
+            "collapse_strain_rate_factor": 1000, "collapse_strain": 0.2,
+            "sample": {"generate": generation(spheres, variant, 300)},
+            "numerics": {"inertial_number": HEADLINE_I, "rotational_inertia_scale": 1,
+                         "records": 1000}}
+
+
 def sweep(name, base, seeds, seed_key):
     return {"kind": "sweep", "name": name, "base": base,
             "rows": [{"name": "seed %d" % s, seed_key: s} for s in seeds]}
@@ -92,6 +103,12 @@ def campaigns(stage, chosen=None):
                             sweep("static liquefaction rate: %s, undrained at 200 kPa, I = %g"
                                   % (v, rate), undrained_base(2000, v, 200, rate), MAP_SEEDS,
                                   "sample.generate.seed")))
+    elif stage == "fig12":
+        for q in (119, 54):
+            out.append(("fig12_%s_q%d" % (slug(chosen), q),
+                        sweep("Fig. 12: %s, 2000 spheres, q-constant at q = %d kPa from 300 kPa"
+                              % (chosen, q), q_constant_base(2000, chosen, q), MAP_SEEDS,
+                              "sample.generate.seed")))
     elif stage == "headline":
         for p0 in (200, 279):
             out.append(("headline_%s_undrained%d" % (slug(chosen), p0),
@@ -103,6 +120,16 @@ def campaigns(stage, chosen=None):
 
 def slug(text):
     return "".join(c if c.isalnum() else "_" for c in text).strip("_").lower()
+
+
+def campaign_by_name(db, stem):
+    with open(os.path.join(OUT, stem + ".json")) as f:
+        name = json.load(f)["name"]
+    con = sqlite3.connect(db)
+    row = con.execute("select max(id) from campaigns where json_extract(spec, '$.name') = ?",
+                      (name,)).fetchone()
+    con.close()
+    return row[0]
 
 
 def jobs_of(db, campaign_id):
@@ -118,7 +145,7 @@ def jobs_of(db, campaign_id):
 
 def series(vsl, db, job):
     r = subprocess.run([vsl, "show", str(job), "--db", db, "--csv", "main", "--columns",
-                        "eps1,p_kPa,q_kPa"], capture_output=True, text=True, check=True)
+                        "eps1,eps_v,p_kPa,q_kPa"], capture_output=True, text=True, check=True)
     return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(io.StringIO(r.stdout))]
 
 
@@ -134,6 +161,27 @@ def collapse_measures(rows, p0_kPa):
             "eps1_at_collapse": hit["eps1"] if hit else None,
             "collapsed": hit is not None and peak["eps1"] < hit["eps1"],
             "q_end_kPa": rows[-1]["q_kPa"], "eps1_end": rows[-1]["eps1"]}
+
+
+def fig12_measures(rows, p0_kPa, q_kPa):
+    """R-fig12-collapse: on the constant-q rows, the first state at which eps1 has grown by 1 %
+    since a state at which p was at most 0.01 p0 higher; the dilation peak before it."""
+    start = next(i for i, r in enumerate(rows) if r["q_kPa"] >= q_kPa - 0.01 * p0_kPa)
+    path = rows[start:]
+    hit = None
+    for b, rb in enumerate(path):
+        if any(rb["eps1"] - ra["eps1"] >= 0.01 and ra["p_kPa"] - rb["p_kPa"] <= 0.01 * p0_kPa
+               for ra in path[:b]):
+            hit = b
+            break
+    before = path[:hit + 1] if hit is not None else path
+    peak = min(before, key=lambda r: r["eps_v"])
+    return {"collapsed": hit is not None,
+            "p_at_collapse_kPa": path[hit]["p_kPa"] if hit is not None else None,
+            "eps1_at_collapse": path[hit]["eps1"] if hit is not None else None,
+            "dilation": path[0]["eps_v"] - peak["eps_v"],
+            "p_at_dilation_peak_kPa": peak["p_kPa"], "eps1_at_dilation_peak": peak["eps1"],
+            "p_end_kPa": path[-1]["p_kPa"], "eps1_end": path[-1]["eps1"]}
 
 
 def run_campaign(vsl, db, path, workers):
@@ -155,9 +203,31 @@ def campaign_id(report):
     return report["campaign"]["id"]
 
 
+def plot(stem, curves, out):
+    """q against eps1 and against p' for every draw of a campaign (PNG beside its file)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    for seed, rows in curves:
+        a.plot([r["eps1"] * 100 for r in rows], [r["q_kPa"] for r in rows], lw=1,
+               label="seed %s" % seed)
+        b.plot([r["p_kPa"] for r in rows], [r["q_kPa"] for r in rows], lw=1)
+    a.set_xlabel("eps1 (%)")
+    a.set_ylabel("q (kPa)")
+    b.set_xlabel("p' (kPa)")
+    b.set_ylabel("q (kPa)")
+    b.set_xlim(left=0)
+    a.legend(fontsize=7)
+    fig.suptitle(stem, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, stem + ".png"), dpi=80)
+    plt.close(fig)
+
+
 def measure(vsl, db, stem, cid):
     """One record per job of a campaign: the sample's state and, for a test, its collapse."""
-    out = []
+    out, curves = [], []
     for j in jobs_of(db, cid):
         rec = {"campaign": stem, "job": j["id"], "state": j["state"], "error": j["error"],
                "wall_s": j["wall_s"]}
@@ -168,24 +238,39 @@ def measure(vsl, db, stem, cid):
         rec["rattlers"] = (sample.get("microstructure") or {}).get("rattlers")
         if "undrained" in stem and j["state"] == "done":
             rec["p0_kPa"] = s["p0_kPa"]
-            rec.update(collapse_measures(series(vsl, db, j["id"]), s["p0_kPa"]))
+            rows = series(vsl, db, j["id"])
+            curves.append((rec["seed"], rows))
+            rec.update(collapse_measures(rows, s["p0_kPa"]))
+        if stem.startswith("fig12") and j["state"] == "done":
+            rec["p0_kPa"] = s["p0_kPa"]
+            q_kPa = float(stem.rsplit("_q", 1)[1])
+            rows = series(vsl, db, j["id"])
+            curves.append((rec["seed"], rows))
+            rec.update(fig12_measures(rows, s["p0_kPa"], q_kPa))
         out.append(rec)
+    if curves:
+        plot(stem, curves, OUT)
     return out
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--stage", choices=["map", "rate", "headline"])
+    ap.add_argument("--stage", choices=["map", "rate", "fig12", "headline"])
     ap.add_argument("--chosen", help="the headline's variant (the rule's choice, see the page)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--write-only", action="store_true")
     ap.add_argument("--report", action="store_true")
+    ap.add_argument("--replot", action="store_true", help="the plots again from the database")
     ap.add_argument("--vsl", default=os.path.join(ROOT, "build", "vsl"))
     ap.add_argument("--db", default=os.path.join(OUT, "static_liquefaction.db"))
     args = ap.parse_args()
     os.makedirs(OUT, exist_ok=True)
     results_path = os.path.join(OUT, "results.json")
     results = json.load(open(results_path)) if os.path.exists(results_path) else {}
+    if args.replot:
+        for stem, r in results.items():
+            if r["jobs"] and r["jobs"][0].get("p0_kPa"):
+                measure(args.vsl, args.db, stem, campaign_by_name(args.db, stem))
     if args.stage:
         for stem, c in campaigns(args.stage, args.chosen):
             path = os.path.join(OUT, stem + ".json")
@@ -194,7 +279,7 @@ def main():
             if args.write_only or stem in results:
                 continue
             rep, wall = run_campaign(args.vsl, args.db, path, args.workers)
-            results[stem] = {"wall_s": wall, "jobs": measure(args.vsl, args.db, stem,
+            results[stem] = {"wall_s": wall, "campaign_id": campaign_id(rep), "jobs": measure(args.vsl, args.db, stem,
                                                              campaign_id(rep))}
             with open(results_path, "w") as f:
                 json.dump(results, f, indent=1)
