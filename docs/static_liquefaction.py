@@ -41,6 +41,10 @@ VARIANTS = {
     "kept, 3000 kPa": {"adhesion_kPa": 3000, "target_porosity": 0.4450},
     "kept, 10000 kPa": {"adhesion_kPa": 10000, "target_porosity": 0.4450},
     "kept, 30000 kPa": {"adhesion_kPa": 30000, "target_porosity": 0.4450},
+    # Added after the first eight ran (docs/static_liquefaction.md, "the gap"): the kept bond's
+    # 2C/N falls with sigma_A, so larger ones reach into the gap between the two bonds.
+    "kept, 100000 kPa": {"adhesion_kPa": 100000, "target_porosity": 0.4450},
+    "kept, 300000 kPa": {"adhesion_kPa": 300000, "target_porosity": 0.4450},
     "fragile, 300 kPa": {"adhesion_kPa": 300, "target_porosity": 0.4465, "fragile": True},
     "fragile, 1000 kPa": {"adhesion_kPa": 1000, "target_porosity": 0.4465, "fragile": True},
     "fragile, 3000 kPa": {"adhesion_kPa": 3000, "target_porosity": 0.4465, "fragile": True},
