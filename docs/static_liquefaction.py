@@ -114,15 +114,15 @@ def campaigns(stage, chosen=None):
                               % (chosen, q), q_constant_base(2000, chosen, q), MAP_SEEDS,
                               "sample.generate.seed")))
     elif stage == "headline":
-        gen = {"kind": "generate", **generation(10000, chosen, 300)}
-        out.append(("headline_%s_generate300" % slug(chosen),
-                    sweep("Fig. 11 headline: %s, 10 000 spheres, made at 300 kPa" % chosen, gen,
-                          range(1, 7), "seed")))
         for p0 in (200, 279):
             out.append(("headline_%s_undrained%d" % (slug(chosen), p0),
                         sweep("Fig. 11 headline: %s, 10 000 spheres, undrained at %d kPa"
                               % (chosen, p0), undrained_base(10000, chosen, p0, HEADLINE_I),
                               range(1, 7), "sample.generate.seed")))
+        gen = {"kind": "generate", **generation(10000, chosen, 300)}
+        out.append(("headline_%s_generate300" % slug(chosen),
+                    sweep("Fig. 11 headline: %s, 10 000 spheres, made at 300 kPa" % chosen, gen,
+                          range(1, 7), "seed")))
     return out
 
 

@@ -80,6 +80,41 @@ def write(results, out):
                "per draw | collapsed (R-fig11) | wall s |", "|---|---|---|---|---|---|---|---|"]
         md += [test_row(s, r["jobs"]) for s, r in tests]
         md += [""]
+    if any(s.startswith("map_") for s in results):
+        plot_map(results, out)
+        md += ["![collapse map](collapse_map.png)", ""]
     with open(os.path.join(out, "results.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     print("wrote", os.path.join(out, "results.md"))
+
+
+def plot_map(results, out):
+    """The collapse boundary: the lowest p'/p0 by eps1 5 % against the tested sample's
+    connectivity (both readings of R-z0), one point per draw, by bond."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for stem, r in results.items():
+        if not (stem.startswith("map_") and stem.endswith("_undrained200")):
+            continue
+        done = [j for j in r["jobs"] if j["state"] == "done"]
+        fragile = "fragile" in stem
+        for ax, key in zip(axes, ("z0", "zm0")):
+            ax.scatter([j[key] for j in done], [j["lowest_p_over_p0_5pc"] for j in done],
+                       marker="^" if fragile else "o", s=28,
+                       c="tab:red" if fragile else "tab:blue",
+                       label="fragile bond" if fragile else "bond kept (R-adhesion)")
+    for ax, key, paper in zip(axes, ("2C/N", "Thornton zm"), (2.73, 4.17)):
+        ax.axhline(0.1, color="grey", lw=0.8, ls="--")
+        ax.axvline(paper, color="k", lw=0.8, ls=":")
+        ax.set_xlabel("%s of the tested sample (Table 1: %.2f, dotted)" % (key, paper))
+    axes[0].set_ylabel("lowest p'/p0 by eps1 5 % (collapse below 0.1, dashed)")
+    handles, labels = axes[0].get_legend_handles_labels()
+    uniq = dict(zip(labels, handles))
+    axes[0].legend(uniq.values(), uniq.keys(), fontsize=8)
+    fig.suptitle("Undrained compression at 200 kPa, n0 0.440-0.445, 2000 spheres, I = 3e-4",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "collapse_map.png"), dpi=80)
+    plt.close(fig)

@@ -68,6 +68,7 @@ struct QConstantVars {
     double eps1_b = 0, time_b = 0; ///< axial strain and time where the constant-q stage began
     double epsv_min = 0;           ///< the dilation peak so far (smallest eps_v)
     std::optional<double> eps1_prev, time_prev; ///< the previous chunk's, for the strain rate
+    std::optional<double> eps1_row;             ///< eps1 of the constant-q stage's last row
 
     bool operator==(const QConstantVars&) const = default;
 };
@@ -162,6 +163,7 @@ void for_each_var(Vars& v, F&& f) {
     f("epsv_min", v.q_constant.epsv_min);
     f("eps1_prev", v.q_constant.eps1_prev);
     f("time_prev", v.q_constant.time_prev);
+    f("eps1_row", v.q_constant.eps1_row);
     f("q_cyc", v.cyclic.q_cyc);
     f("q_rate", v.cyclic.q_rate);
     f("direction", v.cyclic.direction);

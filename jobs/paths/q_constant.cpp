@@ -84,7 +84,13 @@ class QConstant final : public LoadingPath {
         qv.time_prev = time;
         const double p0 = v.test.p0;
         v.test.progress = 0.3 + 0.7 * std::min(1.0, (p0 - sp.p) / p0);
-        if (t.record_due(p0 - sp.p, p0)) t.record_row();
+        // Rows every p0 / records of p and every 0.1 % of eps1: a collapse runs on in eps1 while
+        // p hardly moves, and R-fig12-collapse (docs/readings.md) is read off these rows.
+        const bool strain_due = !qv.eps1_row || std::abs(sp.eps[0] - *qv.eps1_row) >= 1e-3;
+        if (t.record_due(p0 - sp.p, p0) || strain_due) {
+            t.record_row();
+            qv.eps1_row = sp.eps[0];
+        }
         if (sp.eps_v < qv.epsv_min) {
             qv.epsv_min = sp.eps_v;
             store_peak(t, sp);

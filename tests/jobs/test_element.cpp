@@ -94,6 +94,14 @@ TEST_CASE("q-constant path: dilation, then collapse (Eq. 18)", "[jobs][q_constan
         INFO("row " << i << " of " << q.size() << ", p " << pc[i]);
         CHECK(std::abs(q[i] - 54) < 3.0);
     }
+    // Rows every 0.1 % of eps1 on the constant-q path, so that a collapse (eps1 running on while
+    // p hardly moves) can be read off them (R-fig12-collapse); a row follows the chunk that
+    // crosses the mark, so a gap is 0.1 % plus at most one chunk's strain.
+    const auto& e1 = m.column("eps1");
+    double widest = 0;
+    for (std::size_t i = k + 1; i + 1 < e1.size(); ++i)
+        widest = std::max(widest, e1[i] - e1[i - 1]);
+    CHECK(widest < 2e-3);
 }
 
 TEST_CASE("cyclic undrained: p' decreases cycle after cycle until liquefaction", "[jobs][cyclic]") {
