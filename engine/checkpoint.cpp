@@ -21,7 +21,10 @@ constexpr std::uint64_t magic_v4 = 0x34544b43'4c5356ULL; // "VSLCKT4"
 // Version 6 adds IntegratorParams::rotational_inertia_scale (at the struct's end) and the pairs'
 // ContactList::estimated.
 constexpr std::uint64_t magic_v5 = 0x35544b43'4c5356ULL; // "VSLCKT5"
-constexpr std::uint64_t magic = 0x36544b43'4c5356ULL;    // "VSLCKT6"
+// Version 7 adds the controller's shear components and per-axis gains (after the version 6
+// controller's bytes) and the scene's shear moduli.
+constexpr std::uint64_t magic_v6 = 0x36544b43'4c5356ULL; // "VSLCKT6"
+constexpr std::uint64_t magic = 0x37544b43'4c5356ULL;    // "VSLCKT7"
 
 // Versions 1 to 4 stored ContactParams with the byte after use_constant_mu as padding: the
 // struct's size and the other fields' places are unchanged, and that byte is read as false.
@@ -39,14 +42,27 @@ static_assert(offsetof(IntegratorParams, threads) == offsetof(IntegratorV5, thre
                   offsetof(IntegratorParams, skin_factor) == offsetof(IntegratorV5, skin_factor),
               "IntegratorParams' layout is part of the checkpoint format");
 
-// CellController holds Eigen vectors, so the compiler will not clear its padding
-// (__builtin_clear_padding takes trivially copyable types only): its bytes are put together
-// field by field over zeros. A field added to it or to AxisControl changes these sizes.
-static_assert(sizeof(AxisControl) == 96 && sizeof(CellController) == 328,
-              "CellController's fields are listed in controller_bytes");
+/// The diagonal controller as versions 1 to 6 stored it (CellController's fields up to
+/// stiffness_every); version 7 puts the rest after it (put_controller_tail).
+struct ControllerV6 {
+    bool enabled = false;
+    std::array<AxisControl, 3> axes{};
+    double max_strain_rate = 0, gain = 0, integral_gain = 0;
+    int stiffness_every = 0;
+};
 
-std::array<unsigned char, sizeof(CellController)> controller_bytes(const CellController& c) {
-    std::array<unsigned char, sizeof(CellController)> b{};
+// The controller holds Eigen vectors, so the compiler will not clear its padding
+// (__builtin_clear_padding takes trivially copyable types only): its bytes are put together
+// field by field over zeros. A field added to AxisControl changes these sizes.
+static_assert(sizeof(AxisControl) == 96 && sizeof(ControllerV6) == 328,
+              "ControllerV6's fields are listed in controller_bytes");
+
+ControllerV6 controller_v6(const CellController& c) {
+    return {c.enabled, c.axes, c.max_strain_rate, c.gain, c.integral_gain, c.stiffness_every};
+}
+
+std::array<unsigned char, sizeof(ControllerV6)> controller_bytes(const ControllerV6& c) {
+    std::array<unsigned char, sizeof(ControllerV6)> b{};
     const auto* base = reinterpret_cast<const unsigned char*>(&c);
     const auto put = [&](const auto& field) {
         std::memcpy(b.data() + (reinterpret_cast<const unsigned char*>(&field) - base),
@@ -68,6 +84,28 @@ std::array<unsigned char, sizeof(CellController)> controller_bytes(const CellCon
     put(c.integral_gain);
     put(c.stiffness_every);
     return b;
+}
+
+void put_controller_tail(ByteWriter& w, const CellController& c) {
+    w.put(c.axis_gain);
+    w.put(c.drive_shear);
+    for (const ShearControl& k : c.shear) {
+        w.put(k.mode);
+        for (double x : {k.strain_rate, k.target, k.target_rate, k.target_time, k.gain,
+                         k.integral_gain, k.integral})
+            w.put(x);
+    }
+}
+
+void get_controller_tail(ByteReader& r, CellController& c) {
+    c.axis_gain = r.get<Vec3>();
+    c.drive_shear = r.get<bool>();
+    for (ShearControl& k : c.shear) {
+        k.mode = r.get<ShearMode>();
+        for (double* x : {&k.strain_rate, &k.target, &k.target_rate, &k.target_time, &k.gain,
+                          &k.integral_gain, &k.integral})
+            *x = r.get<double>();
+    }
 }
 
 /// The energy ledger as versions 1 to 3 stored it.
@@ -104,7 +142,9 @@ struct SceneAccess {
         w.put(s.stiffness_cache_);
         w.put(s.stiffness_step_);
         w.put(s.cell);
-        w.put(controller_bytes(s.controller));
+        w.put(controller_bytes(controller_v6(s.controller)));
+        put_controller_tail(w, s.controller);
+        w.put(s.shear_moduli_cache_);
         w.put(s.energy);
         w.put(s.rng.state());
         w.put(s.time);
@@ -131,13 +171,15 @@ struct SceneAccess {
 
     static Scene load(ByteReader& r) {
         const auto version = r.get<std::uint64_t>();
-        if (version != magic && version != magic_v5 && version != magic_v4 && version != magic_v3 &&
-            version != magic_v2 && version != magic_v1)
+        if (version != magic && version != magic_v6 && version != magic_v5 && version != magic_v4 &&
+            version != magic_v3 && version != magic_v2 && version != magic_v1)
             throw std::runtime_error("not a vsl engine checkpoint (bad magic or version)");
         Scene s;
+        // Version 7 changed the controller only: what versions 6 and 7 share reads alike.
+        const bool v6 = version == magic || version == magic_v6;
         s.contact_ = r.get<ContactParams>();
-        if (version != magic && version != magic_v5) s.contact_.adhesion_lost_at_slip = false;
-        if (version == magic) {
+        if (!v6 && version != magic_v5) s.contact_.adhesion_lost_at_slip = false;
+        if (v6) {
             s.integrator_ = r.get<IntegratorParams>();
         } else {
             const auto o = r.get<IntegratorV5>();
@@ -156,8 +198,7 @@ struct SceneAccess {
             e.touching = r.get<std::uint64_t>();
             e.step = r.get<std::int64_t>();
             e.iterations = r.get<int>();
-            if (version == magic || version == magic_v5 || version == magic_v4 ||
-                version == magic_v3)
+            if (v6 || version == magic_v5 || version == magic_v4 || version == magic_v3)
                 e.ritz = r.get_vector<double>();
             s.guard_grew_ = r.get<bool>();
         }
@@ -169,8 +210,20 @@ struct SceneAccess {
         s.stiffness_cache_ = r.get<Mat3>();
         s.stiffness_step_ = r.get<std::int64_t>();
         s.cell = r.get<Cell>();
-        s.controller = r.get<CellController>();
-        if (version == magic || version == magic_v5 || version == magic_v4) {
+        {
+            const auto c = r.get<ControllerV6>();
+            s.controller.enabled = c.enabled;
+            s.controller.axes = c.axes;
+            s.controller.max_strain_rate = c.max_strain_rate;
+            s.controller.gain = c.gain;
+            s.controller.integral_gain = c.integral_gain;
+            s.controller.stiffness_every = c.stiffness_every;
+        }
+        if (version == magic) {
+            get_controller_tail(r, s.controller);
+            s.shear_moduli_cache_ = r.get<Vec3>();
+        }
+        if (v6 || version == magic_v5 || version == magic_v4) {
             s.energy = r.get<EnergyLedger>();
         } else {
             // An older ledger: its next step's work is a left point (work_dt = 0).
@@ -199,9 +252,9 @@ struct SceneAccess {
         const auto ft = r.get_vector<Vec3>(), mr = r.get_vector<Vec3>();
         const auto force = r.get_vector<Vec3>(), torque_i = r.get_vector<Vec3>(),
                    torque_j = r.get_vector<Vec3>();
-        if (version == magic || version == magic_v5) c.bond_lost = r.get_vector<std::uint8_t>();
+        if (v6 || version == magic_v5) c.bond_lost = r.get_vector<std::uint8_t>();
         // Older files: every pair counts with the guard when it forms, as they did.
-        if (version == magic)
+        if (v6)
             c.estimated = r.get_vector<std::uint8_t>();
         else
             c.estimated.assign(c.i.size(), 0);

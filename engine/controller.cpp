@@ -1,6 +1,7 @@
 #include "engine/controller.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 namespace vsl {
@@ -23,6 +24,18 @@ std::vector<std::string> CellController::validate() const {
     if (!(max_strain_rate > 0 && std::isfinite(max_strain_rate)))
         p.push_back("max_strain_rate must be > 0 1/s");
     if (!(gain > 0 && gain <= 1)) p.push_back("gain must be in (0, 1]");
+    for (int a = 0; a < 3; ++a)
+        if (!(axis_gain[a] >= 0 && axis_gain[a] <= 1))
+            p.push_back(std::string("axis_gain[") + std::to_string(a) + "] must be in [0, 1]");
+    for (int k = 0; k < 3; ++k) {
+        const ShearControl& c = shear[k];
+        const std::string name = std::string("shear[") + std::to_string(k) + "]";
+        if (!std::isfinite(c.strain_rate) || std::abs(c.strain_rate) > 1e6)
+            p.push_back(name + ".strain_rate must be finite, |rate| <= 1e6 1/s");
+        if (!(c.gain > 0 && c.gain <= 1)) p.push_back(name + ".gain must be in (0, 1]");
+        if (!(c.integral_gain >= 0 && c.integral_gain <= 1))
+            p.push_back(name + ".integral_gain must be in [0, 1]");
+    }
     if (stiffness_every < 1) p.push_back("stiffness_every must be >= 1");
     return p;
 }
@@ -51,7 +64,8 @@ Vec3 CellController::rates(const Vec3& sigma, const Mat3& stiffness, double time
             auto& ax = axes[stress_axes[r]];
             const double err = ax.target_at(time) - ax.weights.dot(sigma);
             ax.integral += err;
-            rhs[r] = gain * (err + integral_gain * ax.integral) / dt + ax.target_rate -
+            const double g = axis_gain[stress_axes[r]] > 0 ? axis_gain[stress_axes[r]] : gain;
+            rhs[r] = g * (err + integral_gain * ax.integral) / dt + ax.target_rate -
                      ax.weights.dot(ce * known);
             for (int c = 0; c < ns; ++c) m(r, c) = ax.weights.dot(ce.col(stress_axes[c]));
         }
@@ -75,6 +89,36 @@ Vec3 CellController::rates(const Vec3& sigma, const Mat3& stiffness, double time
             p[stress_axes[r]] = std::clamp(u[r], -max_strain_rate, max_strain_rate);
     }
     return e * p;
+}
+
+Vec3 CellController::shear_rates(const Vec3& tau, const Vec3& moduli, double time, double dt) {
+    Vec3 r = Vec3::Zero();
+    for (int k = 0; k < 3; ++k) {
+        ShearControl& c = shear[k];
+        if (c.mode == ShearMode::strain_rate) {
+            r[k] = c.strain_rate;
+            continue;
+        }
+        // As the normal servo: a fraction of the error a step against the affine modulus (an
+        // upper bound of the true one), integral action, and the target's own rate.
+        const double err = c.target_at(time) - tau[k];
+        c.integral += err;
+        const double u =
+            moduli[k] > 0
+                ? (c.gain * (err + c.integral_gain * c.integral) / dt + c.target_rate) / moduli[k]
+                : (err > 0 ? max_strain_rate : -max_strain_rate);
+        r[k] = std::clamp(u, -max_strain_rate, max_strain_rate);
+    }
+    return r;
+}
+
+bool CellController::has_stress_servo() const {
+    for (const AxisControl& a : axes)
+        if (a.mode == AxisMode::stress) return true;
+    if (drive_shear)
+        for (const ShearControl& c : shear)
+            if (c.mode == ShearMode::stress) return true;
+    return false;
 }
 
 } // namespace vsl

@@ -20,39 +20,12 @@ std::uint64_t pair_key(Index i, Index j) {
     return (static_cast<std::uint64_t>(i) << 32) | static_cast<std::uint32_t>(j);
 }
 
-} // namespace
-
-void Scene::update_neighbours(bool force) {
-    const Mat3 h = cell.h;
-    if (!force) {
-        // A pair distance changes by at most 2 max|drift| from fluctuations plus
-        // |(H H_build^-1 - I) d| <= ||.||_F (2 r_max + skin) from the cell's deformation.
-        const double affine = (h * h_at_build_.inverse() - Mat3::Identity()).norm();
-        if (2 * max_drift_ + affine * (2 * r_max_ + skin_) <= skin_) return;
-    }
-    Particles& P = particles;
-    const std::size_t n = P.size();
-    const Mat3 h_inv = h.inverse();
-    const double cutoff = 2 * r_max_ + skin_;
-    const Vec3 widths = cell.face_widths();
-    for (int a = 0; a < 3; ++a)
-        if (widths[a] <= 2 * cutoff)
-            throw std::invalid_argument(
-                "cell too small: its width across faces (" + std::to_string(widths[a]) +
-                " m) must exceed 2 x (2 r_max + skin) = " + std::to_string(2 * cutoff) +
-                " m; use more spheres or a larger cell");
-
-    // Wrap positions into the cell and keep their reduced coordinates.
-    std::vector<Vec3> s(n);
-    for (std::size_t p = 0; p < n; ++p) {
-        Vec3 r = h_inv * P.pos[p];
-        for (int a = 0; a < 3; ++a) r[a] -= std::floor(r[a]);
-        for (int a = 0; a < 3; ++a)
-            if (r[a] >= 1.0) r[a] = 0.0;
-        s[p] = r;
-        P.pos[p] = h * r;
-    }
-
+/// The pairs within reach (r_i + r_j + skin), i < j, sorted by key: reduced coordinates s binned
+/// in bins at least one cutoff wide, each particle against the 27 bins around its own.
+std::vector<Candidate> find_candidates(const Mat3& h, const std::vector<Vec3>& s,
+                                       const std::vector<double>& radius, double skin,
+                                       const Vec3& widths, double cutoff) {
+    const std::size_t n = s.size();
     int nb[3];
     // Bins at least one cutoff wide. With fewer than three bins along an axis the stencil's
     // offsets -1 and +1 reach the same bin through different images, which stays correct since a
@@ -92,7 +65,7 @@ void Scene::update_neighbours(bool force) {
                         const Index j = bin_items[q];
                         if (j <= i) continue;
                         const Vec3 d = h * (s[j] + k - s[i]);
-                        const double reach = P.radius[i] + P.radius[j] + skin_;
+                        const double reach = radius[i] + radius[j] + skin;
                         if (d.squaredNorm() < reach * reach)
                             cand.push_back({pair_key(i, j), static_cast<std::uint8_t>(
                                                                 Cell::shift_index(k0, k1, k2))});
@@ -101,6 +74,44 @@ void Scene::update_neighbours(bool force) {
     }
     std::sort(cand.begin(), cand.end(),
               [](const Candidate& a, const Candidate& b) { return a.key < b.key; });
+
+    return cand;
+}
+
+} // namespace
+
+void Scene::update_neighbours(bool force) {
+    const Mat3 h = cell.h;
+    if (!force) {
+        // A pair distance changes by at most 2 max|drift| from fluctuations plus
+        // |(H H_build^-1 - I) d| <= ||.||_F (2 r_max + skin) from the cell's deformation.
+        const double affine = (h * h_at_build_.inverse() - Mat3::Identity()).norm();
+        if (2 * max_drift_ + affine * (2 * r_max_ + skin_) <= skin_) return;
+    }
+    Particles& P = particles;
+    const std::size_t n = P.size();
+    const Mat3 h_inv = h.inverse();
+    const double cutoff = 2 * r_max_ + skin_;
+    const Vec3 widths = cell.face_widths();
+    for (int a = 0; a < 3; ++a)
+        if (widths[a] <= 2 * cutoff)
+            throw std::invalid_argument(
+                "cell too small: its width across faces (" + std::to_string(widths[a]) +
+                " m) must exceed 2 x (2 r_max + skin) = " + std::to_string(2 * cutoff) +
+                " m; use more spheres or a larger cell");
+
+    // Wrap positions into the cell and keep their reduced coordinates.
+    std::vector<Vec3> s(n);
+    for (std::size_t p = 0; p < n; ++p) {
+        Vec3 r = h_inv * P.pos[p];
+        for (int a = 0; a < 3; ++a) r[a] -= std::floor(r[a]);
+        for (int a = 0; a < 3; ++a)
+            if (r[a] >= 1.0) r[a] = 0.0;
+        s[p] = r;
+        P.pos[p] = h * r;
+    }
+
+    const std::vector<Candidate> cand = find_candidates(h, s, P.radius, skin_, widths, cutoff);
 
     // Carry the history of pairs present before and after (both lists sorted by key).
     const bool rolling = contact_.rolling();

@@ -238,36 +238,84 @@ void Scene::run_contact_kernel(bool skip_by_deadline) {
 
 void Scene::apply_controller() {
     if (!controller.enabled) return;
-    const bool servo = std::any_of(controller.axes.begin(), controller.axes.end(),
-                                   [](const AxisControl& a) { return a.mode == AxisMode::stress; });
-    if (servo &&
-        (stiffness_step_ < 0 || step_count - stiffness_step_ >= controller.stiffness_every)) {
+    const bool shear_servo =
+        controller.drive_shear &&
+        std::any_of(controller.shear.begin(), controller.shear.end(),
+                    [](const ShearControl& c) { return c.mode == ShearMode::stress; });
+    const bool refresh =
+        controller.has_stress_servo() &&
+        (stiffness_step_ < 0 || step_count - stiffness_step_ >= controller.stiffness_every);
+    if (refresh) {
         stiffness_cache_ = affine_stiffness();
         stiffness_step_ = step_count;
     }
+    // A stage that turns a shear component to stress control gets its modulus at once.
+    if (shear_servo && (refresh || shear_moduli_cache_.isZero()))
+        shear_moduli_cache_ = affine_shear_moduli();
     const Mat3 sigma = stress();
     const Vec3 rates = controller.rates(sigma.diagonal(), stiffness_cache_, time, dt_);
     for (int a = 0; a < 3; ++a) cell.vel_grad(a, a) = -rates[a];
+    if (!controller.drive_shear) return;
+    Vec3 tau;
+    for (int k = 0; k < 3; ++k) {
+        const int i = shear_axes[k][0], j = shear_axes[k][1];
+        tau[k] = 0.5 * (sigma(i, j) + sigma(j, i));
+    }
+    const Vec3 gamma_rates = controller.shear_rates(tau, shear_moduli_cache_, time, dt_);
+    for (int k = 0; k < 3; ++k) {
+        const int i = shear_axes[k][0], j = shear_axes[k][1];
+        cell.vel_grad(j, i) = -gamma_rates[k];
+        cell.vel_grad(i, j) = 0;
+    }
 }
+
+namespace {
+
+/// Calls f(dist^2, n^2 (componentwise), kn, kt) for every touching contact: the springs that
+/// the affine estimates of the controller sum.
+template <class F>
+void for_each_spring(const Particles& P, const ContactList& C, const Cell& cell,
+                     const ContactParams& cp, F&& f) {
+    const auto shifts = cell.shift_vectors();
+    for (std::size_t c = 0; c < C.size(); ++c) {
+        if (!C.touching[c]) continue;
+        const Index i = C.i[c], j = C.j[c];
+        const double ri = P.radius[i], rj = P.radius[j];
+        const Vec3 d = P.pos[j] - P.pos[i] + shifts[C.shift[c]];
+        const double dist2 = d.squaredNorm();
+        const Vec3 n2 = (d.array() * d.array() / dist2).matrix();
+        const double kn = cp.young_c * 2.0 * ri * rj / (ri + rj);
+        f(dist2, n2, kn, cp.alpha_t * kn);
+    }
+}
+
+} // namespace
 
 Mat3 Scene::affine_stiffness() const {
     // C_ab = (1/V) sum_c dist^2 [(kn - kt) n_a^2 n_b^2 + kt delta_ab n_a^2]: the stress response
     // of the touching contacts to a homogeneous principal strain increment.
-    const auto shifts = cell.shift_vectors();
     Mat3 k = Mat3::Zero();
-    for (std::size_t c = 0; c < contacts.size(); ++c) {
-        if (!contacts.touching[c]) continue;
-        const Index i = contacts.i[c], j = contacts.j[c];
-        const double ri = particles.radius[i], rj = particles.radius[j];
-        const Vec3 d = particles.pos[j] - particles.pos[i] + shifts[contacts.shift[c]];
-        const double dist2 = d.squaredNorm();
-        const Vec3 n2 = (d.array() * d.array() / dist2).matrix();
-        const double kn = contact_.young_c * 2.0 * ri * rj / (ri + rj);
-        const double kt = contact_.alpha_t * kn;
-        k.noalias() += dist2 * (kn - kt) * n2 * n2.transpose();
-        k.diagonal() += dist2 * kt * n2;
-    }
+    for_each_spring(particles, contacts, cell, contact_,
+                    [&](double dist2, const Vec3& n2, double kn, double kt) {
+                        k.noalias() += dist2 * (kn - kt) * n2 * n2.transpose();
+                        k.diagonal() += dist2 * kt * n2;
+                    });
     return k / cell.volume();
+}
+
+Vec3 Scene::affine_shear_moduli() const {
+    // G_ij = (1/V) sum_c dist^2 [(kn - kt) n_i^2 n_j^2 + kt (n_i^2 + n_j^2) / 4]: the symmetric
+    // shear stress response of the touching contacts to a homogeneous increment of gamma_ij
+    // (eps_ij = eps_ji = gamma_ij / 2), as affine_stiffness is to the normal ones.
+    Vec3 g = Vec3::Zero();
+    for_each_spring(particles, contacts, cell, contact_,
+                    [&](double dist2, const Vec3& n2, double kn, double kt) {
+                        for (int k = 0; k < 3; ++k) {
+                            const double a = n2[shear_axes[k][0]], b = n2[shear_axes[k][1]];
+                            g[k] += dist2 * ((kn - kt) * a * b + 0.25 * kt * (a + b));
+                        }
+                    });
+    return g / cell.volume();
 }
 
 void Scene::integrate() {
@@ -371,17 +419,7 @@ void Scene::integrate() {
         energy.damping += b.damping;
         energy.boundary_work += b.kinetic_work;
     }
-    if (energy_on) {
-        const Mat3& stress_sum = sums_.stress_sum;
-        energy.boundary_work -= dt * stress_sum.cwiseProduct(L).sum();
-        if (energy.work_dt > 0) // the last step's left point made a trapezoid
-            energy.boundary_work -=
-                0.5 * energy.work_dt *
-                (stress_sum - energy.work_stress).cwiseProduct(energy.work_grad).sum();
-        energy.work_stress = stress_sum;
-        energy.work_grad = L;
-        energy.work_dt = dt;
-    }
+    if (energy_on) add_boundary_work(L, dt);
     C.touching_list_valid = true;
     max_drift_ = std::sqrt(max_drift2);
     last_move_ = std::sqrt(max_move2);
@@ -390,6 +428,18 @@ void Scene::integrate() {
     cell.h = affine * cell.h;
     time += dt;
     ++step_count;
+}
+
+void Scene::add_boundary_work(const Mat3& L, double dt) {
+    const Mat3& stress_sum = sums_.stress_sum;
+    energy.boundary_work -= dt * stress_sum.cwiseProduct(L).sum();
+    if (energy.work_dt > 0) // the last step's left point made a trapezoid
+        energy.boundary_work -=
+            0.5 * energy.work_dt *
+            (stress_sum - energy.work_stress).cwiseProduct(energy.work_grad).sum();
+    energy.work_stress = stress_sum;
+    energy.work_grad = L;
+    energy.work_dt = dt;
 }
 
 } // namespace vsl

@@ -157,6 +157,9 @@ class Scene {
     Mat3 stress() const { return sums_.stress_sum / cell.volume(); }
     /// Affine stiffness C_ab = d sigma_aa / d eps_bb (controller's estimate), Pa.
     Mat3 affine_stiffness() const;
+    /// Affine shear moduli G_ij = d sigma_ij / d gamma_ij (23, 13, 12; the shear servo's
+    /// estimate), Pa.
+    Vec3 affine_shear_moduli() const;
     double skin() const { return skin_; }
     double max_radius() const { return r_max_; }
 
@@ -182,6 +185,8 @@ class Scene {
     /// Adds the contacts that formed in the last force computation to the step's guard.
     void guard_formed_contacts();
     void set_dt_from_estimate();
+    /// The step's stress power to the energy ledger (trapezoidal, EnergyLedger::work_stress).
+    void add_boundary_work(const Mat3& L, double dt);
     /// dt_safety x critical_time_step(), or the fixed step: what dt rises to.
     double target_dt() const;
     bool estimate_is_stale() const;
@@ -208,6 +213,7 @@ class Scene {
     double last_move_ = 0;  ///< the largest fluctuating displacement of the last step
     StepSums sums_;
     Mat3 stiffness_cache_ = Mat3::Zero();
+    Vec3 shear_moduli_cache_ = Vec3::Zero(); ///< refreshed with stiffness_cache_
     std::int64_t stiffness_step_ = -1;
     std::vector<ContactBlockSums> contact_blocks_;
     std::vector<double> contact_cost_; ///< per block of pairs, for the threads' shares

@@ -1,7 +1,12 @@
 #pragma once
 #include "engine/cloud.hpp"
 #include "engine/measure.hpp"
+#include "engine/packing_io.hpp"
 #include "engine/scene.hpp"
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
 
 namespace vsl::test {
 
@@ -27,6 +32,21 @@ inline Scene cloud_scene(std::size_t n, double porosity, ContactParams cp = {},
     Scene s(cell, p.positions, p.radii, cp, ip);
     s.rng = rng;
     return s;
+}
+
+/// A packing of the regression suite (regress/suite/samples/NAME: 300 spheres at 300 kPa) in a
+/// scene with the given contact law.
+inline Scene suite_sample(const std::string& name, const ContactParams& cp,
+                          const IntegratorParams& ip = {}) {
+    std::ifstream f(std::string(VSL_SOURCE_DIR) + "/regress/suite/samples/" + name);
+    if (!f) throw std::runtime_error("no suite sample " + name);
+    std::stringstream text;
+    text << f.rdbuf();
+    const Packing p = parse_packing(text.str());
+    Cell cell;
+    cell.h = p.h;
+    cell.h_ref = p.h;
+    return Scene(cell, p.positions, p.radii, cp, ip);
 }
 
 /// Isotropic compression at a constant strain rate (compression-positive), by the controller.

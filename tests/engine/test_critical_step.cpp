@@ -17,15 +17,7 @@ using namespace vsl::test;
 namespace {
 
 Scene from_packing_file(const std::string& name, const ContactParams& cp) {
-    std::ifstream f(std::string(VSL_SOURCE_DIR) + "/regress/suite/samples/" + name);
-    REQUIRE(f);
-    std::stringstream text;
-    text << f.rdbuf();
-    const Packing p = parse_packing(text.str());
-    Cell cell;
-    cell.h = p.h;
-    cell.h_ref = p.h;
-    Scene s(cell, p.positions, p.radii, cp, IntegratorParams{});
+    Scene s = suite_sample(name, cp);
     s.compute_forces();
     s.refresh_time_step();
     return s;
