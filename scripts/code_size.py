@@ -96,6 +96,8 @@ def main(argv):
     for n, f in funcs[:top]:
         print(f"  {n:5d}  {f}")
     bad = [s for s in sizes if s[0] > 600] + [f for f in funcs if f[0] > 120]
+    for n, what in bad:  # named even when the top N leaves it out
+        print(f"over the limit: {n:5d}  {what}")
     return 1 if bad else 0
 
 

@@ -116,3 +116,11 @@ set_tests_properties(regress:suite PROPERTIES LABELS regress TIMEOUT 600)
 # and such a test "passed" without running. Test names use commas instead.
 add_test(NAME meta:test_names_without_semicolons
          COMMAND sh -c "! grep -rnE 'TEST_CASE\\(\"[^\"]*;' '${CMAKE_CURRENT_SOURCE_DIR}' --include=*.cpp")
+
+# The size limits of CONTRIBUTING.md (files <= 600 lines, functions <= 120), over the C++ and
+# Python of every layer.
+add_test(NAME meta:code_size
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/code_size.py --top 3 engine jobs db
+                 analysis service regress apps bench tests scripts clients
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(meta:code_size PROPERTIES LABELS meta TIMEOUT 120)
