@@ -73,7 +73,7 @@ void ElementTest::after_sample_acquired() {
     if (t.contact) s.set_contact_params(*t.contact);
     const double p0 = t.p0.value_or(*v.sample_p0);
     v.step0 = s.step_count;
-    c_.st.summary["rotational_inertia_scale"] = set_test_integrator(s, t.numerics, p0, t.kind);
+    c_.st.summary["rotational_inertia_scale"] = set_test_integrator(s, t.numerics, p0, t);
     c_.start_budget();
     v.p0 = p0;
     vars().rate = reference_rate(t.numerics, s, p0);
@@ -187,7 +187,8 @@ void ElementTest::finish() {
         {"max_lateral_stress_error", &e.max_lateral_stress_error},
         {"max_p_error", &e.max_p_error},
         {"max_b_error", &e.max_b_error},
-        {"max_i2_error", &e.max_i2_error}};
+        {"max_i2_error", &e.max_i2_error},
+        {"max_stress_error", &e.max_stress_error}};
     for (const auto& [key, value] : errors)
         if (*value) sm[key] = **value;
     c_.st.phase = test_done;

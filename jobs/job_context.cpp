@@ -27,15 +27,17 @@ IntegratorParams integrator_from(const Numerics& n) {
 
 namespace {
 
-/// Whether a test's path can lose stability (static or cyclic liquefaction, q-constant collapse).
-bool can_collapse(TestKind kind) {
-    return kind == TestKind::undrained || kind == TestKind::q_constant ||
-           kind == TestKind::cyclic_undrained;
+/// Whether a test's path can lose stability (static or cyclic liquefaction, q-constant
+/// collapse; a program's constant-volume or cyclic stage).
+bool can_collapse(const TestSpec& t) {
+    return t.kind == TestKind::undrained || t.kind == TestKind::q_constant ||
+           t.kind == TestKind::cyclic_undrained ||
+           (t.kind == TestKind::program && program_may_collapse(t.program));
 }
 
 /// The derived factor on the moments of inertia of a test's scene (its spins unscaled).
-double derived_spin_scale(const Scene& s, const Numerics& n, double p0, TestKind kind) {
-    if (can_collapse(kind)) return 1;
+double derived_spin_scale(const Scene& s, const Numerics& n, double p0, const TestSpec& test) {
+    if (can_collapse(test)) return 1;
     const IntegratorParams& ip = s.integrator_params();
     const double inertial =
         reference_rate(n, s, p0) * mean_diameter(s) * std::sqrt(ip.density * ip.density_scale / p0);
@@ -47,14 +49,14 @@ double derived_spin_scale(const Scene& s, const Numerics& n, double p0, TestKind
 
 } // namespace
 
-double set_test_integrator(Scene& s, const Numerics& n, double p0, TestKind kind) {
+double set_test_integrator(Scene& s, const Numerics& n, double p0, const TestSpec& test) {
     IntegratorParams ip = integrator_from(n);
     ip.rotational_inertia_scale = 1;
     s.set_integrator_params(ip);
     const double unscaled = s.linear_critical_time_step();
     ip.rotational_inertia_scale = n.rotational_inertia_scale > 0
                                       ? n.rotational_inertia_scale
-                                      : derived_spin_scale(s, n, p0, kind);
+                                      : derived_spin_scale(s, n, p0, test);
     if (ip.rotational_inertia_scale != 1) s.set_integrator_params(ip);
     const double scaled = s.linear_critical_time_step();
     if (unscaled > 0 && scaled > unscaled)

@@ -46,7 +46,7 @@ constexpr double spin_inertial_number_max = 0.01;
 /// removes a fraction of the stress error per step (CellController::gain); that fraction grows with
 /// the linear limit over the unscaled one, so that the servo keeps its time constant in seconds
 /// when the steps lengthen. Returns the factor.
-double set_test_integrator(Scene& s, const Numerics& n, double p0, TestKind kind);
+double set_test_integrator(Scene& s, const Numerics& n, double p0, const TestSpec& test);
 /// Strain rate of the loading: given, or from the inertial number at pressure p.
 double reference_rate(const Numerics& n, const Scene& s, double p);
 /// True when every principal stress is within tol * p0 of p0.

@@ -4,6 +4,7 @@
 // chunks the whole state can be saved, and a restored job continues bit-identically.
 #include "engine/scene.hpp"
 #include "jobs/job_types.hpp"
+#include "jobs/paths/program_vars.hpp"
 
 #include <cstdint>
 #include <memory>
@@ -111,6 +112,8 @@ struct CircularVars {
 struct ConstraintErrors {
     std::optional<double> max_volume_change, max_lateral_stress_error, max_p_error, max_b_error,
         max_i2_error;
+    /// A program's: the largest error of a held stress target, relative to p0.
+    std::optional<double> max_stress_error;
 
     bool operator==(const ConstraintErrors&) const = default;
 };
@@ -125,6 +128,7 @@ struct ProtocolVars {
     CyclicVars cyclic;
     ProportionalVars proportional;
     CircularVars circular;
+    ProgramVars program;
     ConstraintErrors errors;
 
     bool operator==(const ProtocolVars&) const = default;
@@ -185,6 +189,8 @@ void for_each_var(Vars& v, F&& f) {
     f("max_p_error", v.errors.max_p_error);
     f("max_b_error", v.errors.max_b_error);
     f("max_i2_error", v.errors.max_i2_error);
+    f("max_stress_error", v.errors.max_stress_error);
+    for_each_program_var(v.program, f);
 }
 
 struct JobState {

@@ -267,6 +267,13 @@ class Runner {
                 return "cyclic undrained: cycle " +
                        std::to_string(c_.st.vars.cyclic.half_cycles / 2 + 1) + " of " +
                        std::to_string(c_.test().max_cycles);
+            if (c_.test().kind == TestKind::program) {
+                const auto& stages = c_.test().program.stages;
+                const auto k =
+                    std::min<std::size_t>(std::size_t(c_.st.vars.program.stage), stages.size() - 1);
+                return "program: stage " + std::to_string(k + 1) + " of " +
+                       std::to_string(stages.size()) + " (" + stages[k].name + ")";
+            }
             return to_string(c_.test().kind);
         default:
             return "done";

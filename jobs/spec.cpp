@@ -220,15 +220,6 @@ SampleRef read_sample(SpecReader r) {
     return s;
 }
 
-TestKind test_kind(const std::string& k) {
-    if (k == "drained") return TestKind::drained;
-    if (k == "undrained") return TestKind::undrained;
-    if (k == "q_constant") return TestKind::q_constant;
-    if (k == "cyclic_undrained") return TestKind::cyclic_undrained;
-    if (k == "proportional") return TestKind::proportional;
-    return TestKind::circular;
-}
-
 TestSpec read_test(SpecReader& r, TestKind kind) {
     TestSpec t;
     t.kind = kind;
@@ -305,6 +296,9 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
         if (t.lode_end_deg <= t.lode_start_deg)
             r.problem("lode_end_deg", "must be larger than lode_start_deg");
         break;
+    case TestKind::program:
+        t.program = read_program(r);
+        break;
     }
     return t;
 }
@@ -312,14 +306,15 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
 } // namespace
 
 std::vector<std::string> job_kinds() {
-    return {"generate",         "drained",      "undrained", "q_constant",
-            "cyclic_undrained", "proportional", "circular"};
+    return {job_kind_names.begin(), job_kind_names.end()};
+}
+
+std::string to_string(JobKind k) {
+    return std::string(enum_name(k, job_kind_names));
 }
 
 std::string to_string(TestKind k) {
-    static constexpr std::array<std::string_view, 6> names{
-        "drained", "undrained", "q_constant", "cyclic_undrained", "proportional", "circular"};
-    return std::string(enum_name(k, names));
+    return to_string(static_cast<JobKind>(int(k) + 1));
 }
 
 nlohmann::json parse_stored_json(std::string_view text) {
@@ -350,23 +345,26 @@ JobSpec parse_spec(const nlohmann::json& j, std::vector<Problem>& problems,
     SpecReader r(j, "", problems);
     if (schema) r.describe_into(*schema);
     if (!r.has("kind")) {
-        r.problem("kind", "is required: one of generate, drained, undrained, q_constant, "
-                          "cyclic_undrained, proportional, circular");
+        std::string known;
+        for (const auto& k : job_kinds()) known += (known.empty() ? "" : ", ") + k;
+        r.problem("kind", "is required: one of " + known);
         r.raw("kind");
         r.finish();
         return s;
     }
-    s.kind = r.choice("kind", "", job_kinds());
+    // An unknown kind is a problem that names the known ones (SpecReader::choice), never
+    // another kind.
+    const std::string kind = r.choice("kind", "", job_kinds());
     s.name = r.optional_string("name", max_name_bytes);
     // set by the service for campaign members
     r.raw("campaign_id", {{"type", "integer"}, {"minimum", 1}});
-    if (s.kind == "generate") {
+    const auto job_kind = enum_from_name<JobKind>(kind, job_kind_names);
+    if (!job_kind) return s;
+    s.kind = *job_kind;
+    if (s.kind == JobKind::generate) {
         // A generation spec is the job itself: its fields sit beside "kind" (which this reader
         // has read, as name and campaign_id, so that its finish() passes them).
         s.generation = read_generation(r);
-        return s;
-    }
-    if (s.kind.empty()) {
         return s;
     }
     s.test = read_test(r, test_kind(s.kind));
@@ -498,6 +496,9 @@ nlohmann::json canonical_spec(const JobSpec& s) {
             j["lode_start_deg"] = t.lode_start_deg;
             j["lode_end_deg"] = t.lode_end_deg;
             j["lode_rate_deg_s"] = t.lode_rate;
+            break;
+        case TestKind::program:
+            j["stages"] = program_json(t.program);
             break;
         }
     }

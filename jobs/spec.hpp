@@ -3,10 +3,12 @@
 // here; everything else is SI. validate_spec() returns every problem at once, before queuing.
 #include "engine/contact_params.hpp"
 #include "engine/psd.hpp"
+#include "jobs/paths/program_spec.hpp"
 #include "jobs/spec_reader.hpp"
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -103,7 +105,37 @@ struct SampleRef {
     std::string packing; ///< packing text (imported, then consolidated to p0)
 };
 
-enum class TestKind { drained, undrained, q_constant, cyclic_undrained, proportional, circular };
+/// Every job kind: the generation, then the element tests in TestKind's order.
+enum class JobKind {
+    generate,
+    drained,
+    undrained,
+    q_constant,
+    cyclic_undrained,
+    proportional,
+    circular,
+    program
+};
+inline constexpr std::array<std::string_view, 8> job_kind_names{
+    "generate",         "drained",      "undrained", "q_constant",
+    "cyclic_undrained", "proportional", "circular",  "program"};
+
+/// The element tests: the job kinds after `generate`, in their order (test_kind, to_string).
+enum class TestKind {
+    drained,
+    undrained,
+    q_constant,
+    cyclic_undrained,
+    proportional,
+    circular,
+    program
+};
+static_assert(int(TestKind::program) + 1 == int(JobKind::program) &&
+                  int(TestKind::drained) + 1 == int(JobKind::drained),
+              "TestKind lists the job kinds after generate, in their order");
+constexpr TestKind test_kind(JobKind k) {
+    return static_cast<TestKind>(int(k) - 1);
+}
 
 struct TestSpec {
     TestKind kind = TestKind::drained;
@@ -137,10 +169,12 @@ struct TestSpec {
     double i2_sigma = 0; ///< Pa
     double lode_start_deg = -120, lode_end_deg = 600;
     double lode_rate = 0; ///< deg/s; 0: derived from the loading rate
+    // program (jobs/paths/program_spec.hpp)
+    ProgramSpec program;
 };
 
 struct JobSpec {
-    std::string kind; ///< "generate", "drained", ...
+    JobKind kind = JobKind::generate; ///< meaningful when parse_spec found no problem
     std::optional<GenerationSpec> generation;
     std::optional<TestSpec> test;
     std::optional<std::string> name;
@@ -184,5 +218,6 @@ nlohmann::json canonical_spec(const JobSpec& s);
 
 std::vector<std::string> job_kinds();
 std::string to_string(TestKind k);
+std::string to_string(JobKind k);
 
 } // namespace vsl::jobs

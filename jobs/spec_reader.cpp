@@ -221,6 +221,27 @@ SpecReader SpecReader::object(const std::string& key) {
     return sub;
 }
 
+std::vector<SpecReader> SpecReader::objects(const std::string& key, std::size_t max_items,
+                                            const std::string& description) {
+    describe(key, {{"type", "array"},
+                   {"minItems", 1},
+                   {"maxItems", max_items},
+                   {"description", description},
+                   {"items", nlohmann::json::object()}});
+    std::vector<SpecReader> items;
+    const auto* v = value(key);
+    if (!v) return items;
+    if (!v->is_array() || v->empty() || v->size() > max_items) {
+        problem(key, "must be a list of 1 to " + std::to_string(max_items) + " objects");
+        return items;
+    }
+    for (std::size_t k = 0; k < v->size(); ++k) {
+        items.emplace_back((*v)[k], field(key) + "[" + std::to_string(k) + "]", *problems_);
+        if (schema_) items.back().describe_into((*schema_)["properties"][key]["items"]);
+    }
+    return items;
+}
+
 void SpecReader::finish() {
     for (auto it = j_.begin(); it != j_.end(); ++it)
         if (!seen_.count(it.key())) problem(it.key(), "unknown field");

@@ -40,6 +40,10 @@ class SpecReader {
     bool has(const std::string& key) const;
     /// A sub-object reader (absent: an empty object).
     SpecReader object(const std::string& key);
+    /// The objects of an array (absent: none), each with its own reader at "key[k]" whose reads
+    /// describe the items' schema (one for all); not an array or over max_items: a problem.
+    std::vector<SpecReader> objects(const std::string& key, std::size_t max_items,
+                                    const std::string& description);
     /// The value as it is, for the caller to check; `schema` documents what it accepts.
     const nlohmann::json& raw(const std::string& key,
                               const nlohmann::json& schema = nlohmann::json::object());

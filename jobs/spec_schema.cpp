@@ -22,10 +22,37 @@ std::vector<json> sample_examples() {
             {{"generate", generation_example}}};
 }
 
+/// Programs whose stages take each branch of the reads: every control of a component, both
+/// waveforms, every stop condition.
+std::vector<json> program_examples() {
+    json stop = json::object();
+    for (std::size_t q = 0; q < stop_quantities; ++q)
+        for (std::size_t t = 0; t < stop_test_names.size(); ++t)
+            stop[stop_key(StopQuantity(q), StopTest(t))] = 0.5;
+    stop["steps"] = 1000;
+    const json cycles = {{"low_kPa", -10}, {"high_kPa", 10}, {"stress_rate_kPa_s", 0}};
+    const json drained = {{"name", "a"},
+                          {"drainage", "drained"},
+                          {"control",
+                           {{"11", {{"rate", 1}}},
+                            {"22", {{"target_kPa", 100}, {"gain", 0.05}}},
+                            {"33", {{"ramp_kPa", 100}, {"stress_rate_kPa_s", 0}}},
+                            {"23", {{"hold", true}}},
+                            {"13", {{"cycles", cycles}}}}},
+                          {"stop", stop}};
+    json sine = cycles;
+    sine["waveform"] = "sine";
+    const json undrained = {{"drainage", "constant_volume"},
+                            {"control", {{"11", {{"free", true}}}, {"12", {{"cycles", sine}}}}},
+                            {"stop", {{"cycles", 1}}}};
+    return {{{"stages", {drained, undrained}}}};
+}
+
 /// The kind-specific fields that exclude one another (cyclic: q_cyc_kPa or the ratio).
 std::vector<json> kind_examples(const std::string& kind) {
     if (kind == "q_constant") return {{{"q_kPa", 100}}};
     if (kind == "circular") return {{{"I2_kPa", 100}}};
+    if (kind == "program") return program_examples();
     if (kind == "cyclic_undrained") return {{{"q_cyc_kPa", 30}}, {{"cyclic_stress_ratio", 0.1}}};
     return {json::object()};
 }

@@ -151,14 +151,14 @@ StepStudy bisect_case_step(const StabilityCase& c, std::int64_t steps) {
         if (!spec.test) throw JobError("invalid spec: not a test");
         const TestSpec& t = *spec.test;
         JobSpec gen;
-        gen.kind = "generate";
+        gen.kind = JobKind::generate;
         gen.generation = t.sample.generate;
         const JobOutput made = run_job(gen, {});
         if (!made.sample) throw JobError("the generation made no sample");
         Scene s = load_checkpoint(made.sample->state);
         s.set_contact_params(t.contact.value_or(t.sample.generate.contact));
         set_test_integrator(s, t.numerics, t.p0.value_or(t.sample.generate.p0),
-                            t.kind); // as the element test does
+                            t); // as the element test does
         s.compute_forces();
         s.refresh_time_step();
         // The test's strain rate as the element test takes it, capped so that the trials' loading

@@ -14,6 +14,11 @@ StatePoint measure_state(const Scene& s, double t0, double reference_rate) {
     sp.eps_v = sp.eps.sum();
     const Mat3 sig = s.stress();
     sp.sigma = sig.diagonal();
+    for (int k = 0; k < 3; ++k) {
+        const int i = shear_axes[k][0], j = shear_axes[k][1];
+        sp.tau[k] = 0.5 * (sig(i, j) + sig(j, i));
+        sp.gamma[k] = strain(i, j) + strain(j, i);
+    }
     sp.p = sig.trace() / 3;
     sp.q = sp.sigma[0] - 0.5 * (sp.sigma[1] + sp.sigma[2]);
     // Eq. 16 on the stresses along the cell axes, the principal directions the true-triaxial
@@ -37,9 +42,10 @@ StatePoint measure_state(const Scene& s, double t0, double reference_rate) {
 
 const std::vector<std::string>& test_columns() {
     static const std::vector<std::string> cols = {
-        "time",  "eps1",        "eps2",     "eps3",       "eps_v",  "s1_kPa", "s2_kPa", "s3_kPa",
-        "p_kPa", "q_kPa",       "I2_kPa",   "lode_deg",   "b",      "e",      "n",      "z",
-        "zm",    "phi_mob_deg", "inertial", "unbalanced", "du_kPa", "cycle",  "dev_x",  "dev_y"};
+        "time",    "eps1",        "eps2",     "eps3",       "eps_v",   "s1_kPa", "s2_kPa", "s3_kPa",
+        "p_kPa",   "q_kPa",       "I2_kPa",   "lode_deg",   "b",       "e",      "n",      "z",
+        "zm",      "phi_mob_deg", "inertial", "unbalanced", "du_kPa",  "cycle",  "dev_x",  "dev_y",
+        "s23_kPa", "s13_kPa",     "s12_kPa",  "gamma23",    "gamma13", "gamma12"};
     return cols;
 }
 
@@ -68,7 +74,13 @@ std::vector<double> test_row(const StatePoint& sp, double du, double cycle) {
             du / 1e3,
             cycle,
             std::sqrt(1.5) * dev[0],
-            (sp.eps[1] - sp.eps[2]) / std::sqrt(2.0)};
+            (sp.eps[1] - sp.eps[2]) / std::sqrt(2.0),
+            sp.tau[0] / 1e3,
+            sp.tau[1] / 1e3,
+            sp.tau[2] / 1e3,
+            sp.gamma[0],
+            sp.gamma[1],
+            sp.gamma[2]};
 }
 
 } // namespace vsl::jobs

@@ -13,10 +13,14 @@ struct StatePoint {
     Vec3 eps = Vec3::Zero(); ///< principal log strains from the test's reference, compression +
     double eps_v = 0;
     Vec3 sigma = Vec3::Zero(); ///< principal stresses, Pa, compression +
-    double p = 0, q = 0;       ///< Pa; q = s1 - (s2 + s3)/2 (negative in extension)
-    double i2 = 0;             ///< sqrt(tr s^2), Eq. 16, Pa
-    double lode_deg = 0;       ///< Lode angle of Eq. 17
-    double b = 0;              ///< (s2 - s3)/(s1 - s3), Eq. 13
+    /// Shear components (23, 13, 12): the stress tensor's symmetric part, Pa, and the
+    /// engineering shear strains gamma_ij = 2 eps_ij, both compression-positive
+    /// (engine/controller.hpp).
+    Vec3 tau = Vec3::Zero(), gamma = Vec3::Zero();
+    double p = 0, q = 0; ///< Pa; q = s1 - (s2 + s3)/2 (negative in extension)
+    double i2 = 0;       ///< sqrt(tr s^2), Eq. 16, Pa
+    double lode_deg = 0; ///< Lode angle of Eq. 17
+    double b = 0;        ///< (s2 - s3)/(s1 - s3), Eq. 13
     double e = 0, n = 0, z = 0, zm = 0;
     double phi_mob_deg = 0; ///< asin((s_max - s_min)/(s_max + s_min))
     double inertial = 0, unbalanced = 0;

@@ -20,6 +20,8 @@ std::unique_ptr<LoadingPath> make_loading_path(TestKind kind) {
         return make_proportional_path();
     case TestKind::circular:
         return make_circular_path();
+    case TestKind::program:
+        return make_program_path();
     }
     throw JobError("internal: unknown test kind " + std::to_string(static_cast<int>(kind)));
 }

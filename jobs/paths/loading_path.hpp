@@ -32,6 +32,7 @@ std::unique_ptr<LoadingPath> make_q_constant_path();
 std::unique_ptr<LoadingPath> make_cyclic_path();
 std::unique_ptr<LoadingPath> make_proportional_path();
 std::unique_ptr<LoadingPath> make_circular_path();
+std::unique_ptr<LoadingPath> make_program_path();
 
 /// Monotonic axial compression: eps1 at the rate, sigma2 = sigma3 = p0 held (Figs. 7-8); the
 /// first stage of the q-constant path too.

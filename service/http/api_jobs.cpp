@@ -28,7 +28,7 @@ Response Api::Handlers::submit_job(const Request& r) const {
         check_stored(*stores.acquire(), spec, s, problems);
         if (!problems.empty()) throw invalid_spec("job", problems);
         return json_response(200, {{"valid", true},
-                                   {"kind", s.spec.kind},
+                                   {"kind", jobs::to_string(s.spec.kind)},
                                    {"executor", s.executor},
                                    {"spec", s.canonical}});
     }
@@ -40,7 +40,7 @@ Response Api::Handlers::submit_job(const Request& r) const {
     const auto created = [&](std::int64_t id) {
         Response res = json_response(201, {{"id", id},
                                            {"state", "queued"},
-                                           {"kind", s.spec.kind},
+                                           {"kind", jobs::to_string(s.spec.kind)},
                                            {"executor", s.executor},
                                            {"spec", s.canonical}});
         res.headers["Location"] = "/api/jobs/" + std::to_string(id);

@@ -282,7 +282,7 @@ constexpr const char* openapi_text = R"json(
           }}}
       },
       "JobSpec": {"type": "object", "required": ["kind"], "additionalProperties": true,
-        "properties": {"kind": {"type": "string", "enum": ["generate", "drained", "undrained", "q_constant", "cyclic_undrained", "proportional", "circular"]}, "name": {"type": "string"}, "campaign_id": {"type": "integer"}}},
+        "properties": {"kind": {"type": "string", "enum": ["generate", "drained", "undrained", "q_constant", "cyclic_undrained", "proportional", "circular", "program"]}, "name": {"type": "string"}, "campaign_id": {"type": "integer"}}},
       "Campaign": {"type": "object", "properties": {
         "id": {"type": "integer"}, "kind": {"type": "string", "enum": ["liquefaction_curve", "sweep"]},
         "name": {"type": "string"}, "executor": {"type": "string"}, "state": {"type": "string"},

@@ -82,7 +82,9 @@ db::JobResult job_result(const jobs::JobOutput& out, const jobs::JobSpec& spec, 
     for (const jobs::Series& s : out.series) r.series.push_back({s.name, s.columns, s.data});
     if (out.sample) {
         db::NewSample sample;
-        sample.name = spec.name ? *spec.name : spec.kind + " sample of job " + std::to_string(id);
+        sample.name = spec.name
+                          ? *spec.name
+                          : jobs::to_string(spec.kind) + " sample of job " + std::to_string(id);
         sample.metadata_json = out.sample->meta.is_null() ? "{}" : out.sample->meta.dump();
         sample.packing.assign(out.sample->state.begin(), out.sample->state.end());
         r.sample = std::move(sample);

@@ -79,7 +79,7 @@ Submission check_submission(db::Store& store, const nlohmann::json& spec,
 
 std::int64_t queue_job(db::Store& store, const Submission& s, std::int64_t priority) {
     db::NewJob job;
-    job.kind = s.spec.kind;
+    job.kind = jobs::to_string(s.spec.kind);
     job.spec_json = s.canonical_text.empty() ? s.canonical.dump() : s.canonical_text;
     job.spec_canonical = true; // nlohmann's dump sorts keys: canonical_json's text
     job.priority = priority;

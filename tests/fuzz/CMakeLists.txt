@@ -28,7 +28,7 @@ else()
     endforeach()
     set(fuzz_spec_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_spec.cpp
         ${PROJECT_SOURCE_DIR}/jobs/spec.cpp ${PROJECT_SOURCE_DIR}/jobs/spec_reader.cpp
-        ${PROJECT_SOURCE_DIR}/jobs/json_text.cpp
+        ${PROJECT_SOURCE_DIR}/jobs/json_text.cpp ${PROJECT_SOURCE_DIR}/jobs/paths/program_spec.cpp
         ${PROJECT_SOURCE_DIR}/engine/psd.cpp ${PROJECT_SOURCE_DIR}/engine/contact_params.cpp
         ${PROJECT_SOURCE_DIR}/engine/packing_io.cpp)
     set(fuzz_csv_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_csv.cpp
@@ -49,6 +49,7 @@ else()
             DEPENDS ${fuzz_${target}_sources} ${fuzz_${target}_depends}
                     ${PROJECT_SOURCE_DIR}/analysis/reference_csv.hpp ${PROJECT_SOURCE_DIR}/jobs/spec.hpp
                     ${PROJECT_SOURCE_DIR}/jobs/spec_reader.hpp
+                    ${PROJECT_SOURCE_DIR}/jobs/paths/program_spec.hpp
             COMMENT "Building libFuzzer target fuzz_${target} with clang"
             VERBATIM)
         add_custom_target(vsl_fuzz_${target} ALL DEPENDS ${bin})

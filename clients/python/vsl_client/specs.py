@@ -309,6 +309,15 @@ class Circular(_Test):
     lode_rate_deg_s: float | None = number()
 
 
+@dataclass(kw_only=True)
+class Program(_Test):
+    """A loading program: stages, each with a control per component ("11" ... "12") and its
+    stop conditions, given as dicts as docs/programs.md writes them."""
+
+    kind: ClassVar[str] = "program"
+    stages: list = array(required=True)
+
+
 # ---- campaigns ----------------------------------------------------------------------------
 
 @dataclass(kw_only=True)
@@ -360,11 +369,12 @@ q_constant = QConstant
 cyclic_undrained = CyclicUndrained
 proportional = Proportional
 circular = Circular
+program = Program
 liquefaction_curve = LiquefactionCurve
 sweep = Sweep
 
 JOB_BUILDERS = {c.kind: c for c in (Generation, Drained, Undrained, QConstant, CyclicUndrained,
-                                    Proportional, Circular)}
+                                    Proportional, Circular, Program)}
 CAMPAIGN_BUILDERS = {c.kind: c for c in (LiquefactionCurve, Sweep)}
 
 
