@@ -283,6 +283,11 @@ Rules default_rules() {
     tol("dt", 0, 1e-6);
     tol("reference_strain_rate", 0, 1e-6);
     tol("*eps*", 2e-4, 0);
+    tol("*gamma*", 2e-4, 0); // a program's shear strains, as the normal ones
+    // r_u of a drained program stage is a held stress's noise (s11 of a simple shear)
+    tol("stages.*.ru*", 0.01, 0, "program");
+    // A stage ends at the first chunk past its condition: its duration jitters by a chunk.
+    tol("stages.*.time_s", 0, 0.01, "program");
     tol("*_kPa", 0.5, 0.02);
     tol("*cycle*", 0, 0);
     tol("N_liq", 0, 0);
@@ -301,6 +306,9 @@ Rules default_rules() {
     curve("cyclic_undrained", "cycles", "cycle", {"p_end_kPa"}, 0.01);
     curve("proportional", "main", "time", {"q_kPa", "eps_v"}, 0.01);
     curve("circular", "main", "time", {"eps1", "eps2", "eps_v"}, 0.01);
+    // A program's held stresses (s11 of a simple shear) have a range of servo noise only, and
+    // so no curve of their own: the shear stress, p' and the volume take the path's response.
+    curve("program", "main", "time", {"s12_kPa", "p_kPa", "eps_v"}, 0.02);
     return r;
 }
 
