@@ -61,6 +61,16 @@ ControllerV6 controller_v6(const CellController& c) {
     return {c.enabled, c.axes, c.max_strain_rate, c.gain, c.integral_gain, c.stiffness_every};
 }
 
+/// The version 6 fields into c (the others keep their defaults, or the version 7 tail's).
+void set_controller_v6(CellController& c, const ControllerV6& v) {
+    c.enabled = v.enabled;
+    c.axes = v.axes;
+    c.max_strain_rate = v.max_strain_rate;
+    c.gain = v.gain;
+    c.integral_gain = v.integral_gain;
+    c.stiffness_every = v.stiffness_every;
+}
+
 std::array<unsigned char, sizeof(ControllerV6)> controller_bytes(const ControllerV6& c) {
     std::array<unsigned char, sizeof(ControllerV6)> b{};
     const auto* base = reinterpret_cast<const unsigned char*>(&c);
@@ -210,15 +220,7 @@ struct SceneAccess {
         s.stiffness_cache_ = r.get<Mat3>();
         s.stiffness_step_ = r.get<std::int64_t>();
         s.cell = r.get<Cell>();
-        {
-            const auto c = r.get<ControllerV6>();
-            s.controller.enabled = c.enabled;
-            s.controller.axes = c.axes;
-            s.controller.max_strain_rate = c.max_strain_rate;
-            s.controller.gain = c.gain;
-            s.controller.integral_gain = c.integral_gain;
-            s.controller.stiffness_every = c.stiffness_every;
-        }
+        set_controller_v6(s.controller, r.get<ControllerV6>());
         if (version == magic) {
             get_controller_tail(r, s.controller);
             s.shear_moduli_cache_ = r.get<Vec3>();

@@ -232,6 +232,8 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
     t.numerics = read_numerics(r.object("numerics"));
     t.equilibrium = read_equilibrium(r.object("equilibrium"));
     switch (kind) {
+    case TestKind::generate: // a generation is no test (parse_spec reads it apart)
+        break;
     case TestKind::drained:
     case TestKind::undrained:
         t.axial_strain_max = r.number("axial_strain_max", t.axial_strain_max, 0, 1, true);
@@ -297,7 +299,7 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
             r.problem("lode_end_deg", "must be larger than lode_start_deg");
         break;
     case TestKind::program:
-        t.program = read_program(r);
+        t.program = read_program(r, t.p0);
         break;
     }
     return t;
@@ -311,10 +313,6 @@ std::vector<std::string> job_kinds() {
 
 std::string to_string(JobKind k) {
     return std::string(enum_name(k, job_kind_names));
-}
-
-std::string to_string(TestKind k) {
-    return to_string(static_cast<JobKind>(int(k) + 1));
 }
 
 nlohmann::json parse_stored_json(std::string_view text) {
@@ -367,7 +365,7 @@ JobSpec parse_spec(const nlohmann::json& j, std::vector<Problem>& problems,
         s.generation = read_generation(r);
         return s;
     }
-    s.test = read_test(r, test_kind(s.kind));
+    s.test = read_test(r, s.kind);
     r.finish();
     return s;
 }
@@ -464,6 +462,8 @@ nlohmann::json canonical_spec(const JobSpec& s) {
         j["numerics"] = numerics_json(t.numerics);
         j["equilibrium"] = equilibrium_json(t.equilibrium);
         switch (t.kind) {
+        case TestKind::generate:
+            break;
         case TestKind::drained:
         case TestKind::undrained:
             j["axial_strain_max"] = t.axial_strain_max;

@@ -120,22 +120,8 @@ inline constexpr std::array<std::string_view, 8> job_kind_names{
     "generate",         "drained",      "undrained", "q_constant",
     "cyclic_undrained", "proportional", "circular",  "program"};
 
-/// The element tests: the job kinds after `generate`, in their order (test_kind, to_string).
-enum class TestKind {
-    drained,
-    undrained,
-    q_constant,
-    cyclic_undrained,
-    proportional,
-    circular,
-    program
-};
-static_assert(int(TestKind::program) + 1 == int(JobKind::program) &&
-                  int(TestKind::drained) + 1 == int(JobKind::drained),
-              "TestKind lists the job kinds after generate, in their order");
-constexpr TestKind test_kind(JobKind k) {
-    return static_cast<TestKind>(int(k) - 1);
-}
+/// An element test's kind: a job kind other than `generate` (TestSpec::kind never holds it).
+using TestKind = JobKind;
 
 struct TestSpec {
     TestKind kind = TestKind::drained;
@@ -217,7 +203,6 @@ void throw_stored_problems(std::vector<Problem> problems);
 nlohmann::json canonical_spec(const JobSpec& s);
 
 std::vector<std::string> job_kinds();
-std::string to_string(TestKind k);
 std::string to_string(JobKind k);
 
 } // namespace vsl::jobs

@@ -45,7 +45,18 @@ std::vector<json> program_examples() {
     const json undrained = {{"drainage", "constant_volume"},
                             {"control", {{"11", {{"free", true}}}, {"12", {{"cycles", sine}}}}},
                             {"stop", {{"cycles", 1}}}};
-    return {{{"stages", {drained, undrained}}}};
+    json oedometric = drained;
+    oedometric["jaky_phi_deg"] = 30;
+    return {{{"stages", {drained, undrained, oedometric}}},
+            {{"preset", {{"name", "k0"}, {"s11_kPa", 200}, {"rate", 1}, {"phi_deg", 30}}}},
+            {{"preset", {{"name", "simple_shear"}, {"gamma12", 0.1}, {"rate", 1}}}},
+            {{"preset",
+              {{"name", "cyclic_simple_shear"},
+               {"csr", 0.1},
+               {"waveform", "triangle"},
+               {"max_cycles", 10},
+               {"ru", 0.95},
+               {"gamma_single_amplitude", 0.0375}}}}};
 }
 
 /// The kind-specific fields that exclude one another (cyclic: q_cyc_kPa or the ratio).

@@ -8,6 +8,8 @@ namespace vsl::jobs {
 
 std::unique_ptr<LoadingPath> make_loading_path(TestKind kind) {
     switch (kind) {
+    case TestKind::generate:
+        break; // no loading path: the internal error below
     case TestKind::drained:
         return make_drained_path();
     case TestKind::undrained:

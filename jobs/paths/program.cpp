@@ -364,6 +364,11 @@ class Program final : public LoadingPath {
             const double k0 = 0.5 * (sp.sigma[1] + sp.sigma[2]) / sp.sigma[0];
             j["K0"] = k0;
             if (k0 >= 0 && k0 <= 1) j["phi_jaky_deg"] = std::asin(1 - k0) * 180 / pi;
+            if (st.jaky_phi_deg > 0) {
+                const double jaky = 1 - std::sin(st.jaky_phi_deg * pi / 180);
+                j["K0_jaky"] = jaky;
+                j["K0_over_jaky"] = k0 / jaky;
+            }
         }
         const int c = st.cycling_component();
         if (c >= 0) {

@@ -155,6 +155,7 @@ Stage read_stage(SpecReader r, std::size_t index) {
                             "(absent, or {\"free\": true}) or holds all three ({\"rate\": 0})");
     if (cycling > 1) control.problem("", "at most one component of a stage cycles");
     control.finish();
+    if (r.has("jaky_phi_deg")) s.jaky_phi_deg = r.number("jaky_phi_deg", 30, 0, 90, true, true);
     read_stop(r.object("stop"), s);
     if (!r.has("stop")) r.problem("stop", "is required: the conditions that end the stage");
     r.finish();
@@ -204,13 +205,15 @@ std::string stop_key(StopQuantity q, StopTest t) {
            std::string(enum_name(t, stop_test_names));
 }
 
-ProgramSpec read_program(SpecReader& r) {
+ProgramSpec read_program(SpecReader& r, std::optional<double> p0) {
     ProgramSpec p;
-    if (!r.has("stages")) r.problem("stages", "is required: a list of stages (docs/programs.md)");
+    if (r.has("stages") == r.has("preset"))
+        r.problem("stages", "give exactly one of stages (a list of stages) and preset "
+                            "(docs/programs.md)");
     auto stages = r.objects("stages", max_program_stages,
                             "the stages in order, each with its control per component and its "
                             "stop conditions (docs/programs.md)");
-    r.describe("stages", {}, true); // required (the problem above): listed so in the schema
+    if (r.has("preset")) p.stages = read_preset(r.object("preset"), p0);
     for (std::size_t k = 0; k < stages.size(); ++k) {
         p.stages.push_back(read_stage(stages[k], k));
         for (std::size_t i = 0; i < k; ++i)
@@ -237,10 +240,12 @@ nlohmann::json program_json(const ProgramSpec& p) {
             stop[stop_key(c.quantity, c.test)] = c.value / stop_range(c.quantity).scale;
         if (s.max_cycles > 0) stop["cycles"] = s.max_cycles;
         if (s.max_steps > 0) stop["steps"] = s.max_steps;
-        stages.push_back({{"name", s.name},
-                          {"drainage", std::string(enum_name(s.drainage, drainage_names))},
-                          {"control", control},
-                          {"stop", stop}});
+        nlohmann::json stage = {{"name", s.name},
+                                {"drainage", std::string(enum_name(s.drainage, drainage_names))},
+                                {"control", control},
+                                {"stop", stop}};
+        if (s.jaky_phi_deg > 0) stage["jaky_phi_deg"] = s.jaky_phi_deg;
+        stages.push_back(std::move(stage));
     }
     return stages;
 }

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -95,6 +96,9 @@ struct Stage {
     std::vector<StopCondition> stop;
     long long max_cycles = 0; ///< stop after this many full cycles (0: no such condition)
     long long max_steps = 0;  ///< the stage's budget of steps (0: none); reached, the stage ends
+    /// An oedometric stage's phi' (degrees) whose Jaky K0 = 1 - sin phi' its summary sets
+    /// beside the measured K0; 0: none.
+    double jaky_phi_deg = 0;
 
     /// The component that cycles, if any (at most one does).
     int cycling_component() const;
@@ -106,9 +110,12 @@ struct ProgramSpec {
 
 inline constexpr std::size_t max_program_stages = 100;
 
-/// The "stages" field of a program job, every problem named by its path ("stages[1].control.12
-/// .cycles.low_kPa") and its allowed range.
-ProgramSpec read_program(SpecReader& r);
+/// The "stages" field of a program job (or its "preset"), every problem named by its path
+/// ("stages[1].control.12.cycles.low_kPa") and its allowed range; p0 the test's, if given.
+ProgramSpec read_program(SpecReader& r, std::optional<double> p0);
+/// A preset's stages (program_presets.cpp): "preset": {"name": "k0" | "simple_shear" |
+/// "cyclic_simple_shear", ...}.
+std::vector<Stage> read_preset(SpecReader r, std::optional<double> p0);
 /// The canonical JSON of the "stages" field.
 nlohmann::json program_json(const ProgramSpec& p);
 /// Whether a program can lose stability (a constant-volume stage, cycles): its spins are then

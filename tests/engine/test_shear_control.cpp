@@ -4,6 +4,7 @@
 
 #include "engine/checkpoint.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 
 using namespace vsl;
@@ -126,6 +127,7 @@ TEST_CASE("a checkpoint keeps the shear controls and continues bit-identically",
     a.controller.shear[2].gain = 0.1;
     a.controller.axis_gain = Vec3(0, 0.07, 0);
     a.controller.axes[1] = AxisControl::stress_on_axis(1, 2e5);
+    CHECK(a.controller.validate().empty());
     a.run(300);
     Scene b = load_checkpoint(save_checkpoint(a));
     CHECK(b.controller.drive_shear);
@@ -134,4 +136,12 @@ TEST_CASE("a checkpoint keeps the shear controls and continues bit-identically",
     a.run(300);
     b.run(300);
     CHECK(save_checkpoint(a) == save_checkpoint(b));
+    CellController bad;
+    bad.shear[1].gain = 0;
+    bad.axis_gain[2] = 2;
+    const auto problems = bad.validate();
+    CHECK(std::find(problems.begin(), problems.end(), "shear[1].gain must be in (0, 1]") !=
+          problems.end());
+    CHECK(std::find(problems.begin(), problems.end(), "axis_gain[2] must be in [0, 1]") !=
+          problems.end());
 }

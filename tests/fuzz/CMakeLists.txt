@@ -29,6 +29,7 @@ else()
     set(fuzz_spec_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_spec.cpp
         ${PROJECT_SOURCE_DIR}/jobs/spec.cpp ${PROJECT_SOURCE_DIR}/jobs/spec_reader.cpp
         ${PROJECT_SOURCE_DIR}/jobs/json_text.cpp ${PROJECT_SOURCE_DIR}/jobs/paths/program_spec.cpp
+        ${PROJECT_SOURCE_DIR}/jobs/paths/program_presets.cpp
         ${PROJECT_SOURCE_DIR}/engine/psd.cpp ${PROJECT_SOURCE_DIR}/engine/contact_params.cpp
         ${PROJECT_SOURCE_DIR}/engine/packing_io.cpp)
     set(fuzz_csv_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_csv.cpp

@@ -167,3 +167,44 @@ TEST_CASE("a program's canonical spec parses back to itself", "[jobs][program][s
     CHECK(c["stages"][0]["drainage"] == "drained");
     CHECK(canonical_spec(parse_ok(c)) == c);
 }
+
+TEST_CASE("presets: a K0 compression beside Jaky's K0, and a cyclic simple shear at a CSR",
+          "[jobs][program]") {
+    auto k0 = test_spec("program", 1);
+    k0["preset"] = {{"name", "k0"}, {"s11_kPa", 400}, {"phi_deg", 35}};
+    const JobOutput a = run(k0, sample_hooks());
+    INFO(a.summary.dump());
+    const auto& s = a.summary["stages"]["K0 compression"];
+    CHECK(s["ended_by"] == "s11_kPa_above");
+    CHECK(std::abs(s["eps22"].get<double>()) < 1e-12); // no lateral strain, to rounding
+    CHECK(std::abs(s["eps33"].get<double>()) < 1e-12);
+    CHECK(s["K0"].get<double>() > 0.2);
+    CHECK(s["K0"].get<double>() < 1.0);
+    CHECK(s["K0_jaky"].get<double>() == Approx(1 - std::sin(35 * vsl::pi / 180)));
+
+    auto cyclic = test_spec("program", 2);
+    cyclic["p0_kPa"] = 300;
+    cyclic["preset"] = {{"name", "cyclic_simple_shear"}, {"csr", 0.2}, {"max_cycles", 3}};
+    const JobSpec spec = parse_ok(cyclic);
+    const auto c = canonical_spec(spec);
+    REQUIRE(c["stages"].size() == 1);
+    CHECK(c["stages"][0]["drainage"] == "constant_volume");
+    CHECK(c["stages"][0]["control"]["12"]["cycles"]["high_kPa"] == Approx(60));
+    CHECK(c["stages"][0]["stop"]["ru_11_above"] == 0.95);
+    CHECK(c["stages"][0]["stop"]["gamma12_abs_above"] == 0.0375);
+    CHECK_FALSE(c.contains("preset"));
+    CHECK(canonical_spec(parse_ok(c)) == c);
+    const JobOutput b = run_job(spec, sample_hooks());
+    const auto& t = b.summary["stages"]["cyclic simple shear"];
+    INFO(b.summary.dump());
+    CHECK(t["CSR"].get<double>() == Approx(0.2).epsilon(0.02));
+    CHECK(t.contains("N_liq"));
+    if (!t["N_liq"].is_null())
+        CHECK((t["ended_by"] == "ru_11_above" || t["ended_by"] == "gamma12_abs_above"));
+
+    auto no_p0 = test_spec("program", 2);
+    no_p0["preset"] = {{"name", "cyclic_simple_shear"}, {"csr", 0.2}};
+    CHECK(names(validate_spec(no_p0), "preset.csr", "p0_kPa"));
+    no_p0["stages"] = nlohmann::json::array();
+    CHECK(names(validate_spec(no_p0), "stages", "exactly one of stages"));
+}

@@ -312,10 +312,12 @@ class Circular(_Test):
 @dataclass(kw_only=True)
 class Program(_Test):
     """A loading program: stages, each with a control per component ("11" ... "12") and its
-    stop conditions, given as dicts as docs/programs.md writes them."""
+    stop conditions, given as dicts as docs/programs.md writes them; or a preset
+    ({"name": "cyclic_simple_shear", "csr": 0.1}), exactly one of the two."""
 
     kind: ClassVar[str] = "program"
-    stages: list = array(required=True)
+    stages: list | None = array()
+    preset: dict | None = json_object()
 
 
 # ---- campaigns ----------------------------------------------------------------------------
