@@ -22,32 +22,36 @@ std::vector<json> sample_examples() {
             {{"generate", generation_example}}};
 }
 
-/// Programs whose stages take each branch of the reads: every control of a component, both
-/// waveforms, every stop condition.
+/// Programs whose stages take each branch of the reads: every control for every component
+/// (each component's schema is its own), both waveforms, every stop condition, each preset.
 std::vector<json> program_examples() {
     json stop = json::object();
     for (std::size_t q = 0; q < stop_quantities; ++q)
         for (std::size_t t = 0; t < stop_test_names.size(); ++t)
             stop[stop_key(StopQuantity(q), StopTest(t))] = 0.5;
     stop["steps"] = 1000;
+    stop["cycles"] = 1;
     const json cycles = {{"low_kPa", -10}, {"high_kPa", 10}, {"stress_rate_kPa_s", 0}};
-    const json drained = {{"name", "a"},
-                          {"drainage", "drained"},
-                          {"control",
-                           {{"11", {{"rate", 1}}},
-                            {"22", {{"target_kPa", 100}, {"gain", 0.05}}},
-                            {"33", {{"ramp_kPa", 100}, {"stress_rate_kPa_s", 0}}},
-                            {"23", {{"hold", true}}},
-                            {"13", {{"cycles", cycles}}}}},
-                          {"stop", stop}};
     json sine = cycles;
     sine["waveform"] = "sine";
-    const json undrained = {{"drainage", "constant_volume"},
-                            {"control", {{"11", {{"free", true}}}, {"12", {{"cycles", sine}}}}},
-                            {"stop", {{"cycles", 1}}}};
-    json oedometric = drained;
-    oedometric["jaky_phi_deg"] = 30;
-    return {{{"stages", {drained, undrained, oedometric}}},
+    const std::vector<json> controls = {{{"rate", 1}},
+                                        {{"target_kPa", 100}, {"gain", 0.05}},
+                                        {{"ramp_kPa", 100}, {"stress_rate_kPa_s", 0}},
+                                        {{"hold", true}},
+                                        {{"cycles", cycles}},
+                                        {{"cycles", sine}},
+                                        {{"free", true}}};
+    json stages = json::array();
+    for (const json& c : controls) {
+        json control = json::object();
+        for (const auto name : component_names) control[std::string(name)] = c;
+        stages.push_back({{"name", "a"},
+                          {"drainage", "constant_volume"},
+                          {"jaky_phi_deg", 30},
+                          {"control", control},
+                          {"stop", stop}});
+    }
+    return {{{"stages", stages}},
             {{"preset", {{"name", "k0"}, {"s11_kPa", 200}, {"rate", 1}, {"phi_deg", 30}}}},
             {{"preset", {{"name", "simple_shear"}, {"gamma12", 0.1}, {"rate", 1}}}},
             {{"preset",

@@ -164,7 +164,9 @@ def test_every_builder_gives_a_spec_the_service_accepts(client, dense_packing):
              vsl_client.q_constant(sample=sample, q_kPa=100),
              vsl_client.cyclic_undrained(sample=sample, cyclic_stress_ratio=0.1),
              vsl_client.proportional(sample=sample, strain_turning_points=[0.01, 0.005]),
-             vsl_client.circular(sample=sample, I2_kPa=50)]
+             vsl_client.circular(sample=sample, I2_kPa=50),
+             vsl_client.program(sample=sample, p0_kPa=300,
+                                preset={"name": "cyclic_simple_shear", "csr": 0.1})]
     assert {s.kind for s in specs} == set(client.kinds())
     for spec in specs:
         assert client.validate(spec)["kind"] == spec.kind
