@@ -129,7 +129,7 @@ StatePoint ElementTest::state_point() {
 void ElementTest::record_row() {
     const StatePoint sp = state_point();
     const double du = vars().test.p0 - sp.sigma[2]; // total lateral stress held at p0
-    c_.st.table("main").add(test_row(sp, du, double(vars().cyclic.half_cycles) / 2));
+    c_.st.table("main").add(test_row(sp, du, path_->cycles(*this)));
     track_extremes(sp);
 }
 

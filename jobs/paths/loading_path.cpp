@@ -1,10 +1,15 @@
 #include "jobs/paths/loading_path.hpp"
 
+#include "jobs/element_test.hpp"
 #include "jobs/job_types.hpp"
 
 #include <string>
 
 namespace vsl::jobs {
+
+double LoadingPath::cycles(ElementTest& t) const {
+    return double(t.vars().cyclic.half_cycles) / 2;
+}
 
 std::unique_ptr<LoadingPath> make_loading_path(TestKind kind) {
     switch (kind) {

@@ -21,6 +21,8 @@ class LoadingPath {
     virtual void chunk(ElementTest& t, const StatePoint& sp) = 0;
     /// The path's constraint errors at a recorded row (rows after the first).
     virtual void extremes(ElementTest& t, const StatePoint& sp) = 0;
+    /// The cycle count of the rows' "cycle" column (the cyclic path's half cycles by default).
+    virtual double cycles(ElementTest& t) const;
 };
 
 std::unique_ptr<LoadingPath> make_loading_path(TestKind kind);

@@ -54,13 +54,14 @@ bool met(const StopCondition& c, const Quantities& x) {
     return false;
 }
 
-/// How far toward condition c the stage has come, 0..1, from its start values.
+/// How far toward condition c the stage has come from its start values: 0 at the start, 1 at
+/// the condition, above 1 past it (the rows' measure runs on past the end, as the fixed kinds').
 double fraction(const StopCondition& c, const Quantities& x, const Quantities& start) {
     const double v = x[std::size_t(c.quantity)], v0 = start[std::size_t(c.quantity)];
     const double f = c.test == StopTest::abs_above ? std::abs(v) / c.value
                      : c.value != v0               ? (v - v0) / (c.value - v0)
                                                    : 1.0;
-    return std::clamp(f, 0.0, 1.0);
+    return std::max(f, 0.0);
 }
 
 /// The stress targets a stage's component moves along (ramp, cycles): one place that says
@@ -118,10 +119,11 @@ class Program final : public LoadingPath {
         const std::int64_t steps = t.scene().step_count - v.stage_step0;
         double f = 0;
         for (const StopCondition& c : st.stop) f = std::max(f, fraction(c, x, v.start));
-        if (st.max_cycles > 0) f = std::max(f, std::min(1.0, cycles(t) / double(st.max_cycles)));
+        if (st.max_cycles > 0)
+            f = std::max(f, std::min(1.0, stage_cycles(t) / double(st.max_cycles)));
         if (st.max_steps > 0) f = std::max(f, std::min(1.0, double(steps) / double(st.max_steps)));
         const double n = double(t.spec().program.stages.size());
-        t.vars().test.progress = (double(v.stage) + f) / n;
+        t.vars().test.progress = (double(v.stage) + std::min(f, 1.0)) / n;
         bool recorded = false;
         if (t.record_due(double(v.stage) + f, n) || time_row_due(t)) {
             t.record_row();
@@ -129,13 +131,14 @@ class Program final : public LoadingPath {
         }
         const std::string ended = ended_by(t, st, x, steps);
         if (ended.empty()) return;
-        if (!recorded) t.record_row();
         // By name, not in a list: the regression tool compares objects' leaves, not arrays.
         t.summary()["stages"][st.name] = stage_summary(t, st, sp, ended, steps);
-        if (std::size_t(++v.stage) == t.spec().program.stages.size())
-            t.finish();
-        else
-            start_stage(t, sp);
+        // The last stage stays the current one: finish() records the last row (as the fixed
+        // kinds' paths end), whose cycle and stress errors are that stage's.
+        if (std::size_t(v.stage) + 1 == t.spec().program.stages.size()) return t.finish();
+        if (!recorded) t.record_row(); // the turning point between two stages
+        ++v.stage;
+        start_stage(t, sp);
     }
 
     void extremes(ElementTest& t, const StatePoint& sp) override {
@@ -150,12 +153,15 @@ class Program final : public LoadingPath {
         }
     }
 
+    double cycles(ElementTest& t) const override { return stage_cycles(t); }
+
   private:
     static const Stage& stage(ElementTest& t) {
         return t.spec().program.stages[std::size_t(t.vars().program.stage)];
     }
 
-    static double cycles(ElementTest& t) {
+    /// The full cycles of the stage's cycling component so far (0 without one).
+    static double stage_cycles(ElementTest& t) {
         const ProgramVars& v = t.vars().program;
         const Stage& st = stage(t);
         const int k = st.cycling_component();
@@ -330,7 +336,7 @@ class Program final : public LoadingPath {
                                 std::int64_t steps) {
         for (const StopCondition& c : st.stop)
             if (met(c, x)) return stop_key(c.quantity, c.test);
-        if (st.max_cycles > 0 && cycles(t) >= double(st.max_cycles)) return "cycles";
+        if (st.max_cycles > 0 && stage_cycles(t) >= double(st.max_cycles)) return "cycles";
         if (st.max_steps > 0 && steps >= st.max_steps) return "steps";
         return "";
     }
@@ -372,7 +378,7 @@ class Program final : public LoadingPath {
         }
         const int c = st.cycling_component();
         if (c >= 0) {
-            j["cycles"] = cycles(t);
+            j["cycles"] = stage_cycles(t);
             // CSR = tau_cyc / sigma_v0' (x1 vertical) for a shear component's cycles, and
             // N_liq where a liquefaction criterion (r_u or a shear strain amplitude) ended them.
             const ComponentControl& cc = st.control[std::size_t(c)];
@@ -380,7 +386,7 @@ class Program final : public LoadingPath {
             if (c >= 3 && sv0 > 0) j["CSR"] = 0.5 * (cc.high - cc.low) / sv0;
             const bool liquefied =
                 ended.rfind("ru", 0) == 0 || ended.find("_abs_above") != std::string::npos;
-            j["N_liq"] = liquefied ? nlohmann::json(cycles(t)) : nlohmann::json(nullptr);
+            j["N_liq"] = liquefied ? nlohmann::json(stage_cycles(t)) : nlohmann::json(nullptr);
         }
         const Quantities x = quantities(sp, t.vars().program.start);
         j["ru"] = x[std::size_t(StopQuantity::ru)];
