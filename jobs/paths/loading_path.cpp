@@ -1,13 +1,20 @@
 #include "jobs/paths/loading_path.hpp"
 
+#include "jobs/element_test.hpp"
 #include "jobs/job_types.hpp"
 
 #include <string>
 
 namespace vsl::jobs {
 
+double LoadingPath::cycles(ElementTest& t) const {
+    return double(t.vars().cyclic.half_cycles) / 2;
+}
+
 std::unique_ptr<LoadingPath> make_loading_path(TestKind kind) {
     switch (kind) {
+    case TestKind::generate:
+        break; // no loading path: the internal error below
     case TestKind::drained:
         return make_drained_path();
     case TestKind::undrained:
@@ -20,6 +27,8 @@ std::unique_ptr<LoadingPath> make_loading_path(TestKind kind) {
         return make_proportional_path();
     case TestKind::circular:
         return make_circular_path();
+    case TestKind::program:
+        return make_program_path();
     }
     throw JobError("internal: unknown test kind " + std::to_string(static_cast<int>(kind)));
 }

@@ -21,6 +21,8 @@ class LoadingPath {
     virtual void chunk(ElementTest& t, const StatePoint& sp) = 0;
     /// The path's constraint errors at a recorded row (rows after the first).
     virtual void extremes(ElementTest& t, const StatePoint& sp) = 0;
+    /// The cycle count of the rows' "cycle" column (the cyclic path's half cycles by default).
+    virtual double cycles(ElementTest& t) const;
 };
 
 std::unique_ptr<LoadingPath> make_loading_path(TestKind kind);
@@ -32,6 +34,7 @@ std::unique_ptr<LoadingPath> make_q_constant_path();
 std::unique_ptr<LoadingPath> make_cyclic_path();
 std::unique_ptr<LoadingPath> make_proportional_path();
 std::unique_ptr<LoadingPath> make_circular_path();
+std::unique_ptr<LoadingPath> make_program_path();
 
 /// Monotonic axial compression: eps1 at the rate, sigma2 = sigma3 = p0 held (Figs. 7-8); the
 /// first stage of the q-constant path too.

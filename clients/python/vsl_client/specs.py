@@ -309,6 +309,17 @@ class Circular(_Test):
     lode_rate_deg_s: float | None = number()
 
 
+@dataclass(kw_only=True)
+class Program(_Test):
+    """A loading program: stages, each with a control per component ("11" ... "12") and its
+    stop conditions, given as dicts as docs/programs.md writes them; or a preset
+    ({"name": "cyclic_simple_shear", "csr": 0.1}), exactly one of the two."""
+
+    kind: ClassVar[str] = "program"
+    stages: list | None = array()
+    preset: dict | None = json_object()
+
+
 # ---- campaigns ----------------------------------------------------------------------------
 
 @dataclass(kw_only=True)
@@ -360,11 +371,12 @@ q_constant = QConstant
 cyclic_undrained = CyclicUndrained
 proportional = Proportional
 circular = Circular
+program = Program
 liquefaction_curve = LiquefactionCurve
 sweep = Sweep
 
 JOB_BUILDERS = {c.kind: c for c in (Generation, Drained, Undrained, QConstant, CyclicUndrained,
-                                    Proportional, Circular)}
+                                    Proportional, Circular, Program)}
 CAMPAIGN_BUILDERS = {c.kind: c for c in (LiquefactionCurve, Sweep)}
 
 
