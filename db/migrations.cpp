@@ -160,6 +160,23 @@ CREATE TABLE idempotency_keys (
 ) WITHOUT ROWID;
 )sql";
 
+// States of a test's sample along its loading (its spheres, spins and contact forces, in the
+// jobs layer's compact encoding), by the row of its main series each was taken at: a resumed
+// job that takes one again replaces it, never doubles it. They outlive the job's checkpoint:
+// they are its record, what the 3D view and the VTK series show of a finished test.
+constexpr std::string_view snapshots_schema = R"sql(
+CREATE TABLE snapshots (
+    job_id       INTEGER NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+    record       INTEGER NOT NULL CHECK (record >= 0),
+    axial_strain REAL    NOT NULL,
+    time_s       REAL    NOT NULL,
+    is_end       INTEGER NOT NULL DEFAULT 0 CHECK (is_end IN (0, 1)),
+    data         BLOB    NOT NULL,
+    created_ms   INTEGER NOT NULL,
+    PRIMARY KEY (job_id, record)
+);
+)sql";
+
 constexpr Migration all_migrations[] = {
     {1, "jobs, campaigns, checkpoints, summaries, samples", jobs_schema},
     {2, "series and reference data", data_schema},
@@ -167,6 +184,7 @@ constexpr Migration all_migrations[] = {
     {4, "executor and external id of jobs", executor_schema},
     {5, "checkpoints end with their jobs", checkpoint_lifetime_schema},
     {6, "answers of idempotent requests", idempotency_schema},
+    {7, "snapshots of tests' samples", snapshots_schema},
 };
 
 } // namespace

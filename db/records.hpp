@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -62,6 +63,8 @@ struct JobRow {
     std::optional<std::int64_t> depends_on{};
     std::string executor = "local";           ///< "local" or "slurm"
     std::optional<std::string> external_id{}; ///< its id in the executor (Slurm: "4711_3")
+    std::int64_t snapshots = 0; ///< stored snapshots of its test (Store::list_snapshots)
+    bool has_sample = false;    ///< it made a sample (Store::samples_of_job)
 };
 
 /// Selects jobs for Store::list_jobs / count_jobs; empty or unset fields match everything.
@@ -89,6 +92,29 @@ struct SampleRow {
     std::int64_t created_ms = 0;
     std::string metadata_json{};
     Blob packing{};
+};
+
+/// A state of a test's sample to store (Store::put_snapshot); `data` is opaque to the store.
+struct NewSnapshot {
+    std::int64_t record = 0; ///< the row of the job's main series it was taken at
+    double axial_strain = 0;
+    double time_s = 0; ///< s since the loading started
+    bool end = false;  ///< the test's last state
+    std::span<const std::uint8_t> data{};
+};
+
+struct SnapshotInfo {
+    std::int64_t record = 0;
+    double axial_strain = 0;
+    double time_s = 0;
+    bool end = false;
+    std::int64_t bytes = 0;
+    std::int64_t created_ms = 0;
+};
+
+struct SnapshotRow {
+    SnapshotInfo info{};
+    Blob data{};
 };
 
 /// One named series of a job to write (see Store::write_series).

@@ -113,6 +113,14 @@ class Store {
     /// Ids of the samples a job made, ascending.
     std::vector<std::int64_t> samples_of_job(std::int64_t job_id);
 
+    // ---- snapshots (states of a test's sample, by the row of its main series) ---------------
+    /// Stores (replaces) the job's snapshot at its record. False (nothing written) when the job
+    /// is not running: a late write after it ended, or an unknown job.
+    bool put_snapshot(std::int64_t job_id, const NewSnapshot& snapshot);
+    /// The job's snapshots without their data, by record.
+    std::vector<SnapshotInfo> list_snapshots(std::int64_t job_id);
+    std::optional<SnapshotRow> get_snapshot(std::int64_t job_id, std::int64_t record);
+
     // ---- series (named float64 tables of a job, stored column by column in chunks) ----------
     static constexpr std::size_t npos = std::numeric_limits<std::size_t>::max();
     /// Rows per stored chunk of a column.

@@ -15,7 +15,8 @@ constexpr const char* select_job_sql =
     "SELECT id, kind, spec, state, progress, eta_s, stage, priority, attempts, worker, "
     "campaign_id, created_ms, started_ms, finished_ms, updated_ms, error, cancel_requested, "
     "EXISTS (SELECT 1 FROM checkpoints WHERE checkpoints.job_id = jobs.id), depends_on, executor, "
-    "external_id FROM jobs ";
+    "external_id, (SELECT count(*) FROM snapshots WHERE snapshots.job_id = jobs.id), "
+    "EXISTS (SELECT 1 FROM samples WHERE samples.job_id = jobs.id) FROM jobs ";
 
 JobRow read_job(const Statement& st) {
     JobRow row;
@@ -40,6 +41,8 @@ JobRow read_job(const Statement& st) {
     row.depends_on = st.column<std::optional<std::int64_t>>(18);
     row.executor = st.column<std::string>(19);
     row.external_id = st.column<std::optional<std::string>>(20);
+    row.snapshots = st.column<std::int64_t>(21);
+    row.has_sample = st.column<bool>(22);
     return row;
 }
 

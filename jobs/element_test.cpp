@@ -4,6 +4,7 @@
 #include "engine/measure.hpp"
 #include "engine/spatial_order.hpp"
 #include "jobs/generation.hpp"
+#include "jobs/snapshot.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -131,6 +132,35 @@ void ElementTest::record_row() {
     const double du = vars().test.p0 - sp.sigma[2]; // total lateral stress held at p0
     c_.st.table("main").add(test_row(sp, du, double(vars().cyclic.half_cycles) / 2));
     track_extremes(sp);
+    snapshot_if_due();
+}
+
+void ElementTest::snapshot_if_due() {
+    if (!c_.hooks.snapshot) return;
+    if (finishing_) return take_snapshot();
+    // unset here only where no executor chose (a bare run_job): the spec's default
+    const int asked = spec().snapshots.value_or(default_snapshots);
+    const int n = snapshots_within_budget(asked, scene().particles.size());
+    TestVars& v = vars().test;
+    if (n == 0 || v.next_snapshot > n) return;
+    // Snapshot k of n at progress k / (n + 1), the 0th at the first row (before loading). None
+    // at a progress of 1: the end is next, whose row repeats the state of the row before it.
+    const double progress = std::clamp(v.progress, 0.0, 1.0);
+    if (v.next_snapshot > 0 && (progress >= 1 || progress * (n + 1) < double(v.next_snapshot)))
+        return;
+    v.next_snapshot = static_cast<std::int64_t>(std::floor(progress * (n + 1))) + 1;
+    take_snapshot();
+}
+
+void ElementTest::take_snapshot() {
+    const Series& m = c_.st.table("main");
+    SnapshotOutput o;
+    o.record = static_cast<std::int64_t>(m.rows()) - 1;
+    o.axial_strain = m.column("eps1").back();
+    o.time_s = scene().time - vars().test.t0;
+    o.end = finishing_;
+    o.bytes = encode_snapshot(snapshot_of(scene()));
+    c_.hooks.snapshot(o);
 }
 
 /// Accuracy of the constraints, measured over the whole test.
@@ -154,6 +184,7 @@ bool ElementTest::record_due(double progress_measure, double total) {
 }
 
 void ElementTest::finish() {
+    finishing_ = true;
     record_row();
     const Series& m = c_.st.table("main");
     const auto& q = m.column("q_kPa");

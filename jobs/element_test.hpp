@@ -46,9 +46,14 @@ class ElementTest {
 
   private:
     void track_extremes(const StatePoint& sp);
+    /// The snapshot of the row just recorded when one is due: the first row, then evenly in
+    /// the path's progress, and the last row (finish) always.
+    void snapshot_if_due();
+    void take_snapshot();
 
     JobContext& c_;
     std::unique_ptr<LoadingPath> path_;
+    bool finishing_ = false; ///< finish() is recording the last row
 };
 
 /// err = max(err, value): the worst value of a constraint error so far.

@@ -57,6 +57,9 @@ struct TestVars {
     /// The scene's step count when the sample was in place: the test's own steps (its
     /// consolidation and loading) count from here, not its sample's generation.
     std::int64_t step0 = 0;
+    /// The next of the test's snapshots over its loading (ElementTest::record_row); a
+    /// checkpoint written before it existed resumes at 0, which takes the next one due.
+    std::int64_t next_snapshot = 0;
 
     bool operator==(const TestVars&) const = default;
 };
@@ -155,6 +158,7 @@ void for_each_var(Vars& v, F&& f) {
     f("next_chunk_steps", v.test.next_chunk_steps);
     f("last_chunk_steps", v.test.last_chunk_steps);
     f("test_step0", v.test.step0);
+    f("next_snapshot", v.test.next_snapshot);
     f("q_prev", v.q_constant.q_prev);
     f("c", v.q_constant.c);
     f("eps1_b", v.q_constant.eps1_b);

@@ -20,6 +20,17 @@ struct Progress {
     std::string stage;
 };
 
+/// A snapshot of a test's sample (jobs/snapshot.hpp's encode_snapshot), at a row of its main
+/// series: the test gives the same row the same snapshot in every run and every resume, so a
+/// store keyed by (job, record) neither loses nor doubles one when a job resumes.
+struct SnapshotOutput {
+    std::int64_t record = 0; ///< row of the main series it was taken at
+    double axial_strain = 0; ///< eps1 of that row
+    double time_s = 0;       ///< s since the loading started
+    bool end = false;        ///< the test's last state
+    std::string bytes;
+};
+
 struct JobHooks {
     std::function<void(const Progress&)> progress;
     std::function<bool()> cancelled;
@@ -29,6 +40,9 @@ struct JobHooks {
     /// Receives the series recorded so far, five times a second while the job runs, so that a
     /// running job's curves can be watched (the hook decides what to keep).
     std::function<void(const std::vector<Series>&)> series;
+    /// Receives each snapshot of a test's sample as it is taken (TestSpec::snapshots), the end
+    /// one included; a test resumed from a checkpoint takes again those after it.
+    std::function<void(const SnapshotOutput&)> snapshot;
     /// Returns a stored sample; throws std::out_of_range if unknown.
     std::function<struct SampleOutput(std::int64_t)> load_sample;
     /// Returns the sample made by the job with this id; throws std::out_of_range if none.

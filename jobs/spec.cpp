@@ -240,6 +240,16 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
     if (r.has("contact")) t.contact = read_contact(r.object("contact"));
     t.numerics = read_numerics(r.object("numerics"));
     t.equilibrium = read_equilibrium(r.object("equilibrium"));
+    r.describe("snapshots",
+               {{"description",
+                 "states of the sample stored along the loading for the 3D view and the VTK "
+                 "series, with the one before loading; 0: the end state only, which every test "
+                 "stores. About 280 bytes a sphere each, 256 MB a test at most (a large sample "
+                 "gets fewer); unset: " +
+                     std::to_string(default_snapshots) + ", none for a campaign's tests"}});
+    const bool snapshots_given = r.has("snapshots");
+    const auto snapshots = r.integer("snapshots", default_snapshots, 0, max_snapshots);
+    if (snapshots_given) t.snapshots = static_cast<int>(snapshots);
     switch (kind) {
     case TestKind::drained:
     case TestKind::undrained:
@@ -465,6 +475,8 @@ nlohmann::json canonical_spec(const JobSpec& s) {
         if (t.contact) j["contact"] = contact_json(*t.contact);
         j["numerics"] = numerics_json(t.numerics);
         j["equilibrium"] = equilibrium_json(t.equilibrium);
+        // Written only when given, so that the canonical specs before it stay as they were.
+        if (t.snapshots) j["snapshots"] = *t.snapshots;
         switch (t.kind) {
         case TestKind::drained:
         case TestKind::undrained:

@@ -26,6 +26,15 @@ inline constexpr std::size_t max_name_bytes = 200;
 /// slower loadings would need more steps than max_steps allows anyway.
 inline constexpr double min_rate = 1e-6;
 
+/// The most snapshots of its sample a test may store over its loading (TestSpec::snapshots),
+/// besides the one at its start and the one at its end; each is about 280 bytes a sphere
+/// (jobs/snapshot.hpp), and a test stores 256 MB of them at most.
+inline constexpr int max_snapshots = 50;
+/// A test's snapshots when its spec gives none: a few states along the loading for the 3D view.
+/// A campaign's tests store their end state only (service/queue/execution.cpp): a campaign of
+/// hundreds of tests would store hundreds of MB.
+inline constexpr int default_snapshots = 5;
+
 /// Loading-rate and integrator settings shared by every job kind.
 struct Numerics {
     /// Target inertial number of the loading (sets strain rates); 3e-3: the cheapest rung of the
@@ -112,6 +121,10 @@ struct TestSpec {
     std::optional<ContactParams> contact; ///< default: the sample's nominal contact law
     Numerics numerics;
     Equilibrium equilibrium;
+    /// Snapshots of the sample stored along the loading, evenly in its progress, with the one
+    /// at its start (before loading); 0: its end state only, which every test stores. Unset:
+    /// default_snapshots, none for a campaign's tests.
+    std::optional<int> snapshots;
     // drained / undrained / q_constant preliminary compression
     double axial_strain_max = 0.2;
     // q_constant (Eq. 18)
