@@ -83,11 +83,43 @@ void field_data(std::string& out, const jobs::SampleSnapshot& s) {
     out += "</FieldData>\n";
 }
 
+/// A point-data vector per sphere (zero where `v` has none: a state without spins).
+void vectors(std::string& out, const char* name, const std::vector<Vec3>& v, std::size_t n) {
+    open_array(out, "Float64", name, 3);
+    for (std::size_t k = 0; k < n; ++k)
+        for (int a = 0; a < 3; ++a) put(out, k < v.size() ? v[k][a] : 0.0);
+    close_array(out);
+}
+
+/// The XML attribute text of a file name: the characters XML gives meaning to, escaped.
+std::string xml_attribute(const std::string& text) {
+    std::string out;
+    for (char c : text) {
+        switch (c) {
+        case '&':
+            out += "&amp;";
+            break;
+        case '"':
+            out += "&quot;";
+            break;
+        case '<':
+            out += "&lt;";
+            break;
+        case '>':
+            out += "&gt;";
+            break;
+        default:
+            out += c;
+        }
+    }
+    return out;
+}
+
 const char* tail = "</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
 
 } // namespace
 
-std::string particles_vtu(const jobs::SampleSnapshot& s) {
+std::string particles_vtu(const jobs::SampleSnapshot& s, const std::vector<Vec3>* displacement) {
     const std::size_t n = s.position.size();
     std::string out = head();
     field_data(out, s);
@@ -105,6 +137,8 @@ std::string particles_vtu(const jobs::SampleSnapshot& s) {
     open_array(out, "Int64", "id", 1);
     for (std::size_t k = 0; k < n; ++k) put(out, std::int64_t(k));
     close_array(out);
+    vectors(out, "angular_velocity_rad_s", s.angvel, n);
+    if (displacement) vectors(out, "displacement_m", *displacement, n);
     out += "</PointData>\n";
     points(out, s.position);
     cells(out, n, 1, 1);
@@ -140,6 +174,19 @@ std::string contacts_vtu(const jobs::SampleSnapshot& s) {
     points(out, ends);
     cells(out, m, 2, 3);
     return out + tail;
+}
+
+std::string pvd_collection(const std::vector<PvdEntry>& entries) {
+    std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
+                      "byte_order=\"LittleEndian\">\n<Collection>\n";
+    for (const PvdEntry& e : entries) {
+        out += "<DataSet timestep=\"";
+        std::string t;
+        put(t, e.time);
+        t.pop_back(); // put's separator
+        out += t + "\" group=\"\" part=\"0\" file=\"" + xml_attribute(e.file) + "\"/>\n";
+    }
+    return out + "</Collection>\n</VTKFile>\n";
 }
 
 } // namespace vsl::analysis

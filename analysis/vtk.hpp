@@ -7,14 +7,25 @@
 #include "jobs/snapshot.hpp"
 
 #include <string>
+#include <vector>
 
 namespace vsl::analysis {
 
-/// The spheres: points at the centres; point data radius_m, coordination, mean_stress_kPa, id.
-std::string particles_vtu(const jobs::SampleSnapshot& s);
+/// The spheres: points at the centres; point data radius_m, coordination, mean_stress_kPa, id,
+/// angular_velocity_rad_s, and displacement_m when given (since the series' first state).
+std::string particles_vtu(const jobs::SampleSnapshot& s,
+                          const std::vector<Vec3>* displacement = nullptr);
 /// The contacts: two points per contact (the centre of i, the centre of j's periodic image, so
 /// a contact across the cell's boundary is not drawn across the whole cell); cell data
 /// normal_force_N, force_N (on j), i, j.
 std::string contacts_vtu(const jobs::SampleSnapshot& s);
+
+/// A ParaView data-set collection (.pvd): the files of a series of states, each at its time
+/// (here the axial strain, which orders and labels a test's states better than seconds do).
+struct PvdEntry {
+    double time = 0;
+    std::string file; ///< relative to the .pvd
+};
+std::string pvd_collection(const std::vector<PvdEntry>& entries);
 
 } // namespace vsl::analysis

@@ -18,7 +18,8 @@ usage:
   vsl run SPEC.json [--db PATH]        run one job here (progress on stderr), store it, print its id
   vsl show ID [--db PATH] [--csv SERIES [--columns a,b]] [--vtk DIR] [--packing FILE]
                                        a job's state and summary, or one series as CSV, or
-                                       its sample as VTK files or as packing text
+                                       its sample as VTK files (each snapshot of its test and
+                                       a .pvd series for ParaView) or as packing text
   vsl validate SPEC.json               check a spec: every problem, or the canonical spec
   vsl campaign CAMPAIGN.json [--db PATH] [--workers K] [--json FILE] [--svg FILE]
                                        queue a campaign (liquefaction curve, sweep, accuracy

@@ -11,11 +11,13 @@
 #include "service/queue/submit.hpp"
 #include "service/queue/worker.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <unistd.h>
 
 namespace vsl::cli {
@@ -114,21 +116,75 @@ std::optional<JobSnapshot> snapshot_or_say_why(db::Store& store, const db::JobRo
     return snap;
 }
 
-/// `vsl show ID --vtk DIR`: the job's sample as DIR/job-ID-particles.vtu and -contacts.vtu.
+/// The times of a ParaView series: the axial strain where it grows from state to state (a
+/// monotonic test: ParaView's time slider then reads eps1), else seconds since the loading
+/// started (a cyclic test's strain goes back and forth, which ParaView would reorder), else the
+/// index (a job with one state that is no stored snapshot).
+std::vector<double> series_times(const std::vector<SnapshotEntry>& entries, const char*& what) {
+    std::vector<double> strain, time;
+    for (const auto& e : entries) {
+        if (!e.stored) break;
+        strain.push_back(e.stored->axial_strain);
+        time.push_back(e.stored->time_s);
+    }
+    if (strain.size() != entries.size()) {
+        what = "index";
+        std::vector<double> index(entries.size());
+        for (std::size_t k = 0; k < index.size(); ++k) index[k] = double(k);
+        return index;
+    }
+    const bool grows =
+        std::adjacent_find(strain.begin(), strain.end(), std::greater_equal<>()) == strain.end();
+    what = grows ? "axial strain" : "time since the loading started (s)";
+    return grows ? strain : time;
+}
+
+/// `vsl show ID --vtk DIR`: each of the job's snapshots as DIR/job-ID-NNN-particles.vtu and
+/// -contacts.vtu, the series as job-ID-particles.pvd and -contacts.pvd (ParaView), and its
+/// latest state as job-ID-particles.vtu and -contacts.vtu.
 int write_vtk(db::Store& store, const db::JobRow& job, const std::string& dir) {
     const auto snap = snapshot_or_say_why(store, job);
     if (!snap) return 1;
     fs::create_directories(dir);
-    const std::string stem = (fs::path(dir) / ("job-" + std::to_string(job.id))).string();
-    for (const auto& [part, text] : {std::pair{"particles", particles_vtu(snap->snapshot)},
-                                     std::pair{"contacts", contacts_vtu(snap->snapshot)}}) {
-        const std::string path = stem + "-" + part + ".vtu";
+    const std::string name = "job-" + std::to_string(job.id);
+    const std::string stem = (fs::path(dir) / name).string();
+    auto write = [](const std::string& path, const std::string& text) {
         write_text(path, text);
         std::printf("%s\n", path.c_str());
+    };
+    std::string why;
+    const auto entries = job_snapshots(store, job, why);
+    const char* time_is = "";
+    const std::vector<double> times = series_times(entries, time_is);
+    std::vector<PvdEntry> particles, contacts;
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+        std::optional<SnapshotView> read;
+        try {
+            read = snapshot_view(store, job, entries, k);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "vsl: job %lld: %s cannot be read: %s\n",
+                         static_cast<long long>(job.id), entries[k].source.c_str(), e.what());
+            return 1;
+        }
+        const SnapshotView& v = *read;
+        char tag[16];
+        std::snprintf(tag, sizeof tag, "-%03zu", k);
+        const std::string file = name + tag;
+        write(stem + tag + "-particles.vtu", particles_vtu(v.snap.snapshot, &v.displacement));
+        write(stem + tag + "-contacts.vtu", contacts_vtu(v.snap.snapshot));
+        particles.push_back({times[k], file + "-particles.vtu"});
+        contacts.push_back({times[k], file + "-contacts.vtu"});
     }
-    std::fprintf(stderr, "vsl: job %lld: %zu spheres, %zu contacts, from the %s\n",
-                 static_cast<long long>(job.id), snap->snapshot.position.size(),
-                 snap->snapshot.contacts.size(), snap->source.c_str());
+    write(stem + "-particles.pvd", pvd_collection(particles));
+    write(stem + "-contacts.pvd", pvd_collection(contacts));
+    write(stem + "-particles.vtu", particles_vtu(snap->snapshot));
+    write(stem + "-contacts.vtu", contacts_vtu(snap->snapshot));
+    std::fprintf(stderr,
+                 "vsl: job %lld: %zu states in the .pvd series (time: %s); the latest, %zu spheres "
+                 "and %zu contacts, from the %s\n",
+                 static_cast<long long>(job.id), entries.size(), time_is,
+                 snap->snapshot.position.size(), snap->snapshot.contacts.size(),
+                 snap->source.c_str());
     return 0;
 }
 
@@ -214,6 +270,9 @@ int cmd_show(const Args& a) {
     }
     const auto samples = store.samples_of_job(id);
     for (auto sid : samples) std::printf("sample %lld\n", static_cast<long long>(sid));
+    if (job->snapshots > 0)
+        std::printf("snapshots: %lld of its test (export with --vtk DIR: a .pvd series)\n",
+                    static_cast<long long>(job->snapshots));
     return 0;
 }
 

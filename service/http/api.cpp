@@ -109,6 +109,9 @@ Api::Api(ApiOptions options)
     add("DELETE", "/api/jobs/{id}", &Handlers::cancel_job);
     add("GET", "/api/jobs/{id}/series", &Handlers::job_series);
     add("GET", "/api/jobs/{id}/snapshot", &Handlers::job_snapshot);
+    add("GET", "/api/jobs/{id}/snapshots", &Handlers::job_snapshots);
+    add("GET", "/api/jobs/{id}/snapshots/{index}", &Handlers::job_snapshot_at);
+    add("GET", "/api/jobs/{id}/snapshots/{index}/fabric", &Handlers::job_fabric);
     add("POST", "/api/campaigns", &Handlers::submit_campaign, false, options_.max_spec_bytes);
     add("GET", "/api/campaigns", &Handlers::list_campaigns);
     add("GET", "/api/campaigns/{id}", &Handlers::get_campaign);

@@ -70,6 +70,9 @@ struct Api::Handlers {
 
     // api_snapshot.cpp
     Response job_snapshot(const Request& r) const;
+    Response job_snapshots(const Request& r) const;
+    Response job_snapshot_at(const Request& r) const;
+    Response job_fabric(const Request& r) const;
 
     // api_campaigns.cpp
     Response submit_campaign(const Request& r) const;

@@ -63,6 +63,8 @@ json job_json(const db::JobRow& j) {
             {"error", opt(j.error)},
             {"cancel_requested", j.cancel_requested},
             {"has_checkpoint", j.has_checkpoint},
+            {"snapshots", j.snapshots},
+            {"has_sample", j.has_sample},
             {"executor", j.executor},
             {"external_id", opt(j.external_id)}};
 }

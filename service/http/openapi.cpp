@@ -174,13 +174,58 @@ constexpr const char* openapi_text = R"json(
     "/api/jobs/{id}/snapshot": {
       "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}}],
       "get": {
-        "summary": "The job's sample in 3D: spheres and contact forces from its checkpoint, else the sample it made or started from",
+        "summary": "The job's sample in 3D: spheres and contact forces from its checkpoint, else its test's last snapshot, else the sample it made or started from",
         "parameters": [
           {"name": "format", "in": "query", "schema": {"type": "string", "enum": ["json", "vtu"], "default": "json"}, "description": "vtu: a VTK XML unstructured grid (ParaView, OVITO)"},
           {"name": "part", "in": "query", "schema": {"type": "string", "enum": ["particles", "contacts"], "default": "particles"}, "description": "with format=vtu: the spheres, or the contacts as lines with their forces"}
         ],
         "responses": {
           "200": {"description": "OK", "content": {"application/json": {}, "application/xml": {}}},
+          "400": {"$ref": "#/components/responses/Error"},
+          "404": {"$ref": "#/components/responses/Error"},
+          "422": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    },
+    "/api/jobs/{id}/snapshots": {
+      "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}}],
+      "get": {
+        "summary": "The job's stored snapshots along its test (the 3D view's slider), by record; a job that stored none lists the one state /snapshot shows",
+        "responses": {
+          "200": {"description": "OK", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/SnapshotList"}}}},
+          "404": {"$ref": "#/components/responses/Error"},
+          "422": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    },
+    "/api/jobs/{id}/snapshots/{index}": {
+      "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}},
+                     {"name": "index", "in": "path", "required": true, "schema": {"type": "integer", "minimum": 0}, "description": "its place in /snapshots, from 0"}],
+      "get": {
+        "summary": "One snapshot: the /snapshot JSON plus index and displacement_m (each sphere's displacement since snapshot 0, x y z flat, m), or its .vtu",
+        "parameters": [
+          {"name": "format", "in": "query", "schema": {"type": "string", "enum": ["json", "vtu"], "default": "json"}, "description": "vtu: a VTK XML unstructured grid (ParaView, OVITO)"},
+          {"name": "part", "in": "query", "schema": {"type": "string", "enum": ["particles", "contacts"], "default": "particles"}, "description": "with format=vtu: the spheres (with displacement_m), or the contacts as lines with their forces"}
+        ],
+        "responses": {
+          "200": {"description": "OK", "content": {"application/json": {}, "application/xml": {}}},
+          "400": {"$ref": "#/components/responses/Error"},
+          "404": {"$ref": "#/components/responses/Error"},
+          "422": {"$ref": "#/components/responses/Error"}
+        }
+      }
+    },
+    "/api/jobs/{id}/snapshots/{index}/fabric": {
+      "parameters": [{"name": "id", "in": "path", "required": true, "schema": {"type": "integer"}},
+                     {"name": "index", "in": "path", "required": true, "schema": {"type": "integer", "minimum": 0}}],
+      "get": {
+        "summary": "The rose of a snapshot's contact normals in a plane (fractions of the contacts and of their normal force per bin over 0 to 180 degrees) and its fabric tensor",
+        "parameters": [
+          {"name": "plane", "in": "query", "schema": {"type": "string", "enum": ["xy", "xz", "yz", "yx", "zx", "zy"], "default": "xy"}, "description": "the angle runs from the first axis toward the second; x is the axial (eps1) direction"},
+          {"name": "bins", "in": "query", "schema": {"type": "integer", "minimum": 2, "maximum": 180, "default": 18}}
+        ],
+        "responses": {
+          "200": {"description": "OK", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/ContactRose"}}}},
           "400": {"$ref": "#/components/responses/Error"},
           "404": {"$ref": "#/components/responses/Error"},
           "422": {"$ref": "#/components/responses/Error"}
@@ -299,12 +344,26 @@ constexpr const char* openapi_text = R"json(
         "started_ms": {"type": "integer", "nullable": true}, "finished_ms": {"type": "integer", "nullable": true},
         "updated_ms": {"type": "integer"}, "error": {"type": "string", "nullable": true},
         "cancel_requested": {"type": "boolean"}, "has_checkpoint": {"type": "boolean"},
+        "snapshots": {"type": "integer", "description": "stored snapshots of its test (/snapshots)"}, "has_sample": {"type": "boolean", "description": "it made a sample"},
         "executor": {"type": "string", "enum": ["local", "slurm"]},
         "external_id": {"type": "string", "nullable": true, "description": "its Slurm task, e.g. 4711_3"}}},
       "JobDetail": {"allOf": [{"$ref": "#/components/schemas/Job"}, {"type": "object", "properties": {
         "spec": {"type": "object"}, "summary": {"type": "object", "nullable": true},
         "series": {"type": "array", "items": {"type": "object", "properties": {"name": {"type": "string"}, "columns": {"type": "array", "items": {"type": "string"}}, "rows": {"type": "integer"}}}},
         "samples": {"type": "array", "items": {"type": "integer"}}}}]},
+      "SnapshotList": {"type": "object", "properties": {
+        "job_id": {"type": "integer"}, "count": {"type": "integer"},
+        "snapshots": {"type": "array", "items": {"type": "object", "properties": {
+          "index": {"type": "integer"}, "source": {"type": "string"},
+          "record": {"type": "integer", "nullable": true, "description": "the row of the main series it was taken at (null: not a stored snapshot)"},
+          "axial_strain": {"type": "number", "nullable": true}, "time_s": {"type": "number", "nullable": true, "description": "s since the loading started"},
+          "end": {"type": "boolean", "description": "the test's last state"}, "bytes": {"type": "integer"}}}}}},
+      "ContactRose": {"type": "object", "properties": {
+        "job_id": {"type": "integer"}, "index": {"type": "integer"}, "plane": {"type": "string"}, "bins": {"type": "integer"}, "bin_deg": {"type": "number"},
+        "contacts": {"type": "integer", "description": "touching contacts with a direction in the plane"},
+        "count_fraction": {"type": "array", "items": {"type": "number"}}, "force_fraction": {"type": "array", "items": {"type": "number"}},
+        "fabric": {"type": "array", "items": {"type": "number"}, "minItems": 9, "maxItems": 9, "description": "<n n> row-major, trace 1"},
+        "anisotropy": {"type": "number", "description": "(F_aa - F_bb) / (F_aa + F_bb) of the plane's axes"}}},
       "Series": {"type": "object", "properties": {
         "job_id": {"type": "integer"}, "name": {"type": "string"}, "partial": {"type": "boolean", "description": "the job has not finished: the rows so far (written every few seconds while it runs)"}, "columns": {"type": "array", "items": {"type": "string"}},
         "rows": {"type": "integer"}, "data": {"type": "array", "description": "data[column][row]", "items": {"type": "array", "items": {"type": "number", "nullable": true}}}}},

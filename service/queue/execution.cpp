@@ -70,6 +70,19 @@ void write_progress(db::Store& store, std::int64_t id, const jobs::Progress& p) 
     }
 }
 
+/// A test's snapshot to the store; a failed write is only logged: a view is lost, not the test,
+/// whose result does not depend on it.
+void store_snapshot(db::Store& store, std::int64_t id, const jobs::SnapshotOutput& s) {
+    const db::NewSnapshot row{
+        s.record, s.axial_strain, s.time_s, s.end,
+        std::span(reinterpret_cast<const std::uint8_t*>(s.bytes.data()), s.bytes.size())};
+    try {
+        with_retry([&] { return store.put_snapshot(id, row); });
+    } catch (const db::Error& e) {
+        spdlog::warn("job {}: snapshot at record {} not stored: {}", id, s.record, e.what());
+    }
+}
+
 } // namespace
 
 std::string stored_spec_reason(const std::string& what, const jobs::StoredSpecError& e) {
@@ -109,6 +122,9 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
     } catch (const jobs::StoredSpecError& e) {
         return fail(stored_spec_reason("stored spec", e));
     }
+    // A campaign's hundreds of tests keep their end states only, unless their spec asks.
+    if (spec.test && !spec.test->snapshots)
+        spec.test->snapshots = job.campaign_id ? 0 : jobs::default_snapshots;
 
     std::optional<std::string> resume;
     if (job.has_checkpoint) {
@@ -159,6 +175,7 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
             spdlog::warn("job {}: checkpoint not saved: {}", id, e.what());
         }
     };
+    hooks.snapshot = [&](const jobs::SnapshotOutput& s) { store_snapshot(store, id, s); };
     hooks.threads = options.threads;
     hooks.load_sample = [&](std::int64_t sample_id) {
         auto row = store.get_sample(sample_id);

@@ -242,6 +242,8 @@ class _Test(JobSpec):
     contact: Contact | None = block(Contact)
     numerics: Numerics | None = block(Numerics)
     equilibrium: Equilibrium | None = block(Equilibrium)
+    # states of the sample stored along the loading (0..50; the end one always)
+    snapshots: int | None = integer()
 
 
 @dataclass(kw_only=True)
@@ -320,6 +322,7 @@ class CyclicTest(_CyclicFields):
     contact: Contact | None = block(Contact)
     numerics: Numerics | None = block(Numerics)
     equilibrium: Equilibrium | None = block(Equilibrium)
+    snapshots: int | None = integer()
 
 
 class CampaignSpec(JobSpec):
