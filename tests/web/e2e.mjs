@@ -5,7 +5,7 @@
 // it in the curve viewer, checks that the chart holds every row of the job's series, overlays
 // uploaded references (one in %, converted) with their error metrics, exports its figure set
 // (SVG, 300-dpi PNG), checks the campaign's liquefaction curve against the API, draws a sample
-// in 3D (WebGL pixels), runs a reduced calibration and a small sample target from the campaign
+// in 3D (WebGL pixels, the slider over the drained test's snapshots), runs a reduced calibration and a small sample target from the campaign
 // form and checks their views against the API, and checks every tab at phone and desktop width
 // (no overflow, axe-core). Fails on any page error, console error, error banner or empty chart.
 // The checks of issue 23 are in e2e_checks.mjs, those of the adaptive campaigns in
@@ -274,7 +274,11 @@ async function run() {
     // left open: the Run tab's layout, axe scan and screenshots see a cyclic test's panel
     await checkCyclicPanel(page, base, (liquefaction.runs.find((r) => r.liquefied && r.softening_onset) || liquefaction.runs.find((r) => r.liquefied)).job_id);
     await checkClean('cyclic job panel');
-    await checkSample3D(page, base, campaign.jobs.find((j) => j.kind === 'cyclic_undrained').id);
+    // a campaign's test stores its end state only; the drained test its start, 5 along and its end
+    const cyclicId = campaign.jobs.find((j) => j.kind === 'cyclic_undrained').id;
+    const cyclicSnapshots = (await getJson(base, `/api/jobs/${cyclicId}/snapshots`)).snapshots;
+    check(cyclicSnapshots.length === 1 && cyclicSnapshots[0].end, `the campaign's test ${cyclicId} stored ${cyclicSnapshots.length} snapshots, not its end state only`);
+    await checkSample3D(page, base, id);
     await checkClean('3D view');
 
     await checkSampleTarget(page, base, sampleTargetId, outDir, ADAPTIVE_DONE_S);

@@ -156,13 +156,36 @@ export async function checkSample3D(page, base, jobId) {
     await page.click('nav [data-tab="sample"]');
     await page.fill('#sample-job', String(jobId));
     await page.click('#sample-load');
-    await page.waitForFunction(() => Number(document.getElementById('sample-canvas').dataset.forceLines) > 0, null, { timeout: 30000 });
-    const snap = await getJson(base, `/api/jobs/${jobId}/snapshot`);
+    const list = await getJson(base, `/api/jobs/${jobId}/snapshots`);
+    check(list.count >= 3, `job ${jobId} stored ${list.count} snapshots, not 3 or more`);
+    const ready = async (index) => page.waitForFunction((k) => {
+        const c = document.getElementById('sample-canvas');
+        return c.dataset.index === String(k) && c.dataset.loading === '0' && Number(c.dataset.forceLines) > 0;
+    }, index, { timeout: 30000 });
+    await ready(list.count - 1); // the view opens on the last snapshot: the sheared sample
+    const snap = await getJson(base, `/api/jobs/${jobId}/snapshots/${list.count - 1}`);
     const spheres = Number(await page.getAttribute('#sample-canvas', 'data-spheres'));
     check(spheres === snap.spheres, `the view draws ${spheres} spheres, the snapshot has ${snap.spheres}`);
     const compressive = snap.contacts.normal_force_N.filter((f) => f > 0).length;
     const lines = Number(await page.getAttribute('#sample-canvas', 'data-force-lines'));
     check(lines === compressive, `the force network draws ${lines} contacts, ${compressive} are compressive`);
+    check(await page.locator('#sample-loading').isHidden(), 'the loading indicator stays up after the snapshot is drawn');
+    check(Number(await page.getAttribute('#rose-canvas', 'data-contacts')) > 0, 'no rose of contact normals beside the 3D view');
+    // the slider over every snapshot: its label's strain and the displacement legend follow it
+    const seen = [];
+    for (let k = 0; k < list.count; ++k) {
+        await page.locator('#sample-slider').fill(String(k));
+        await ready(k);
+        const step = await page.textContent('#sample-step');
+        check(step.startsWith(`snapshot ${k + 1} of ${list.count}`), `slider at ${k}: the label reads "${step}"`);
+        const strain = Number(step.match(/ε₁ = ([-\d.e]+) %/)?.[1]);
+        check(Math.abs(strain - 100 * list.snapshots[k].axial_strain) <= 0.006 * Math.abs(strain) + 1e-9, `slider at ${k}: the label's strain ${strain} %, the snapshot's ${100 * list.snapshots[k].axial_strain} %`);
+        seen.push({ strain, legendMax: Number(await page.getAttribute('#sample-canvas', 'data-legend-max')) });
+    }
+    check(seen[0].strain === 0 && seen[0].legendMax === 0, `the first snapshot (before loading) shows strain ${seen[0].strain} % and displacement up to ${seen[0].legendMax} mm`);
+    check(seen.every((v, k) => k === 0 || v.strain > seen[k - 1].strain), `the strains along the slider do not grow: ${seen.map((v) => v.strain).join(', ')}`);
+    check(seen[seen.length - 1].legendMax > 0, 'the sheared sample shows no displacement since the first snapshot');
+    check(/displacement since the first snapshot \[mm\]: [\d.e-]+ \(dark\) to [\d.e-]+ \(yellow\)/.test(await page.textContent('#sample-legend-range')), 'the legend does not name the displacement\'s range');
     // the canvas' pixels: not blank, and some of the force network's dark red
     const px = await page.evaluate(() => {
         const c = document.getElementById('sample-canvas');
@@ -184,11 +207,11 @@ export async function checkSample3D(page, base, jobId) {
             img.src = c.toDataURL('image/png');
         });
     });
-    log(`3D view: ${spheres} spheres, ${lines} force lines; ${(100 * px.coloured).toFixed(1)} % of pixels drawn, ${(100 * px.red).toFixed(2)} % force red`);
+    log(`3D view: ${spheres} spheres, ${lines} force lines, slider over ${list.count} snapshots (eps1 ${seen.map((v) => v.strain).join(' -> ')} %, displacement up to ${seen[seen.length - 1].legendMax} mm); ${(100 * px.coloured).toFixed(1)} % of pixels drawn, ${(100 * px.red).toFixed(2)} % force red`);
     check(px.coloured > 0.05, `the WebGL canvas is blank (${px.coloured} of its pixels drawn)`);
     check(px.red > 0.001, 'no force network in the picture');
-    const vtu = await (await fetch(`${base}/api/jobs/${jobId}/snapshot?format=vtu&part=particles`)).text();
-    check(vtu.includes(`NumberOfPoints="${snap.spheres}"`), 'the .vtu download does not hold the sample\'s spheres');
+    const vtu = await (await fetch(`${base}/api/jobs/${jobId}/snapshots/${list.count - 1}?format=vtu&part=particles`)).text();
+    check(vtu.includes(`NumberOfPoints="${snap.spheres}"`) && vtu.includes('Name="displacement_m"'), 'the .vtu download does not hold the sample\'s spheres and displacements');
 }
 
 /// Every tab at 390 px and 1400 px: no page error or banner, no horizontal overflow, screenshots,

@@ -62,4 +62,7 @@ export const api = {
     submitCampaign: (spec) => request('POST', '/api/campaigns', { body: spec }),
     checkCampaign: (spec) => request('POST', '/api/campaigns?dry_run=true', { body: spec }),
     snapshot: (id) => request('GET', `/api/jobs/${id}/snapshot`),
+    snapshots: (id) => request('GET', `/api/jobs/${id}/snapshots`),
+    snapshotAt: (id, index) => request('GET', `/api/jobs/${id}/snapshots/${index}`),
+    fabric: (id, index, plane) => request('GET', `/api/jobs/${id}/snapshots/${index}/fabric?plane=${plane}&bins=18`),
 };

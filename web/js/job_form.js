@@ -4,7 +4,7 @@ import { api, ApiError } from './api.js';
 import { session } from './auth.js';
 import { el } from './dom.js';
 import {
-    GENERATION_FIELDS, NUMERICS_FIELDS, PRESETS, TABLE1_CONTACT, TEST_FIELDS, TEST_KINDS,
+    GENERATION_FIELDS, NUMERICS_FIELDS, PRESETS, SNAPSHOTS_FIELD, TABLE1_CONTACT, TEST_FIELDS, TEST_KINDS,
 } from './spec_fields.js';
 
 // Pre-filled numerics. The test's rate is quasi-static as the field's help defines it (I below
@@ -135,6 +135,7 @@ export class JobForm {
                 fieldset(kind.replace('_', ' ') + ' test', [
                     ...TEST_FIELDS[kind].map((f) => fieldRow(f.key, f, keep(f.key, f.required ? '' : f.value))),
                     fieldRow('p0_kPa', { label: "p0 (empty: the sample's)", unit: 'kPa' }, keep('p0_kPa', '')),
+                    fieldRow('snapshots', SNAPSHOTS_FIELD, keep('snapshots', '')),
                 ]),
                 fieldset('test numerics', NUMERICS_FIELDS.map((f) => fieldRow('numerics.' + f.key, f,
                     keep('numerics.' + f.key, TEST_NUMERICS_PREFILL[f.key] ?? '')))));

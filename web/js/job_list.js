@@ -5,6 +5,7 @@
 // by campaign, kind and state asks the service for those jobs only.
 import { api } from './api.js';
 import { duration, el, fmt } from './dom.js';
+import { hasSnapshot } from './sample_view.js';
 
 const ACTIVE_POLL_MS = 1000; // workers write progress at most once a second
 const IDLE_POLL_MS = 5000;
@@ -114,7 +115,7 @@ export class JobList {
             actions.push(el('button', { class: 'small primary', 'data-action': 'plot', onclick: () => this.onPlot(j.id) }, j.state === 'done' ? 'plot' : 'watch'));
         if (j.kind !== 'generate' && j.state === 'done')
             actions.push(el('button', { class: 'small', 'data-action': 'figures', onclick: () => this.onFigures(j.id) }, 'figures'));
-        if (j.state === 'done' || j.has_checkpoint)
+        if (hasSnapshot(j))
             actions.push(el('button', { class: 'small', 'data-action': 'sample', onclick: () => this.onSample(j.id) }, '3D'));
         if (j.state === 'done') {
             // a generation job has no test series to plot; its CSV is the generation's

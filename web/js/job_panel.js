@@ -5,6 +5,7 @@
 import { api, ApiError } from './api.js';
 import { ColumnPlotter } from './column_plotter.js';
 import { duration, el, fmt } from './dom.js';
+import { hasSnapshot } from './sample_view.js';
 import { failureText, summaryGroups } from './job_summary.js';
 
 const POLL_MS = 1500;
@@ -118,7 +119,7 @@ export class JobPanel {
         const links = [];
         const button = (what, label, on) => el('button', { type: 'button', class: 'small', dataset: { action: what }, onclick: () => on(job.id) }, label);
         if (job.kind !== 'generate' && job.state === 'done') links.push(button('plot', 'curves', this.actions.onPlot), button('figures', 'figures', this.actions.onFigures));
-        if (job.state === 'done' || job.has_checkpoint) links.push(button('sample', '3D', this.actions.onSample));
+        if (hasSnapshot(job)) links.push(button('sample', '3D', this.actions.onSample));
         this.root.querySelector('#jp-links').replaceChildren(...links);
     }
 }

@@ -78,6 +78,13 @@ export const TEST_FIELDS = {
 
 export const TEST_KINDS = Object.keys(TEST_FIELDS);
 
+/// How many states of the sample a test stores along its loading for the 3D view (its start and
+/// end besides); empty: the service's 5 (a campaign's tests: the end only). docs/snapshots.md.
+export const SNAPSHOTS_FIELD = {
+    key: 'snapshots', label: '3D snapshots (empty: 5)', unit: '', value: 5, integer: true,
+    help: 'states of the sample stored along the loading for the Sample 3D tab and the VTK series, besides the one before loading and the end state (0: the end only); 0 to 50, about 250 bytes a sphere each',
+};
+
 /// The two setups of Table 1 (docs/replicate.py): what differs between the dense and the loose
 /// sample is the target porosity of step 1, the adhesion of steps 1-2 and p0. The n_t are those
 /// sample_target found for Table 1's n0 (0.369, 0.444) at 10 000 spheres, generated at I = 3e-4
