@@ -176,8 +176,8 @@ constexpr const char* openapi_text = R"json(
       "get": {
         "summary": "The job's sample in 3D: spheres and contact forces from its checkpoint, else its test's last snapshot, else the sample it made or started from",
         "parameters": [
-          {"name": "format", "in": "query", "schema": {"type": "string", "enum": ["json", "vtu"], "default": "json"}, "description": "vtu: a VTK XML unstructured grid (ParaView, OVITO)"},
-          {"name": "part", "in": "query", "schema": {"type": "string", "enum": ["particles", "contacts"], "default": "particles"}, "description": "with format=vtu: the spheres, or the contacts as lines with their forces"}
+          {"$ref": "#/components/parameters/SnapshotFormat"},
+          {"$ref": "#/components/parameters/SnapshotPart"}
         ],
         "responses": {
           "200": {"description": "OK", "content": {"application/json": {}, "application/xml": {}}},
@@ -193,7 +193,6 @@ constexpr const char* openapi_text = R"json(
         "summary": "The job's stored snapshots along its test (the 3D view's slider), by record; a job that stored none lists the one state /snapshot shows",
         "responses": {
           "200": {"description": "OK", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/SnapshotList"}}}},
-          "404": {"$ref": "#/components/responses/Error"},
           "422": {"$ref": "#/components/responses/Error"}
         }
       }
@@ -204,13 +203,11 @@ constexpr const char* openapi_text = R"json(
       "get": {
         "summary": "One snapshot: the /snapshot JSON plus index and displacement_m (each sphere's displacement since snapshot 0, x y z flat, m), or its .vtu",
         "parameters": [
-          {"name": "format", "in": "query", "schema": {"type": "string", "enum": ["json", "vtu"], "default": "json"}, "description": "vtu: a VTK XML unstructured grid (ParaView, OVITO)"},
-          {"name": "part", "in": "query", "schema": {"type": "string", "enum": ["particles", "contacts"], "default": "particles"}, "description": "with format=vtu: the spheres (with displacement_m), or the contacts as lines with their forces"}
+          {"$ref": "#/components/parameters/SnapshotFormat"},
+          {"$ref": "#/components/parameters/SnapshotPart"}
         ],
         "responses": {
           "200": {"description": "OK", "content": {"application/json": {}, "application/xml": {}}},
-          "400": {"$ref": "#/components/responses/Error"},
-          "404": {"$ref": "#/components/responses/Error"},
           "422": {"$ref": "#/components/responses/Error"}
         }
       }
@@ -226,8 +223,6 @@ constexpr const char* openapi_text = R"json(
         ],
         "responses": {
           "200": {"description": "OK", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/ContactRose"}}}},
-          "400": {"$ref": "#/components/responses/Error"},
-          "404": {"$ref": "#/components/responses/Error"},
           "422": {"$ref": "#/components/responses/Error"}
         }
       }
@@ -315,6 +310,10 @@ constexpr const char* openapi_text = R"json(
   "components": {
     "responses": {
       "Error": {"description": "The one error shape", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Error"}}}}
+    },
+    "parameters": {
+      "SnapshotFormat": {"name": "format", "in": "query", "schema": {"type": "string", "enum": ["json", "vtu"], "default": "json"}, "description": "vtu: a VTK XML unstructured grid (ParaView, OVITO)"},
+      "SnapshotPart": {"name": "part", "in": "query", "schema": {"type": "string", "enum": ["particles", "contacts"], "default": "particles"}, "description": "with format=vtu: the spheres (with radius, coordination, mean stress, angular velocity and, from /snapshots/{index}, displacement_m), or the contacts as lines with their forces"}
     },
     "schemas": {
       "Error": {

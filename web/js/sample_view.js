@@ -245,7 +245,13 @@ export class SampleView {
         const size = Math.min(...e.map((v) => v.length()));
         AXES.forEach(([colour], a) => {
             const dir = new T.Vector3(a === 0 ? 1 : 0, a === 1 ? 1 : 0, a === 2 ? 1 : 0);
-            this.group.add(new T.ArrowHelper(dir, new T.Vector3(), 0.35 * size, colour, 0.08 * size, 0.05 * size));
+            const arrow = new T.ArrowHelper(dir, new T.Vector3(), 0.5 * size, colour, 0.1 * size, 0.06 * size);
+            // drawn over the spheres: the origin is the corner that the camera sees through them
+            for (const part of [arrow.line, arrow.cone]) {
+                part.material.depthTest = false;
+                part.renderOrder = 10;
+            }
+            this.group.add(arrow);
         });
     }
 
