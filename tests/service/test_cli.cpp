@@ -53,6 +53,8 @@ TEST_CASE("vsl run stores the job, vsl show prints it and exports a series", "[s
     CHECK(show.out.find("job 1  drained  done") == 0);
     CHECK(show.out.find("q_peak_kPa") != std::string::npos);
     CHECK(show.out.find("main:") != std::string::npos);
+    // the start, 5 along the loading (the default) and the end
+    CHECK(show.out.find("snapshots: 7 of its test") != std::string::npos);
 
     const Run csv = run_vsl(dir, "show 1 --db lab.db --csv main --columns eps1,q_kPa");
     REQUIRE(csv.code == 0);
@@ -64,7 +66,7 @@ TEST_CASE("vsl run stores the job, vsl show prints it and exports a series", "[s
     CHECK(run_vsl(dir, "show 1 --db lab.db --csv nope").code == 1);
 
     // a generation job's sample as packing text, read back: every sphere and the cell, and a
-    // job imports it; a test that stored no sample has none to give
+    // job imports it; a test that made its own sample gives its end state (its last snapshot)
     json generation = small_spec()["sample"]["generate"];
     generation["kind"] = "generate";
     write(dir.file("generate.json"), generation.dump());
@@ -83,7 +85,9 @@ TEST_CASE("vsl run stores the job, vsl show prints it and exports a series", "[s
     write(dir.file("imported.json"), imported.dump());
     CHECK(run_vsl(dir, "run imported.json --db lab.db").code == 0);
     CHECK(run_vsl(dir, "show 2 --db lab.db --packing no/such/dir/pack.txt").code == 1);
-    CHECK(run_vsl(dir, "show 1 --db lab.db --packing test.txt").code == 1);
+    const Run end = run_vsl(dir, "show 1 --db lab.db --packing test.txt");
+    CHECK(end.code == 0);
+    CHECK(end.err.find("from the end state at record") != std::string::npos);
 
     // the default database is ./vsl.db
     CHECK(run_vsl(dir, "run spec.json").code == 0);
