@@ -228,7 +228,7 @@ export class SampleView {
     }
 
     /// The periodic cell: the parallelepiped of its edge vectors (the columns of H, row-major
-    /// here) from the origin, and its axes as arrows along x, y, z from that corner.
+    /// here) from the origin, and its axes as arrows along x, y, z beside that corner.
     addCell(T, h) {
         const e = [0, 1, 2].map((c) => new T.Vector3(h[c], h[3 + c], h[6 + c]));
         const corners = [];
@@ -243,9 +243,11 @@ export class SampleView {
                 if (!(k & (1 << a))) points.push(corners[k], corners[k | (1 << a)]);
         this.group.add(new T.LineSegments(new T.BufferGeometry().setFromPoints(points), new T.LineBasicMaterial({ color: 0x667085 })));
         const size = Math.min(...e.map((v) => v.length()));
+        // a little outside the origin's corner, so that the arrows do not lie on the cell's edges
+        const foot = new T.Vector3(-0.12 * size, -0.12 * size, -0.12 * size);
         AXES.forEach(([colour], a) => {
             const dir = new T.Vector3(a === 0 ? 1 : 0, a === 1 ? 1 : 0, a === 2 ? 1 : 0);
-            const arrow = new T.ArrowHelper(dir, new T.Vector3(), 0.5 * size, colour, 0.1 * size, 0.06 * size);
+            const arrow = new T.ArrowHelper(dir, foot, 0.5 * size, colour, 0.15 * size, 0.08 * size);
             // drawn over the spheres: the origin is the corner that the camera sees through them
             for (const part of [arrow.line, arrow.cone]) {
                 part.material.depthTest = false;
