@@ -248,9 +248,10 @@ export class SampleView {
         AXES.forEach(([colour], a) => {
             const dir = new T.Vector3(a === 0 ? 1 : 0, a === 1 ? 1 : 0, a === 2 ? 1 : 0);
             const arrow = new T.ArrowHelper(dir, foot, 0.5 * size, colour, 0.15 * size, 0.08 * size);
-            // drawn over the spheres: the origin is the corner that the camera sees through them
+            // drawn over the spheres: the origin is the corner that the camera sees through them;
+            // "transparent" puts them in the pass after the (translucent) spheres, last by order
             for (const part of [arrow.line, arrow.cone]) {
-                part.material.depthTest = false;
+                Object.assign(part.material, { depthTest: false, depthWrite: false, transparent: true });
                 part.renderOrder = 10;
             }
             this.group.add(arrow);
