@@ -240,13 +240,14 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
     if (r.has("contact")) t.contact = read_contact(r.object("contact"));
     t.numerics = read_numerics(r.object("numerics"));
     t.equilibrium = read_equilibrium(r.object("equilibrium"));
-    r.describe("snapshots",
-               {{"description",
-                 "states of the sample stored along the loading for the 3D view and the VTK "
-                 "series, with the one before loading; 0: the end state only, which every test "
-                 "stores. About 280 bytes a sphere each, 256 MB a test at most (a large sample "
-                 "gets fewer); unset: " +
-                     std::to_string(default_snapshots) + ", none for a campaign's tests"}});
+    r.describe(
+        "snapshots",
+        {{"description",
+          "states of the sample stored along the loading for the 3D view and the VTK "
+          "series, with the one before loading; 0: the end state only, which every test "
+          "stores. At most about 280 bytes a sphere each, 256 MB a test at most (a large "
+          "sample gets fewer); unset: " +
+              std::to_string(default_snapshots) + ", 0 (the end only) for a campaign's tests"}});
     const bool snapshots_given = r.has("snapshots");
     const auto snapshots = r.integer("snapshots", default_snapshots, 0, max_snapshots);
     if (snapshots_given) t.snapshots = static_cast<int>(snapshots);

@@ -27,7 +27,7 @@ inline constexpr std::size_t max_name_bytes = 200;
 inline constexpr double min_rate = 1e-6;
 
 /// The most snapshots of its sample a test may store over its loading (TestSpec::snapshots),
-/// besides the one at its start and the one at its end; each is about 280 bytes a sphere
+/// besides the one at its start and the one at its end; each is at most about 280 bytes a sphere
 /// (jobs/snapshot.hpp), and a test stores 256 MB of them at most.
 inline constexpr int max_snapshots = 50;
 /// A test's snapshots when its spec gives none: a few states along the loading for the 3D view.

@@ -167,7 +167,7 @@ int write_vtk(db::Store& store, const db::JobRow& job, const std::string& dir) {
             return 1;
         }
         const SnapshotView& v = *read;
-        char tag[16];
+        char tag[24];
         std::snprintf(tag, sizeof tag, "-%03zu", k);
         const std::string file = name + tag;
         write(stem + tag + "-particles.vtu", particles_vtu(v.snap.snapshot, &v.displacement));

@@ -82,7 +82,7 @@ export const TEST_KINDS = Object.keys(TEST_FIELDS);
 /// end besides); empty: the service's 5 (a campaign's tests: the end only). docs/snapshots.md.
 export const SNAPSHOTS_FIELD = {
     key: 'snapshots', label: '3D snapshots (empty: 5)', unit: '', value: 5, integer: true,
-    help: 'states of the sample stored along the loading for the Sample 3D tab and the VTK series, besides the one before loading and the end state (0: the end only); 0 to 50, about 250 bytes a sphere each',
+    help: 'states of the sample stored along the loading for the Sample 3D tab and the VTK series, besides the one before loading and the end state (0: the end only); 0 to 50, at most about 280 bytes a sphere each',
 };
 
 /// The two setups of Table 1 (docs/replicate.py): what differs between the dense and the loose
