@@ -217,15 +217,23 @@ def plot(stem, curves, out):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    q_constant = stem.startswith("fig12_")
     for seed, rows in curves:
-        a.plot([r["eps1"] * 100 for r in rows], [r["q_kPa"] for r in rows], lw=1,
-               label="seed %s" % seed)
-        b.plot([r["p_kPa"] for r in rows], [r["q_kPa"] for r in rows], lw=1)
-    a.set_xlabel("eps1 (%)")
-    a.set_ylabel("q (kPa)")
-    b.set_xlabel("p' (kPa)")
-    b.set_ylabel("q (kPa)")
-    b.set_xlim(left=0)
+        if q_constant:  # Fig. 12: eps1 against p, and the volume change
+            a.plot([r["p_kPa"] for r in rows], [r["eps1"] * 100 for r in rows], lw=1,
+                   label="seed %s" % seed)
+            b.plot([r["eps1"] * 100 for r in rows], [r["eps_v"] * 100 for r in rows], lw=1)
+        else:
+            a.plot([r["eps1"] * 100 for r in rows], [r["q_kPa"] for r in rows], lw=1,
+                   label="seed %s" % seed)
+            b.plot([r["p_kPa"] for r in rows], [r["q_kPa"] for r in rows], lw=1)
+    labels = ((("p (kPa)", "eps1 (%)"), ("eps1 (%)", "eps_v (%), compression +")) if q_constant
+              else (("eps1 (%)", "q (kPa)"), ("p' (kPa)", "q (kPa)")))
+    a.set_xlabel(labels[0][0])
+    a.set_ylabel(labels[0][1])
+    b.set_xlabel(labels[1][0])
+    b.set_ylabel(labels[1][1])
+    (a if q_constant else b).set_xlim(left=0)
     a.legend(fontsize=7)
     fig.suptitle(stem, fontsize=9)
     fig.tight_layout()

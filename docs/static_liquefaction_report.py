@@ -80,6 +80,23 @@ def write(results, out):
                "per draw | collapsed (R-fig11) | wall s |", "|---|---|---|---|---|---|---|---|"]
         md += [test_row(s, r["jobs"]) for s, r in tests]
         md += [""]
+    fig12 = [(s, r) for s, r in results.items() if s.startswith("fig12_")]
+    if fig12:
+        md += ["### Fig. 12: q-constant paths (R-fig12-collapse)", "",
+               "| campaign | dilation to its peak | p at the dilation peak (kPa) | p at collapse "
+               "(kPa), per draw | eps1 at collapse (%) | collapsed | wall s |",
+               "|---|---|---|---|---|---|---|"]
+        for stem, r in fig12:
+            done = [j for j in r["jobs"] if j["state"] == "done"]
+            md.append("| %s | %s | %s | %s | %s | %d / %d | %s |" % (
+                stem, ms([j["dilation"] for j in done], "%.4f"),
+                ms([j["p_at_dilation_peak_kPa"] for j in done], "%.0f"),
+                " / ".join("%.0f" % j["p_at_collapse_kPa"] if j["collapsed"] else "-"
+                           for j in done),
+                ms([j["eps1_at_collapse"] * 100 for j in done if j["collapsed"]], "%.2f"),
+                sum(1 for j in done if j["collapsed"]), len(r["jobs"]),
+                ms([j["wall_s"] for j in done], "%.0f")))
+        md += [""]
     if any(s.startswith("map_") for s in results):
         plot_map(results, out)
         md += ["![collapse map](collapse_map.png)", ""]
