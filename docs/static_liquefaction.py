@@ -252,7 +252,7 @@ def measure(vsl, db, stem, cid):
         for k in ("n0", "z0", "zm0", "seed"):
             rec[k] = sample.get(k)
         rec["rattlers"] = (sample.get("microstructure") or {}).get("rattlers")
-        if "undrained" in stem and j["state"] == "done":
+        if ("undrained" in stem or stem.startswith("rate_")) and j["state"] == "done":
             rec["p0_kPa"] = s["p0_kPa"]
             rows = series(vsl, db, j["id"])
             curves.append((rec["seed"], rows))
