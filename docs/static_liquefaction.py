@@ -204,13 +204,6 @@ def run_campaign(vsl, db, path, workers):
     return rep, time.time() - t0
 
 
-def campaign_id(report):
-    for key in ("id", "campaign_id"):
-        if key in report:
-            return report[key]
-    return report["campaign"]["id"]
-
-
 def plot(stem, curves, out):
     """q against eps1 and against p' for every draw of a campaign (PNG beside its file)."""
     import matplotlib
@@ -295,8 +288,9 @@ def main():
             if args.write_only or stem in results:
                 continue
             rep, wall = run_campaign(args.vsl, args.db, path, args.workers)
-            results[stem] = {"wall_s": wall, "campaign_id": campaign_id(rep), "jobs": measure(args.vsl, args.db, stem,
-                                                             campaign_id(rep))}
+            cid = rep["id"]  # the campaign's view, as `vsl campaign --json` writes it
+            results[stem] = {"wall_s": wall, "campaign_id": cid,
+                             "jobs": measure(args.vsl, args.db, stem, cid)}
             with open(results_path, "w") as f:
                 json.dump(results, f, indent=1)
             print("%s: %.0f s" % (stem, wall), flush=True)
