@@ -112,13 +112,16 @@ Vec3 CellController::shear_rates(const Vec3& tau, const Vec3& moduli, double tim
     return r;
 }
 
+bool CellController::has_shear_stress_servo() const {
+    return drive_shear && std::any_of(shear.begin(), shear.end(), [](const ShearControl& c) {
+               return c.mode == ShearMode::stress;
+           });
+}
+
 bool CellController::has_stress_servo() const {
-    for (const AxisControl& a : axes)
-        if (a.mode == AxisMode::stress) return true;
-    if (drive_shear)
-        for (const ShearControl& c : shear)
-            if (c.mode == ShearMode::stress) return true;
-    return false;
+    return has_shear_stress_servo() ||
+           std::any_of(axes.begin(), axes.end(),
+                       [](const AxisControl& a) { return a.mode == AxisMode::stress; });
 }
 
 } // namespace vsl

@@ -130,6 +130,9 @@ struct CellController {
     /// the affine coupling of shear and normal components vanishes for an isotropic packing,
     /// and the integral action takes up what an anisotropic one adds.
     Vec3 shear_rates(const Vec3& shear_stress, const Vec3& moduli, double time, double dt);
+    /// A shear component driven toward a stress (and the shear drive on).
+    bool has_shear_stress_servo() const;
+    /// Any component, normal or shear, driven toward a stress: the affine moduli are needed.
     bool has_stress_servo() const;
 };
 

@@ -238,10 +238,7 @@ void Scene::run_contact_kernel(bool skip_by_deadline) {
 
 void Scene::apply_controller() {
     if (!controller.enabled) return;
-    const bool shear_servo =
-        controller.drive_shear &&
-        std::any_of(controller.shear.begin(), controller.shear.end(),
-                    [](const ShearControl& c) { return c.mode == ShearMode::stress; });
+    const bool shear_servo = controller.has_shear_stress_servo();
     const bool refresh =
         controller.has_stress_servo() &&
         (stiffness_step_ < 0 || step_count - stiffness_step_ >= controller.stiffness_every);
