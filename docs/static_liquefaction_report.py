@@ -36,10 +36,11 @@ def sample_row(label, jobs):
 
 def test_row(label, jobs):
     done = [j for j in jobs if j["state"] == "done"]
-    return "| %s | %s | %s | %s | %s | %s | %d / %d | %s |" % (
+    return "| %s | %s | %s | %s | %s | %s | %s | %d / %d | %s |" % (
         label, ms([j["n0"] for j in done], "%.4f"), ms([j["z0"] for j in done]),
         ms([j["q_peak_kPa"] for j in done]), ms([j["eps1_at_q_peak"] * 100 for j in done], "%.2f"),
         " / ".join("%.3f" % j["lowest_p_over_p0_5pc"] for j in done),
+        " / ".join("%.3f" % j["lowest_p_over_p0_10pc"] for j in done),
         sum(1 for j in done if j["collapsed"]), len(jobs),
         ms([j["wall_s"] for j in done], "%.0f"))
 
@@ -77,7 +78,8 @@ def write(results, out):
     if tests:
         md += ["### Undrained compressions", "",
                "| campaign | n0 | 2C/N | q peak (kPa) | eps1 at peak (%) | lowest p'/p0 by 5 %, "
-               "per draw | collapsed (R-fig11) | wall s |", "|---|---|---|---|---|---|---|---|"]
+               "per draw | by 10 % | collapsed (R-fig11) | wall s |",
+               "|---|---|---|---|---|---|---|---|---|"]
         md += [test_row(s, r["jobs"]) for s, r in tests]
         md += [""]
     fig12 = [(s, r) for s, r in results.items() if s.startswith("fig12_")]
