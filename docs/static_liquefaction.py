@@ -9,6 +9,7 @@ Stages, each a set of sweep campaigns written under docs/static_liquefaction/ an
   rate     the map's two reference variants, undrained at I = 1e-4, 1e-3 and 3e-3
   headline the protocol chosen by the rule of docs/static_liquefaction.md, 10 000 spheres, six
            draws, undrained at 200 and 279 kPa (R-fig11-collapse)
+  rate_slow   the rate stage's two variants at I = 3e-5 (below the text's central 1e-4)
   rate_check  R-rate's own check of the headline: the same six draws at I = 1e-4
 
   /usr/bin/python3 docs/static_liquefaction.py --stage map [--workers 2] [--write-only]
@@ -124,6 +125,12 @@ def campaigns(stage, chosen=None):
         out.append(("headline_%s_generate300" % slug(chosen),
                     sweep("Fig. 11 headline: %s, 10 000 spheres, made at 300 kPa" % chosen, gen,
                           range(1, 7), "seed")))
+    elif stage == "rate_slow":
+        for v in RATE_VARIANTS:
+            out.append(("rate_%s_I3e-05" % slug(v),
+                        sweep("static liquefaction rate: %s, undrained at 200 kPa, I = 3e-05" % v,
+                              undrained_base(2000, v, 200, 3e-5), MAP_SEEDS,
+                              "sample.generate.seed")))
     elif stage == "rate_check":
         for p0 in (200, 279):
             out.append(("rate_check_%s_undrained%d_I1e-4" % (slug(chosen), p0),
@@ -271,7 +278,7 @@ def measure(vsl, db, stem, cid):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--stage", choices=["map", "rate", "fig12", "headline", "rate_check"])
+    ap.add_argument("--stage", choices=["map", "rate", "fig12", "headline", "rate_slow", "rate_check"])
     ap.add_argument("--chosen", help="the headline's variant (the rule's choice, see the page)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--write-only", action="store_true")
