@@ -22,7 +22,10 @@ export const TABS = ['run', 'curves', 'figures', 'sample', 'references', 'campai
 
 export async function startCampaign(page) {
     await page.click('nav [data-tab="campaigns"]');
-    await page.click('#c-preset'); // the paper's preset, then made small
+    // a preset is always chosen: the quick run when the kind is picked; here the paper's, then made small
+    const chosen = await page.locator('#c-preset option:checked').textContent();
+    check(/^quick run/.test(chosen), `the campaign form opens on the preset "${chosen}"`);
+    await page.selectOption('#c-preset', { label: "the paper's preset (Fig. 15)" });
     for (const [name, value] of Object.entries(CAMPAIGN_VALUES)) await page.fill(`#campaign-form [name="${name}"]`, value);
     await page.click('#c-check');
     await page.locator('#c-status', { hasText: /valid: 4 jobs/ }).waitFor({ timeout: 10000 });

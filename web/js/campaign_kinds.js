@@ -1,8 +1,9 @@
 // What the campaign form (campaign_form.js) shows for each kind of campaign: its fields (as the
-// job form's, a dotted path each), its JSON areas (the parts that are maps or lists of objects:
-// a sweep's rows, a calibration's states and references) with their first values, and a preset.
-// First values are small enough to run in minutes on a laptop; a preset is the spec a document
-// gives (the paper's Fig. 15, docs/calibration.md). The service validates; nothing here checks.
+// job form's, a dotted path each), its JSON areas (a sweep's base and rows), and its presets: the
+// first, a quick run, is what the fields hold when the kind is picked (small enough to run in
+// minutes on a laptop), the others are the specs a document gives (the paper's Fig. 15,
+// docs/calibration.md). A calibration's states, references and parameters are rows of fields of
+// their own (calibration_form.js). The service validates; nothing here checks.
 
 const NAME = { path: 'name', label: 'name', unit: '', value: '' };
 const GENERATION_NUMERICS = [
@@ -13,6 +14,7 @@ const under = (prefix, fields) => fields.map((f) => ({ ...f, path: prefix + f.pa
 
 const LIQUEFACTION = {
     label: 'liquefaction curve',
+    quick: 'quick run: 1000 spheres, 3 amplitudes, 1 seed',
     fields: [
         NAME,
         { path: 'sample.generate.spheres', label: 'spheres', unit: '', value: 1000 },
@@ -54,6 +56,7 @@ const SWEEP = {
 // Section 4.1: the generation's n_t (and sigma_A) that reach a wanted n0 (and z0 or zm0).
 const SAMPLE_TARGET = {
     label: 'sample target (n0, z0)',
+    quick: 'quick run: 300 spheres, n0 = 0.40',
     fields: [
         NAME,
         { path: 'generate.spheres', label: 'spheres', unit: '', value: 300 },
@@ -83,9 +86,12 @@ const SAMPLE_TARGET = {
 };
 
 // Section 4.2: mu_min, mu_max, eta_r and each state's sigma_A fitted to stored references. The
-// first values are the service tests' reduced calibration (300 spheres, eta_r alone, budget 6).
+// quick run is the service tests' reduced calibration (300 spheres, eta_r alone, budget 6) on the
+// newest stored reference, a dense sample at 300 kPa: a drained test to 2 % of the same sphere
+// count (the e2e test's own) has the points its objective reads.
 const CALIBRATION = {
     label: 'calibration',
+    quick: 'quick run: 300 spheres, eta_r alone, 6 evaluations',
     fields: [
         NAME,
         { path: 'budget', label: 'budget (evaluations)', unit: '', value: 6 },
@@ -94,22 +100,31 @@ const CALIBRATION = {
         { path: 'order', label: 'order', unit: '', value: '', placeholder: 'staged', help: 'staged: the paper\'s steps (eta_r, then mu_min and mu_max, then σ_A); joint: all at once on q and εv' },
         { path: 'method', label: 'method (NLopt)', unit: '', value: '', placeholder: 'sbplx', help: 'sbplx, bobyqa, cobyla or neldermead' },
     ],
-    areas: [
-        { path: 'states', label: 'states (JSON: name → generation)', value: { dense: { spheres: 300, target_porosity: 0.38, numerics: { inertial_number: 0.01, density_scale: 100 } } } },
-        { path: 'references', label: 'references (JSON list)', value: [{ id: 1, state: 'dense', p0_kPa: 300 }], compact: true, references: true },
-        { path: 'test', label: 'drained test (JSON)', value: { axial_strain_max: 0.02, numerics: { inertial_number: 0.005, records: 60 } }, compact: true },
-        { path: 'parameters', label: 'parameters (JSON: name → min, max, start)', value: { eta_r: { min: 0.05, max: 1, start: 0.8 } }, compact: true },
+    // each evaluation's drained test, on every reference's state and p0
+    test: [
+        { path: 'test.axial_strain_max', label: 'test: axial strain ε1 max', unit: '%', value: 2, percent: true, help: 'where each evaluation\'s drained test stops. It must reach the end of every reference: the residual term (q_end) reads the last 30 % of a reference\'s strain, and the service refuses a test that stops short' },
+        { path: 'test.numerics.inertial_number', label: 'test: inertial number I', unit: '-', value: 0.005, help: 'the loading rate; quasi-static below 1e-3. The quick run\'s 0.005 is fast and matches a reference made at that rate' },
+        { path: 'test.numerics.records', label: 'test: records', unit: 'rows', value: 60, help: 'rows of each test\'s series; the objective is read on a 60-point grid of the reference\'s strain' },
     ],
-    // docs/calibration.md's spec (its references 1 and 2 must be stored ones with eps1, q_kPa
-    // and eps_v: the service says so beside the field otherwise).
+    calibration: {
+        states: { dense: { spheres: 300, target_porosity: 0.38, numerics: { inertial_number: 0.01, density_scale: 100 } } },
+        // applied to the newest stored references with eps1, q_kPa and eps_v, one each
+        references: [{ state: 'dense', p0_kPa: 300 }],
+        parameters: { eta_r: { min: 0.05, max: 1, start: 0.8 } },
+    },
+    // docs/calibration.md's spec, on the two oldest stored references with eps1, q_kPa and
+    // eps_v (a dense one at 200 kPa, a loose one at 300 kPa).
     preset: {
         label: "docs/calibration.md's spec",
         values: {
             'name': '', 'budget': 40, 'batch': 4, 'draws': 1, 'order': '', 'method': '',
-            'states': { dense: { spheres: 1000, target_porosity: 0.37, adhesion_kPa: 300 }, loose: { spheres: 1000, target_porosity: 0.46, adhesion_kPa: 3000 } },
-            'references': [{ id: 1, state: 'dense', p0_kPa: 200 }, { id: 2, state: 'loose', p0_kPa: 300 }],
-            'test': { axial_strain_max: 0.2 },
-            'parameters': { mu_min: { min: 0.05, max: 1, start: 0.2 }, eta_r: { start: 0.5 } },
+            'test.axial_strain_max': 20, 'test.numerics.inertial_number': '', 'test.numerics.records': '',
+        },
+        calibration: {
+            states: { dense: { spheres: 1000, target_porosity: 0.37, adhesion_kPa: 300 }, loose: { spheres: 1000, target_porosity: 0.46, adhesion_kPa: 3000 } },
+            references: [{ state: 'dense', p0_kPa: 200 }, { state: 'loose', p0_kPa: 300 }],
+            referencesFrom: 'oldest',
+            parameters: { mu_min: { min: 0.05, max: 1, start: 0.2 }, eta_r: { start: 0.5 } },
         },
     },
 };
@@ -125,4 +140,9 @@ export const ADAPTIVE_KINDS = ['sample_target', 'calibration'];
 /// An area's text: JSON, on one line when short (a list of overrides), else indented.
 export function areaText(area, value = area.value) {
     return typeof value === 'string' ? value : JSON.stringify(value, null, area.compact ? undefined : 1);
+}
+
+/// A kind's presets, the quick run (its first values) first.
+export function presetsOf(def) {
+    return [{ label: def.quick || 'first values', values: {}, calibration: def.calibration }, ...(def.preset ? [def.preset] : [])];
 }

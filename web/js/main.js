@@ -53,7 +53,7 @@ document.getElementById('job-panel').addEventListener('panel', (e) => document.q
 const jobList = new JobList(document.getElementById('job-list'), { onOpen: (id) => { showTab('run'); panel.open(id); }, ...openIn });
 new JobForm(document.getElementById('job-form-box'), { onQueued: () => jobList.refresh() });
 const references = new ReferencesView(document.getElementById('tab-references'), {
-    onChange: () => viewer.refreshReferences(),
+    onChange: () => { viewer.refreshReferences(); campaigns.form.refreshReferences(); },
 });
 const campaigns = new CampaignsView(document.getElementById('tab-campaigns'), {
     onPlotJobs: (ids) => { showTab('curves'); ids.forEach((id) => viewer.addJob(id)); },
@@ -62,7 +62,7 @@ const campaigns = new CampaignsView(document.getElementById('tab-campaigns'), {
 const onTab = {
     curves: () => viewer.refreshReferences().then(() => viewer.redraw()),
     references: () => references.refresh(),
-    campaigns: () => campaigns.refresh(),
+    campaigns: () => { campaigns.refresh(); campaigns.form.refreshReferences(); },
 };
 
 for (const b of document.querySelectorAll('nav [data-tab]')) b.addEventListener('click', () => showTab(b.dataset.tab));
