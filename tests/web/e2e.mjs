@@ -5,8 +5,10 @@
 // it in the curve viewer, checks that the chart holds every row of the job's series, overlays
 // uploaded references (one in %, converted) with their error metrics, exports its figure set
 // (SVG, 300-dpi PNG), checks the campaign's liquefaction curve against the API, draws a sample
-// in 3D (WebGL pixels, the slider over the drained test's snapshots), runs a reduced calibration and a small sample target from the campaign
-// form and checks their views against the API, and checks every tab at phone and desktop width
+// in 3D (WebGL pixels, the slider over the drained test's snapshots, the colour scale fixed over
+// them and per snapshot), runs the calibration form's default (its quick-run preset) to a
+// finished best evaluation and a small sample target from the campaign form and checks their
+// views against the API, and checks every tab at phone and desktop width
 // (no overflow, axe-core). Fails on any page error, console error, error banner or empty chart.
 // The checks of issue 23 are in e2e_checks.mjs, those of the adaptive campaigns in
 // e2e_adaptive.mjs, the job panel's (a done and a failed job) in e2e_panel.mjs.

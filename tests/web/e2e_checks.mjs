@@ -174,7 +174,14 @@ export async function checkSample3D(page, base, jobId) {
     check(lines === compressive, `the force network draws ${lines} contacts, ${compressive} are compressive`);
     check(await page.locator('#sample-loading').isHidden(), 'the loading indicator stays up after the snapshot is drawn');
     check(Number(await page.getAttribute('#rose-canvas', 'data-contacts')) > 0, 'no rose of contact normals beside the 3D view');
-    // the slider over every snapshot: its label's strain and the displacement legend follow it
+    // the slider over every snapshot, each in its own colour range: its label's strain and the
+    // displacement legend follow it
+    const legend = async () => ({
+        text: await page.textContent('#sample-legend-range'),
+        min: Number(await page.getAttribute('#sample-canvas', 'data-legend-min')), max: Number(await page.getAttribute('#sample-canvas', 'data-legend-max')),
+    });
+    await page.selectOption('#sample-scale', 'snapshot');
+    await page.waitForFunction(() => document.getElementById('sample-canvas').dataset.scale === 'snapshot', null, { timeout: 10000 });
     const seen = [];
     for (let k = 0; k < list.count; ++k) {
         await page.locator('#sample-slider').fill(String(k));
@@ -183,12 +190,15 @@ export async function checkSample3D(page, base, jobId) {
         check(step.startsWith(`snapshot ${k + 1} of ${list.count}`), `slider at ${k}: the label reads "${step}"`);
         const strain = Number(step.match(/ε₁ = ([-\d.e]+) %/)?.[1]);
         check(Math.abs(strain - 100 * list.snapshots[k].axial_strain) <= 0.006 * Math.abs(strain) + 1e-9, `slider at ${k}: the label's strain ${strain} %, the snapshot's ${100 * list.snapshots[k].axial_strain} %`);
-        seen.push({ strain, legendMax: Number(await page.getAttribute('#sample-canvas', 'data-legend-max')) });
+        seen.push({ strain, legendMax: Number(await page.getAttribute('#sample-canvas', 'data-legend-max')), legend: await legend() });
     }
     check(seen[0].strain === 0 && seen[0].legendMax === 0, `the first snapshot (before loading) shows strain ${seen[0].strain} % and displacement up to ${seen[0].legendMax} mm`);
     check(seen.every((v, k) => k === 0 || v.strain > seen[k - 1].strain), `the strains along the slider do not grow: ${seen.map((v) => v.strain).join(', ')}`);
     check(seen[seen.length - 1].legendMax > 0, 'the sheared sample shows no displacement since the first snapshot');
-    check(/displacement since the first snapshot \[mm\]: [\d.e-]+ \(dark\) to [\d.e-]+ \(yellow\)/.test(await page.textContent('#sample-legend-range')), 'the legend does not name the displacement\'s range');
+    check(/displacement since the first snapshot \[mm\]: [\d.e-]+ \(dark\) to [\d.e-]+ \(yellow\), this snapshot's range/.test(await page.textContent('#sample-legend-range')), 'the legend does not name the displacement\'s range');
+    const [early, late] = [seen[1].legend, seen[list.count - 1].legend];
+    check(early.text !== late.text && early.max < late.max, `per snapshot, the legend reads "${early.text}" at snapshot 2 and "${late.text}" at the last`);
+    const fixed = await checkFixedScale(page, list, ready, legend, seen);
     // the canvas' pixels: not blank, and some of the force network's dark red
     const px = await page.evaluate(() => {
         const c = document.getElementById('sample-canvas');
@@ -210,11 +220,30 @@ export async function checkSample3D(page, base, jobId) {
             img.src = c.toDataURL('image/png');
         });
     });
-    log(`3D view: ${spheres} spheres, ${lines} force lines, slider over ${list.count} snapshots (eps1 ${seen.map((v) => v.strain).join(' -> ')} %, displacement up to ${seen[seen.length - 1].legendMax} mm); ${(100 * px.coloured).toFixed(1)} % of pixels drawn, ${(100 * px.red).toFixed(2)} % force red`);
+    log(`3D view: ${spheres} spheres, ${lines} force lines, slider over ${list.count} snapshots (eps1 ${seen.map((v) => v.strain).join(' -> ')} %, displacement up to ${seen[seen.length - 1].legendMax} mm); legend per snapshot "${early.text}" -> "${late.text}", fixed "${fixed}"; ${(100 * px.coloured).toFixed(1)} % of pixels drawn, ${(100 * px.red).toFixed(2)} % force red`);
     check(px.coloured > 0.05, `the WebGL canvas is blank (${px.coloured} of its pixels drawn)`);
     check(px.red > 0.001, 'no force network in the picture');
     const vtu = await (await fetch(`${base}/api/jobs/${jobId}/snapshots/${list.count - 1}?format=vtu&part=particles`)).text();
     check(vtu.includes(`NumberOfPoints="${snap.spheres}"`) && vtu.includes('Name="displacement_m"'), 'the .vtu download does not hold the sample\'s spheres and displacements');
+}
+
+/// The colour scale fixed over all snapshots: the same legend at two places of the slider, its
+/// range that of every snapshot's own ranges together.
+async function checkFixedScale(page, list, ready, legend, seen) {
+    await page.selectOption('#sample-scale', 'fixed');
+    await page.waitForFunction(() => document.getElementById('sample-canvas').dataset.scale === 'fixed', null, { timeout: 30000 });
+    const at = async (k) => {
+        await page.locator('#sample-slider').fill(String(k));
+        await ready(k);
+        await page.waitForFunction(() => document.getElementById('sample-canvas').dataset.scale === 'fixed', null, { timeout: 30000 });
+        return legend();
+    };
+    const [a, b] = [await at(1), await at(list.count - 1)];
+    check(a.text === b.text && a.min === b.min && a.max === b.max, `the fixed scale reads "${a.text}" at snapshot 2, "${b.text}" at the last`);
+    const lo = Math.min(...seen.map((v) => v.legend.min)), hi = Math.max(...seen.map((v) => v.legend.max));
+    check(a.min === lo && a.max === hi, `the fixed scale runs ${a.min} … ${a.max}, the snapshots' ranges together ${lo} … ${hi}`);
+    check(a.text.endsWith(`one scale over all ${list.count} snapshots`), `the fixed scale's legend does not say so: "${a.text}"`);
+    return a.text;
 }
 
 /// Every tab at 390 px and 1400 px: no page error or banner, no horizontal overflow, screenshots,

@@ -3,7 +3,9 @@
 // spheres coloured by a chosen field (displacement since the first snapshot, spin, coordination,
 // mean stress, radius) and the contact force network as cylinders whose width follows the normal
 // force, inside the periodic cell's outline with its axes; beside it the rose of contact normals
-// (rose_view.js); the same snapshot as VTK files for ParaView and OVITO. three.js is imported
+// (rose_view.js); the same snapshot as VTK files for ParaView and OVITO. The colour scale is one
+// over all the job's snapshots (so that a colour means the same value along the slider) or each
+// snapshot's own range, and the legend says which range is in use. three.js is imported
 // when the tab is first used, so the rest of the page works without it.
 import { api } from './api.js';
 import { el, fmt } from './dom.js';
@@ -48,6 +50,7 @@ export class SampleView {
         this.root = root;
         this.snapshot = null;
         this.cache = new Map(); // "job/index" -> the snapshot's JSON, so the slider goes back fast
+        this.ranges = new Map(); // "job/field" -> [lo, hi] over all the job's snapshots
         this.request = 0; // the latest show(): an older answer that lands later is dropped
         this.rose = null;
         const rose = el('div', { class: 'card rose-box', id: 'sample-rose' });
@@ -59,6 +62,9 @@ export class SampleView {
                     el('label', { for: 'sample-field' }, ' colour by '),
                     el('select', { id: 'sample-field', onchange: () => this.render() },
                         Object.entries(FIELDS).map(([k, f]) => el('option', { value: k }, f.label))),
+                    el('label', { for: 'sample-scale' }, ' scale '),
+                    el('select', { id: 'sample-scale', onchange: () => this.render() },
+                        el('option', { value: 'fixed' }, 'fixed over all snapshots'), el('option', { value: 'snapshot' }, 'per snapshot')),
                     el('label', {}, el('input', { type: 'checkbox', id: 'sample-forces', checked: true, onchange: () => this.render() }), ' force network'),
                     el('button', { type: 'submit', class: 'small primary', id: 'sample-load' }, 'show')),
                 el('p', { class: 'note', id: 'sample-note', 'aria-live': 'polite' }, 'A job\'s sample: the snapshots its test stored (the one before loading, some along it, its end), else its checkpoint or the sample it made. Drag to turn, wheel to zoom.'),
@@ -118,14 +124,13 @@ export class SampleView {
         if (!s) {
             this.loading(`loading snapshot ${index + 1} of ${list.count}…`);
             try {
-                s = await api.snapshotAt(jobId, index);
+                s = await this.fetchSnapshot(jobId, index);
             } catch (e) {
                 if (token === this.request) this.loading(null);
                 if (!e.status || e.status >= 500) throw e;
                 this.root.querySelector('#sample-note').textContent = e.message;
                 return;
             }
-            this.cache.set(key, s);
         }
         if (token !== this.request) return;
         this.snapshot = s;
@@ -138,6 +143,28 @@ export class SampleView {
         await this.render();
         await this.drawRose();
         if (token === this.request) this.loading(null);
+    }
+
+    async fetchSnapshot(jobId, index) {
+        const key = `${jobId}/${index}`;
+        if (!this.cache.has(key)) this.cache.set(key, await api.snapshotAt(jobId, index));
+        return this.cache.get(key);
+    }
+
+    /// The range of `key` (a field of FIELDS) over every snapshot of the shown job that has it,
+    /// each fetched once (the slider then finds them cached).
+    async rangeOverAll(key) {
+        const jobId = this.jobId, list = this.list, at = `${jobId}/${key}`;
+        if (this.ranges.has(at)) return this.ranges.get(at);
+        let lo = Infinity, hi = -Infinity;
+        for (let k = 0; k < list.count; ++k) {
+            this.loading(`the colour scale over all ${list.count} snapshots: ${k + 1}…`);
+            const s = await this.fetchSnapshot(jobId, k);
+            if (key === 'displacement' && !s.displacement_m) continue;
+            for (let i = 0; i < s.spheres; ++i) { const v = FIELDS[key].of(s, i); lo = Math.min(lo, v); hi = Math.max(hi, v); }
+        }
+        this.ranges.set(at, [lo, hi]);
+        return [lo, hi];
     }
 
     async drawRose() {
@@ -191,15 +218,23 @@ export class SampleView {
         if (!s) return;
         await this.setup();
         const T = this.three;
-        if (this.group) { this.scene.remove(this.group); this.group.traverse((o) => o.geometry?.dispose()); }
-        this.group = new T.Group();
         const n = s.spheres, pos = s.position;
         // the snapshot of a job's latest state (/snapshot) has no displacement: by radius then
         const choice = this.root.querySelector('#sample-field').value;
-        const field = FIELDS[choice === 'displacement' && !s.displacement_m ? 'radius' : choice];
+        const key = choice === 'displacement' && !s.displacement_m ? 'radius' : choice;
+        const field = FIELDS[key];
         const values = Array.from({ length: n }, (_, k) => field.of(s, k));
         let lo = Infinity, hi = -Infinity;
         for (const v of values) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+        const fixed = this.root.querySelector('#sample-scale').value === 'fixed' && this.list?.count > 1;
+        if (fixed) {
+            const token = this.request, loadingBefore = !this.root.querySelector('#sample-loading').hidden;
+            [lo, hi] = await this.rangeOverAll(key);
+            if (!loadingBefore) this.loading(null);
+            if (token !== this.request || s !== this.snapshot) return; // the slider moved on meanwhile
+        }
+        if (this.group) { this.scene.remove(this.group); this.group.traverse((o) => o.geometry?.dispose()); }
+        this.group = new T.Group();
         const showForces = this.root.querySelector('#sample-forces').checked;
         const spheres = new T.InstancedMesh(new T.SphereGeometry(1, 18, 12),
             new T.MeshLambertMaterial({ transparent: showForces, opacity: showForces ? 0.35 : 1 }), n);
@@ -218,12 +253,14 @@ export class SampleView {
         this.aim(s);
         this.frame();
         const canvas = this.renderer.domElement;
-        Object.assign(canvas.dataset, { spheres: String(n), forceLines: String(drawn), index: String(this.index ?? 0), legendMax: String(hi), field: choice });
-        const text = `${n} spheres coloured by ${field.label} from ${fmt(lo)} to ${fmt(hi)}${showForces ? `, ${drawn} compressive contacts drawn as the force network` : ''}, in the periodic cell's outline`;
+        const scale = fixed ? 'fixed' : 'snapshot';
+        Object.assign(canvas.dataset, { spheres: String(n), forceLines: String(drawn), index: String(this.index ?? 0), legendMin: String(lo), legendMax: String(hi), field: choice, scale });
+        const over = fixed ? `one scale over all ${this.list.count} snapshots` : "this snapshot's range";
+        const text = `${n} spheres coloured by ${field.label} from ${fmt(lo)} to ${fmt(hi)} (${over})${showForces ? `, ${drawn} compressive contacts drawn as the force network` : ''}, in the periodic cell's outline`;
         canvas.setAttribute('aria-label', 'the sample in 3D: ' + text);
         const axes = AXES.map(([colour, name]) => el('span', { class: 'axis', style: `color: #${colour.toString(16).padStart(6, '0')}` }, name));
         this.root.querySelector('#sample-legend').replaceChildren(
-            el('span', { class: 'ramp' }), ' ', el('span', { id: 'sample-legend-range' }, `${field.label}: ${fmt(lo)} (dark) to ${fmt(hi)} (yellow)`),
+            el('span', { class: 'ramp' }), ' ', el('span', { id: 'sample-legend-range' }, `${field.label}: ${fmt(lo)} (dark) to ${fmt(hi)} (yellow), ${over}`),
             showForces ? ' · cylinder width ∝ normal force' : '', el('br'), 'axes: ', ...axes.flatMap((a, k) => (k ? [' · ', a] : [a])), ' · grey: the periodic cell');
     }
 
