@@ -72,7 +72,7 @@ export class CalibrationView {
         this.c = c;
         const cal = c.calibration || {};
         this.status(c, cal);
-        this.best(cal);
+        this.best(c, cal);
         this.objective(cal);
         this.fitted(cal);
         this.evaluations(cal);
@@ -112,13 +112,16 @@ export class CalibrationView {
     /// The best evaluation's parameters. The report's best.parameters are what the stage now
     /// running started from (the earlier stages' bests): the same at the end, but not while a
     /// stage runs, where best.eval already names a point of it.
-    best(cal) {
+    best(c, cal) {
         const b = cal.best || {};
         const found = (cal.evaluations || []).find((e) => e.eval === b.eval);
         const values = found?.parameters || b.parameters || {};
         const names = Object.keys(values);
+        // a search that has ended without a best did not wait for one: every evaluation failed
+        const over = cal.finished || ['done', 'failed', 'cancelled'].includes(c.state);
+        const none = over ? 'No evaluation was scored (see the notes in the table): the values are the start.' : 'No evaluation has finished yet: the values are the start.';
         const head = b.eval === null || b.eval === undefined
-            ? 'No evaluation has finished yet: the values are the start.'
+            ? none
             : `evaluation ${b.eval}: objective ${fmt(b.objective)} (q and εv over all references: ${fmt(b.overall)})`;
         const u = (n) => b.uncertainty?.[n];
         this.root.querySelector('#cal-best').replaceChildren(el('p', { id: 'cal-best-eval' }, head), scrolling('best parameters', reportTable({

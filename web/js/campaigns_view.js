@@ -19,6 +19,17 @@ function countsText(c = {}) {
     return STATES.filter((s) => c[s]).map((s) => `${c[s]} ${s}`).join(', ') || 'no jobs';
 }
 
+/// The campaign's state beside its job counts. A search that failed although none of its jobs
+/// did says why (no evaluation could be scored, the tolerance was not met), so that "failed"
+/// never stands bare beside "6 done".
+function summaryText(c) {
+    const counts = countsText(c.counts);
+    if (c.state !== 'failed' || c.counts?.failed || c.counts?.cancelled) return `${c.kind}, ${c.state}: ${counts}`;
+    const note = c.calibration?.evaluations?.find((e) => e.state === 'failed')?.note;
+    const why = c.problem || (note ? `no evaluation could be scored: ${note}` : '') || (c.sample_target && !c.sample_target.reached ? 'the tolerance was not met' : '');
+    return `${c.kind}, ${c.state}${why ? ` although no job failed (${why})` : ''}: ${counts}`;
+}
+
 function cellText(v) {
     if (v === null || v === undefined) return '–';
     if (typeof v === 'number') return fmt(v);
@@ -113,7 +124,7 @@ export class CampaignsView {
         const detail = this.root.querySelector('#campaign-detail');
         detail.hidden = false;
         this.root.querySelector('#campaign-title').textContent = `campaign ${c.id}: ${c.name || c.kind}`;
-        this.root.querySelector('#campaign-summary').textContent = `${c.kind}, ${c.state}: ${countsText(c.counts)}`;
+        this.root.querySelector('#campaign-summary').textContent = summaryText(c);
         this.root.querySelector('#campaign-cancel').hidden = !(c.state === 'queued' || c.state === 'running');
         const parts = [];
         // an adaptive campaign's table is its report's, which its own view shows; its jobs (a
