@@ -24,7 +24,7 @@ import {
 } from './e2e_checks.mjs';
 import { checkCalibration, checkSampleTarget, startCalibration, startSampleTarget } from './e2e_adaptive.mjs';
 import { checkCyclicAxes, checkDrainedAxes } from './e2e_plots.mjs';
-import { checkEmptyForm, checkJobList, checkSignIn, checkUnknownIds } from './e2e_pages.mjs';
+import { checkEmptyForm, checkJobList, checkSignIn, checkSweepRows, checkUnknownIds } from './e2e_pages.mjs';
 import { checkCyclicPanel, checkFailedPanel, checkJobPanel, submitFailingJob } from './e2e_panel.mjs';
 
 const CHROMIUM = '/usr/bin/chromium';
@@ -259,6 +259,8 @@ async function run() {
     await checkJobPanel(page, base, id, FORM_VALUES);
     await checkClean('job panel');
 
+    await checkSweepRows(page, base, (on) => expect(400, on));
+    await checkClean('sweep form');
     // against the drained job's curves (a reference uploaded after the curve viewer's, which
     // compares with the first), running beside the next checks
     const calibrationId = await startCalibration(page, base, id, (on) => expect(400, on));

@@ -3,8 +3,32 @@
 // apart from typed values and its pre-filled rate is quasi-static; an unknown job id on the
 // Figures, Sample 3D and Curves tabs is said beside the field, never raised; the token mode's
 // read-only notice and sign-in box; the job list's actions in view at 1400 px, its filter, and
-// its cards at phone width. Each throws on what it finds wrong.
+// its cards at phone width; a sweep's rows as a table whose cells carry the service's problems.
+// Each throws on what it finds wrong.
 import { check, getJson, log } from './e2e_lib.mjs';
+
+/// The sweep form's rows: the preset's two as a table (a column per overridden field), a row
+/// added (a copy of the last), an invalid value refused beside its cell, nothing queued.
+export async function checkSweepRows(page, base, allow400) {
+    await page.click('nav [data-tab="campaigns"]');
+    await page.selectOption('#c-kind', 'sweep');
+    const header = await page.locator('#sweep-rows thead input').evaluateAll((is) => is.map((i) => i.value));
+    const cells = () => page.locator('#sweep-rows tbody input').evaluateAll((is) => is.map((i) => i.value));
+    const first = await cells();
+    check(JSON.stringify(header) === '["contact.mu_max"]' && JSON.stringify(first) === '["0.5","0.8"]', `the sweep's rows read ${JSON.stringify(header)}: ${JSON.stringify(first)}`);
+    await page.click('#sweep-add-row');
+    check(JSON.stringify(await cells()) === '["0.5","0.8","0.8"]', `a row added reads ${JSON.stringify(await cells())}`);
+    allow400(true);
+    const input = '#sweep-rows tbody tr:nth-child(2) input';
+    await page.fill(input, '-1');
+    await page.click('#c-check');
+    const problem = page.locator('#sweep-rows tbody tr:nth-child(2) .problem');
+    await problem.filter({ hasText: /must be in/ }).waitFor({ timeout: 10000 });
+    check(await page.getAttribute(input, 'aria-invalid') === 'true', 'the sweep cell is not aria-invalid beside its problem');
+    check((await getJson(base, '/api/campaigns')).campaigns.every((c) => c.kind !== 'sweep'), 'checking the sweep queued it');
+    allow400(false);
+    log(`sweep rows: ${JSON.stringify(header)} × ${first.length} rows, a row added; row 2's -1: "${(await problem.textContent()).trim()}"`);
+}
 
 /// Submitting the form as it loads: refused beside the required fields, nothing queued.
 export async function checkEmptyForm(page, base) {

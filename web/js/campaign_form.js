@@ -1,6 +1,7 @@
 // The campaign form (POST /api/campaigns): one kind at a time, its fields, JSON areas and presets
 // from campaign_kinds.js (a liquefaction curve, a sweep, a sample target, a calibration; a
-// calibration's states, references and parameters as rows, calibration_form.js). A preset is
+// calibration's states, references and parameters as rows, calibration_form.js; a sweep's rows
+// as a table, sweep_form.js). A preset is
 // always chosen, the quick run when a kind is picked, and the select shows which. Each edited
 // field is checked by the service (dry run) and its problems stand beside it, as on the job
 // form; a problem of a nested field (references[1].id) beside the cell holding it, else the
@@ -10,6 +11,7 @@ import { el } from './dom.js';
 import { CalibrationFields, calibrationField } from './calibration_form.js';
 import { ADAPTIVE_KINDS, CAMPAIGN_KINDS, areaText, presetsOf } from './campaign_kinds.js';
 import { SIGN_IN_FIRST, fieldRow, fieldValue, setPath } from './job_form.js';
+import { SweepRows } from './sweep_form.js';
 
 export class CampaignForm {
     /// `onQueued(id)` after a campaign was accepted.
@@ -36,6 +38,9 @@ export class CampaignForm {
         if (def.calibration) {
             this.extra = new CalibrationFields(preset.calibration, { onChange: () => this.check() });
             body.push(...this.extra.element(), el('fieldset', {}, el('legend', {}, "each evaluation's drained test"), ...def.test.map(row)));
+        } else if (def.rows) {
+            this.extra = new SweepRows(preset.values.rows ?? def.rows, { onChange: () => this.check() });
+            body.push(...this.extra.element());
         }
         this.root.replaceChildren(el('form', {
             id: 'campaign-form', novalidate: true,
@@ -52,7 +57,7 @@ export class CampaignForm {
             el('button', { type: 'submit', id: 'c-submit' }, 'Start campaign'),
             el('button', { type: 'button', id: 'c-check', onclick: () => this.check() }, 'Check'),
             el('span', { class: 'note', id: 'c-status', 'aria-live': 'polite' }))));
-        if (this.extra) this.refreshReferences();
+        if (def.calibration) this.refreshReferences();
     }
 
     area(a, value) {
@@ -65,12 +70,12 @@ export class CampaignForm {
 
     /// The stored references a calibration can fit, again (after an upload, on the tab).
     async refreshReferences() {
-        await this.extra?.refreshReferences();
+        await this.extra?.refreshReferences?.();
     }
 
     spec() {
         const spec = { kind: this.kind };
-        // the calibration's cells have no name: their part of the spec is built by this.extra
+        // the calibration's and the sweep's cells have no name: their part of the spec is built by this.extra
         for (const input of this.root.querySelectorAll('input[type=text][name], textarea[name]')) {
             const text = input.value.trim();
             if (text === '') continue;

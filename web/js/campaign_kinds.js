@@ -1,9 +1,10 @@
 // What the campaign form (campaign_form.js) shows for each kind of campaign: its fields (as the
-// job form's, a dotted path each), its JSON areas (a sweep's base and rows), and its presets: the
+// job form's, a dotted path each), its JSON areas (a sweep's base), and its presets: the
 // first, a quick run, is what the fields hold when the kind is picked (small enough to run in
 // minutes on a laptop), the others are the specs a document gives (the paper's Fig. 15,
 // docs/calibration.md). A calibration's states, references and parameters are rows of fields of
-// their own (calibration_form.js). The service validates; nothing here checks.
+// their own (calibration_form.js), as are a sweep's rows (sweep_form.js). The service validates;
+// nothing here checks.
 
 const NAME = { path: 'name', label: 'name', unit: '', value: '' };
 const GENERATION_NUMERICS = [
@@ -49,8 +50,9 @@ const SWEEP = {
     fields: [NAME],
     areas: [
         { path: 'base', label: 'base job spec (JSON)', value: { kind: 'drained', sample: { job: 1 }, axial_strain_max: 0.02 } },
-        { path: 'rows', label: 'rows of overrides (JSON list)', value: [{ 'contact.mu_max': 0.5 }, { 'contact.mu_max': 0.8 }], compact: true },
     ],
+    // a table of overrides (sweep_form.js)
+    rows: [{ 'contact.mu_max': 0.5 }, { 'contact.mu_max': 0.8 }],
 };
 
 // Section 4.1: the generation's n_t (and sigma_A) that reach a wanted n0 (and z0 or zm0).
