@@ -61,6 +61,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
 import peerlib as pl  # noqa: E402
 from yade_scene import contact_engines, load_table1_packing  # noqa: E402
+from yade_scene import friction_eq4 as scene_friction_eq4  # noqa: E402
 
 from yade import *  # noqa: F401,F403,E402
 from yade import utils  # noqa: E402
@@ -109,18 +110,8 @@ radius = [b.shape.radius for b in O.bodies]
 
 
 def friction_eq4():
-    """Eq. 4 on every contact: mu = mu_min + (mu_max - mu_min) / (sigma_c / sigma_c^R + 1), with
-    sigma_c = |Fn| / (pi R_mean^2) (Eq. 5) and R_mean = 2 R1 R2 / (R1 + R2) (Eq. 6), as vsl's
-    contact law. YADE's Law2 caps |Fs| at Fn tan(phi) of the interaction, so tan(phi) is set;
-    it lags Fn by at most --mu-every steps (vsl evaluates it every step)."""
-    dmu, k = args.mu_max - args.mu_min, 1.0 / (math.pi * args.sigma_ref)
-    for i in O.interactions:
-        if not i.isReal:
-            continue
-        r1, r2 = radius[i.id1], radius[i.id2]
-        rm = 2 * r1 * r2 / (r1 + r2)
-        i.phys.tangensOfFrictionAngle = args.mu_min + dmu / (
-            i.phys.normalForce.norm() * k / (rm * rm) + 1)
+    """Eq. 4 (yade_scene.friction_eq4); it lags Fn by at most --mu-every steps."""
+    scene_friction_eq4(radius, args.mu_min, args.mu_max, args.sigma_ref)
 
 
 friction = [PyRunner(iterPeriod=args.mu_every, command='friction_eq4()')] \

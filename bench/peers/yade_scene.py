@@ -41,3 +41,19 @@ def contact_engines(rmin, verlet=0.5):
                             [Ip2_CohFrictMat_CohFrictMat_CohFrictPhys()],
                             [Law2_ScGeom6D_CohFrictPhys_CohesionMoment(
                                 useIncrementalForm=True, always_use_moment_law=True)])]
+
+
+def friction_eq4(radius, mu_min=pl.MU_MIN, mu_max=pl.MU_MAX, sigma_ref=pl.SIGMA_REF):
+    """Eq. 4 on every real contact: mu = mu_min + (mu_max - mu_min) / (sigma_c / sigma_c^R + 1),
+    with sigma_c = |Fn| / (pi R_mean^2) (Eq. 5) and R_mean = 2 R1 R2 / (R1 + R2) (Eq. 6), as
+    vsl's contact law. YADE's Law2 caps |Fs| at Fn tan(phi) of the interaction, so tan(phi) is
+    set; a caller runs this every few steps (vsl evaluates it every step). `radius`: the bodies'
+    radii by id."""
+    dmu, k = mu_max - mu_min, 1.0 / (math.pi * sigma_ref)
+    for i in O.interactions:
+        if not i.isReal:
+            continue
+        r1, r2 = radius[i.id1], radius[i.id2]
+        rm = 2 * r1 * r2 / (r1 + r2)
+        i.phys.tangensOfFrictionAngle = mu_min + dmu / (
+            i.phys.normalForce.norm() * k / (rm * rm) + 1)
