@@ -199,6 +199,7 @@ def cdss_table(db, path, png):
 
 def plot_cdss(runs, csrs, means, png):
     import matplotlib
+    import matplotlib.ticker
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4.2))
@@ -217,6 +218,9 @@ def plot_cdss(runs, csrs, means, png):
             ax.scatter([p[0] for p in out], [p[1] for p in out], marker=">", color=color,
                        label=label + ": not reached (cycles run)")
     ax.set_xscale("log")
+    ax.set_xlim(8, 300)
+    ax.set_xticks([10, 20, 50, 100, 200])
+    ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
     ax.set_xlabel("N_liq (cycles)")
     ax.set_ylabel("CSR = tau_cyc / sigma'_v0")
     ax.set_title("CDSS, loose Table 1 sample, 2000 spheres, p0 = 300 kPa")
