@@ -32,6 +32,19 @@ see <a href="/api/openapi.json">/api/openapi.json</a>, <a href="/api/jobs">/api/
 <a href="/api/health">/api/health</a>.</p></body></html>
 )html";
 
+// A page's URL with a wrong token: what went wrong, and a box to paste the token again.
+const char* wrong_token_page = R"html(<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><meta name="viewport" content="width=device-width">
+<title>Not signed in: virtual soil laboratory</title></head>
+<body><main><h1>Not signed in</h1>
+<p>The token in the URL is not this service's. Open the URL that <code>vsl serve</code> printed
+when it started, or paste the token from the file <code>DB.token</code> beside the database.</p>
+<form method="get" action="/"><label for="token">token</label>
+<input id="token" name="token" type="password" autocomplete="off" required>
+<button type="submit">Sign in</button></form>
+<p><a href="/">Open the page read-only</a></p></main></body></html>
+)html";
+
 } // namespace
 
 Response Api::Handlers::health(const Request&) const {
@@ -186,8 +199,15 @@ std::optional<Response> Api::admit(const Request& head, std::uint64_t body_bytes
 std::optional<Response> Api::session_login(const Request& r) const {
     const auto given = r.query_value("token");
     if (r.method != "GET" || !given || !options_.token) return std::nullopt;
-    if (!constant_time_equal(*given, *options_.token))
-        return error_response(401, "unauthorized", "the token in the URL is not this service's");
+    if (!constant_time_equal(*given, *options_.token)) {
+        // Under /api/ the one error shape; a person who opened a page's URL gets a page.
+        if (r.path.rfind("/api/", 0) == 0)
+            return error_response(401, "unauthorized",
+                                  "the token in the URL is not this service's");
+        Response res = text_response(401, "text/html; charset=utf-8", wrong_token_page);
+        res.headers["Cache-Control"] = "no-store";
+        return res;
+    }
     Response res = text_response(303, "text/plain; charset=utf-8", "signed in\n");
     res.headers["Location"] = r.path;
     res.headers["Set-Cookie"] =

@@ -70,8 +70,13 @@ void write_progress(db::Store& store, std::int64_t id, const jobs::Progress& p) 
     }
 }
 
-/// A test's snapshot to the store; a failed write is only logged: a view is lost, not the test,
-/// whose result does not depend on it.
+} // namespace
+
+std::optional<int> defaulted_snapshots(const jobs::JobSpec& spec, const db::JobRow& job) {
+    if (!spec.test || spec.test->snapshots) return std::nullopt;
+    return job.campaign_id ? 0 : jobs::default_snapshots;
+}
+
 void store_snapshot(db::Store& store, std::int64_t id, const jobs::SnapshotOutput& s) {
     const db::NewSnapshot row{
         s.record, s.axial_strain, s.time_s, s.end,
@@ -82,8 +87,6 @@ void store_snapshot(db::Store& store, std::int64_t id, const jobs::SnapshotOutpu
         spdlog::warn("job {}: snapshot at record {} not stored: {}", id, s.record, e.what());
     }
 }
-
-} // namespace
 
 std::string stored_spec_reason(const std::string& what, const jobs::StoredSpecError& e) {
     return what + (e.not_json() ? " is not valid JSON: " : " is invalid: ") + e.what();
@@ -124,9 +127,7 @@ ExecuteResult execute_job(db::Store& store, const db::JobRow& job, const Execute
     } catch (const jobs::StoredSpecError& e) {
         return fail(stored_spec_reason("stored spec", e));
     }
-    // A campaign's hundreds of tests keep their end states only, unless their spec asks.
-    if (spec.test && !spec.test->snapshots)
-        spec.test->snapshots = job.campaign_id ? 0 : jobs::default_snapshots;
+    if (const auto n = defaulted_snapshots(spec, job)) spec.test->snapshots = *n;
 
     std::optional<std::string> resume;
     if (job.has_checkpoint) {

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace vsl::service {
@@ -54,6 +55,15 @@ db::JobResult job_result(const jobs::JobOutput& out, const jobs::JobSpec& spec, 
 /// Why a job whose stored spec does not parse fails: "<what> is not valid JSON: ..." or
 /// "<what> is invalid: field: message; field: message".
 std::string stored_spec_reason(const std::string& what, const jobs::StoredSpecError& e);
+
+/// How many snapshots a test stores when its spec does not say: jobs::default_snapshots for a
+/// lone test, none (the end state only) for a campaign's, whose hundreds would fill the store.
+/// std::nullopt for a generation or a spec that says.
+std::optional<int> defaulted_snapshots(const jobs::JobSpec& spec, const db::JobRow& job);
+
+/// A test's snapshot into the store; a failed write is only logged: a view is lost, not the
+/// test, whose result does not depend on it.
+void store_snapshot(db::Store& store, std::int64_t id, const jobs::SnapshotOutput& s);
 
 /// Runs `job` (already claimed: state running) to the end and records the outcome. Resumes from
 /// the job's stored checkpoint when it has one. Never throws for a failure of the job itself.

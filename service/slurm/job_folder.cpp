@@ -17,7 +17,8 @@ namespace {
 
 // "VSLOUT01" as a little-endian word: an output file, and its format's version.
 constexpr std::uint64_t output_magic = 0x3130'54554f4c5356ull;
-constexpr std::uint64_t sample_magic = 0x3130'4d41534c5356ull; // "VSLSAM01"
+constexpr std::uint64_t sample_magic = 0x3130'4d41534c5356ull;   // "VSLSAM01"
+constexpr std::uint64_t snapshot_magic = 0x3130'504e534c5356ull; // "VSLSNP01"
 
 [[noreturn]] void fail_io(const std::string& what, const fs::path& path) {
     throw std::runtime_error(what + " " + path.string() + ": " + std::strerror(errno));
@@ -40,6 +41,10 @@ fs::path JobFolder::sample(std::int64_t sample_id) const {
 
 fs::path JobFolder::job_sample(std::int64_t job_id) const {
     return dir / ("sample-of-job-" + std::to_string(job_id) + ".bin");
+}
+
+fs::path JobFolder::snapshot(std::int64_t record) const {
+    return snapshots() / ("record-" + std::to_string(record) + ".bin");
 }
 
 void write_file_atomic(const fs::path& path, const std::string& bytes) {
@@ -123,6 +128,30 @@ jobs::SampleOutput decode_sample(const std::string& bytes) {
     s.meta = nlohmann::json::parse(in.get_string());
     s.state = in.get_string();
     if (!in.at_end()) throw std::runtime_error("a sample file with trailing bytes");
+    return s;
+}
+
+std::string encode_snapshot(const jobs::SnapshotOutput& s) {
+    ByteWriter w;
+    w.put(snapshot_magic);
+    w.put<std::int64_t>(s.record);
+    w.put(s.axial_strain);
+    w.put(s.time_s);
+    w.put<std::uint8_t>(s.end ? 1 : 0);
+    w.put_string(s.bytes);
+    return w.take();
+}
+
+jobs::SnapshotOutput decode_snapshot_file(const std::string& bytes) {
+    ByteReader in(bytes);
+    check_magic(in, snapshot_magic, "snapshot");
+    jobs::SnapshotOutput s;
+    s.record = in.get<std::int64_t>();
+    s.axial_strain = in.get<double>();
+    s.time_s = in.get<double>();
+    s.end = in.get<std::uint8_t>() != 0;
+    s.bytes = in.get_string();
+    if (!in.at_end()) throw std::runtime_error("a snapshot file with trailing bytes");
     return s;
 }
 

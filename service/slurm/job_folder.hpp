@@ -27,6 +27,9 @@ struct JobFolder {
     std::filesystem::path progress() const { return dir / "progress.json"; }
     /// out while running: the series so far (encode_output of a JobOutput with series only)
     std::filesystem::path series() const { return dir / "series.bin"; }
+    /// out while running: one file per snapshot of the test (encode_snapshot), by its record
+    std::filesystem::path snapshots() const { return dir / "snapshots"; }
+    std::filesystem::path snapshot(std::int64_t record) const;
     std::filesystem::path result() const { return dir / "result.bin"; }    ///< out: done
     std::filesystem::path failure() const { return dir / "failure.json"; } ///< out: failed
     std::filesystem::path starts() const { return dir / "starts"; } ///< one line per task start
@@ -47,6 +50,10 @@ jobs::JobOutput decode_output(const std::string& bytes);
 
 std::string encode_sample(const jobs::SampleOutput& sample);
 jobs::SampleOutput decode_sample(const std::string& bytes);
+
+std::string encode_snapshot(const jobs::SnapshotOutput& snapshot);
+/// Throws std::runtime_error for bytes that are not an encoded snapshot.
+jobs::SnapshotOutput decode_snapshot_file(const std::string& bytes);
 
 /// What progress.json holds: the runner's last report.
 jobs::Progress read_progress(const std::string& text);

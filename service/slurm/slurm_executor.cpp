@@ -14,6 +14,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 
 namespace vsl::service {
@@ -65,6 +66,8 @@ struct SlurmExecutor::Impl {
     std::map<std::int64_t, std::string> progress_seen;
     /// The modification time of the series.bin last copied into the store, per job.
     std::map<std::int64_t, std::filesystem::file_time_type> series_seen;
+    /// The snapshot files already stored, per job.
+    std::map<std::int64_t, std::set<std::filesystem::path>> snapshots_seen;
 
     mutable std::mutex mutex;
     std::condition_variable wake;
@@ -108,18 +111,29 @@ struct SlurmExecutor::Impl {
         return {};
     }
 
+    /// The spec the task runs: the stored one, with the snapshots a local worker would take
+    /// when it does not say (defaulted_snapshots), so both executors store the same.
+    static std::string task_spec(const db::JobRow& job, const jobs::JobSpec& spec) {
+        const auto n = defaulted_snapshots(spec, job);
+        if (!n) return job.spec_json;
+        json j = json::parse(job.spec_json);
+        j["snapshots"] = *n;
+        return j.dump();
+    }
+
     /// The job's folder with its spec (and the stored sample it starts from). A folder from an
     /// earlier attempt keeps its checkpoint. Returns the problem, empty when ready.
     std::string prepare_folder(const db::JobRow& job) {
         const JobFolder folder = folder_of(job.id);
         fs::create_directories(folder.dir);
-        write_file_atomic(folder.spec(), job.spec_json);
         jobs::JobSpec spec;
         try {
             spec = jobs::parse_stored_spec(job.spec_json);
         } catch (const jobs::StoredSpecError& e) {
+            write_file_atomic(folder.spec(), job.spec_json); // the task reports it too
             return stored_spec_reason("stored spec", e);
         }
+        write_file_atomic(folder.spec(), task_spec(job, spec));
         if (!spec.test) return {};
         const std::int64_t id = spec.test->sample.id;
         if (spec.test->sample.source == jobs::SampleSource::id)
@@ -261,6 +275,24 @@ struct SlurmExecutor::Impl {
         }
     }
 
+    /// The task's snapshots written since the last round into the store (the job is running
+    /// there, as Store::put_snapshot needs); a file is read once.
+    void copy_snapshots(const db::JobRow& job) {
+        const JobFolder folder = folder_of(job.id);
+        std::error_code ec;
+        for (const auto& entry : fs::directory_iterator(folder.snapshots(), ec)) {
+            const fs::path& path = entry.path();
+            if (path.extension() != ".bin" || !snapshots_seen[job.id].insert(path).second) continue;
+            try {
+                store_snapshot(db(), job.id, decode_snapshot_file(*read_file_if_exists(path)));
+            } catch (const std::exception& e) {
+                snapshots_seen[job.id].erase(path); // being written: the next round reads it
+                spdlog::debug("slurm executor: job {}: snapshot {} not read: {}", job.id,
+                              path.string(), e.what());
+            }
+        }
+    }
+
     /// Stores the result in the folder: done, in one transaction.
     void ingest(const db::JobRow& job, const JobFolder& folder) {
         std::optional<db::JobResult> result;
@@ -281,6 +313,7 @@ struct SlurmExecutor::Impl {
         }
         auto tx = db().transaction();
         db().start_external(job.id, "slurm:" + job.external_id.value_or("?"));
+        copy_snapshots(job);
         const bool stored = db().finish_job(job.id, *result);
         tx.commit();
         if (stored) spdlog::info("slurm executor: job {} done ({})", job.id, *job.external_id);
@@ -398,6 +431,7 @@ struct SlurmExecutor::Impl {
                 db().start_external(job.id, "slurm:" + seen->id + "@" + seen->node);
                 copy_progress(job);
                 copy_series(job);
+                copy_snapshots(job);
                 if (job.cancel_requested) scancel(seen->id);
             } else {
                 judge_end(job, seen);

@@ -101,6 +101,14 @@ TaskResult run_task(const std::filesystem::path& dir, const TaskOptions& options
             spdlog::warn("task: series so far not written: {}", e.what()); // the next one will be
         }
     };
+    hooks.snapshot = [&](const jobs::SnapshotOutput& snap) {
+        try {
+            std::filesystem::create_directories(folder.snapshots());
+            write_file_atomic(folder.snapshot(snap.record), encode_snapshot(snap));
+        } catch (const std::exception& e) {
+            spdlog::warn("task: snapshot at record {} not written: {}", snap.record, e.what());
+        }
+    };
     hooks.cancelled = [&] { return options.stop && options.stop->load(); };
     hooks.checkpoint = [&](const std::string& bytes) {
         try {

@@ -196,6 +196,34 @@ TEST_CASE("write routes need the bearer token when one is required", "[service][
     CHECK(api.handle(req("GET", "/api/jobs")).status == 200); // reads stay open
 }
 
+TEST_CASE("a URL's token signs in, a wrong one says so in the form its reader reads",
+          "[service][api][auth]") {
+    TempDir dir;
+    ApiOptions options;
+    options.db_path = dir.file("t.db");
+    options.token = "0123456789abcdef0123456789abcdef";
+    Api api(options);
+    Request right = req("GET", "/");
+    right.query["token"] = *options.token;
+    const auto in = api.session_login(right);
+    REQUIRE(in);
+    CHECK(in->status == 303);
+    CHECK(in->headers.at("Set-Cookie").find("HttpOnly") != std::string::npos);
+    Request page = req("GET", "/");
+    page.query["token"] = "not-the-token";
+    const auto out = api.session_login(page);
+    REQUIRE(out);
+    CHECK(out->status == 401);
+    CHECK(out->content_type.rfind("text/html", 0) == 0);
+    CHECK(out->body.find("not this service's") != std::string::npos);
+    CHECK(out->body.find("name=\"token\"") != std::string::npos); // a box to try again
+    CHECK(out->headers.count("Set-Cookie") == 0);
+    Request api_url = req("GET", "/api/jobs");
+    api_url.query["token"] = "not-the-token";
+    expect_error(*api.session_login(api_url), 401, "unauthorized");
+    CHECK_FALSE(api.session_login(req("GET", "/"))); // no token: not a sign-in
+}
+
 TEST_CASE("the OpenAPI document lists every route and only those", "[service][api][openapi]") {
     TempDir dir;
     Api api({.db_path = dir.file("t.db")});

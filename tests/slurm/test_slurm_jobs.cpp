@@ -1,7 +1,7 @@
 // Jobs on the real Slurm of this machine (scripts/slurm_local.sh), through the REST API: the
-// result of a Slurm task equals the local executor's bit for bit; a task killed mid-job (kill -9
-// of its process, or scancel --signal=KILL and a requeue) resumes from its checkpoint to the
-// same result; a cancel reaches Slurm. PRAGMA integrity_check after each.
+// result of a Slurm task (its snapshots too) equals the local executor's bit for bit; a task killed
+// mid-job (kill -9 of its process, or scancel --signal=KILL and a requeue) resumes from its
+// checkpoint to the same result; a cancel reaches Slurm. PRAGMA integrity_check after each.
 #include "slurm_fixtures.hpp"
 
 #include <csignal>
@@ -55,6 +55,17 @@ TEST_CASE("a job run as a Slurm task stores the local executor's result, bit for
     CHECK(s["summary"] == l["summary"]);
     auto store = service.store();
     CHECK(same_result_bits(store, on_slurm, here));
+    // and the same snapshots for the 3D view: the one before loading, those between, the end
+    const auto slurm_snaps = store.list_snapshots(on_slurm),
+               local_snaps = store.list_snapshots(here);
+    REQUIRE(local_snaps.size() >= 3);
+    REQUIRE(slurm_snaps.size() == local_snaps.size());
+    for (std::size_t i = 0; i < local_snaps.size(); ++i) {
+        CHECK(slurm_snaps[i].record == local_snaps[i].record);
+        CHECK(slurm_snaps[i].end == local_snaps[i].end);
+        CHECK(store.get_snapshot(on_slurm, slurm_snaps[i].record)->data ==
+              store.get_snapshot(here, local_snaps[i].record)->data);
+    }
     CHECK(slurm_state(s["external_id"], service.job_name()) == "COMPLETED");
     CHECK(store.integrity_check() == "ok");
 }
