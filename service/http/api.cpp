@@ -35,6 +35,7 @@ see <a href="/api/openapi.json">/api/openapi.json</a>, <a href="/api/jobs">/api/
 // A page's URL with a wrong token: what went wrong, and a box to paste the token again.
 const char* wrong_token_page = R"html(<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><meta name="viewport" content="width=device-width">
+<link rel="icon" href="data:,">
 <title>Not signed in: virtual soil laboratory</title></head>
 <body><main><h1>Not signed in</h1>
 <p>The token in the URL is not this service's. Open the URL that <code>vsl serve</code> printed
@@ -200,8 +201,10 @@ std::optional<Response> Api::session_login(const Request& r) const {
     const auto given = r.query_value("token");
     if (r.method != "GET" || !given || !options_.token) return std::nullopt;
     if (!constant_time_equal(*given, *options_.token)) {
-        // Under /api/ the one error shape; a person who opened a page's URL gets a page.
-        if (r.path.rfind("/api/", 0) == 0)
+        // The one error shape for the API and for a script (the page's sign-in box asks for
+        // JSON); a person who opened the printed URL in a browser gets a page.
+        const std::string accept = r.header("accept").value_or("");
+        if (r.path.rfind("/api/", 0) == 0 || accept.find("text/html") == std::string::npos)
             return error_response(401, "unauthorized",
                                   "the token in the URL is not this service's");
         Response res = text_response(401, "text/html; charset=utf-8", wrong_token_page);

@@ -54,7 +54,8 @@ class Api {
     Response handle(Request request) const;
     /// A GET carrying ?token=TOKEN (the URL `vsl serve` prints when it needs the token): a 303
     /// to the same path that sets the session cookie (HttpOnly, SameSite=Strict), or a 401 for
-    /// a wrong token (an HTML page with a sign-in box, the error shape under /api/). std::nullopt
+    /// a wrong token (an HTML page with a sign-in box for a browser's navigation, which accepts
+    /// text/html; the error shape under /api/ and for any other client). std::nullopt
     /// for any other request.
     std::optional<Response> session_login(const Request& request) const;
     /// A request's head, before its body of `body_bytes` is read: the route exists and takes

@@ -211,6 +211,7 @@ TEST_CASE("a URL's token signs in, a wrong one says so in the form its reader re
     CHECK(in->headers.at("Set-Cookie").find("HttpOnly") != std::string::npos);
     Request page = req("GET", "/");
     page.query["token"] = "not-the-token";
+    page.headers["Accept"] = "text/html,application/xhtml+xml,*/*;q=0.8"; // a browser's
     const auto out = api.session_login(page);
     REQUIRE(out);
     CHECK(out->status == 401);
@@ -218,6 +219,9 @@ TEST_CASE("a URL's token signs in, a wrong one says so in the form its reader re
     CHECK(out->body.find("not this service's") != std::string::npos);
     CHECK(out->body.find("name=\"token\"") != std::string::npos); // a box to try again
     CHECK(out->headers.count("Set-Cookie") == 0);
+    Request script = req("GET", "/"); // curl, or the page's own fetch
+    script.query["token"] = "not-the-token";
+    expect_error(*api.session_login(script), 401, "unauthorized");
     Request api_url = req("GET", "/api/jobs");
     api_url.query["token"] = "not-the-token";
     expect_error(*api.session_login(api_url), 401, "unauthorized");

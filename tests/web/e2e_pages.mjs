@@ -90,6 +90,13 @@ export async function checkUnknownIds(page, allow404, checkClean) {
 /// a submission that say to sign in (no page error, no "submitting…" left), a wrong token said
 /// in words; then the right one pasted into the box signs the page in.
 export async function checkSignIn(page, base, token, checkClean) {
+    // the printed URL with a wrong token: a page saying so, with a box to paste the token
+    const answer = await page.goto(base + '/?token=not-the-token');
+    const page401 = (await page.textContent('body')).trim();
+    check(answer.status() === 401 && /text\/html/.test(answer.headers()['content-type'] || ''),
+        `a wrong token in the URL answers ${answer.status()} ${answer.headers()['content-type']}`);
+    check(!/[{}]/.test(page401) && /not this service's/.test(page401) && await page.locator('input[name="token"]').isVisible(),
+        `a wrong token in the URL shows "${page401.slice(0, 120)}"`);
     await page.goto(base + '/#run');
     await page.waitForSelector('body[data-session="read-only"]', { timeout: 10000 });
     const notice = (await page.textContent('#readonly-notice')).trim();

@@ -21,9 +21,9 @@ async function signIn(input, status) {
     if (!token) { status.textContent = 'paste the token first'; return; }
     status.textContent = 'signing in…';
     const url = '/?token=' + encodeURIComponent(token);
-    // asked first by fetch (which follows the 303 to the page), so that a wrong token is said
-    // here, not shown as the service's JSON; the page is then loaded from the same URL
-    const res = await fetch(url, { cache: 'no-store' });
+    // asked first by fetch (which follows the 303 to the page), for JSON, so that a wrong token
+    // is said here rather than by the service's page; the page is then loaded from that URL
+    const res = await fetch(url, { cache: 'no-store', headers: { Accept: 'application/json' } });
     if (res.ok) {
         await res.text(); // read to its end: a fetch cut by the navigation counts as failed
         location.assign(url);
