@@ -235,17 +235,18 @@ double equilibrium_progress(double stress_off, double unbalanced, const Equilibr
 }
 
 double generation_progress(const JobContext& c) {
-    // Step 1 is measured by the porosity, step 2 by its time, step 3 by how near equilibrium.
+    // Step 1 is measured by the porosity, step 2 by its time, step 3 by how near equilibrium;
+    // step 1 takes some nine tenths of the steps (jobs/progress_share.cpp).
     const GenerationVars& v = c.st.vars.generation;
     switch (c.st.phase) {
     case gen_cloud:
         return 0;
     case gen_compression: {
         const double n0 = v.n_start, nt = c.generation().target_porosity;
-        return 0.6 * std::clamp((n0 - porosity(*c.st.scene)) / (n0 - nt), 0.0, 1.0);
+        return 0.9 * std::clamp((n0 - porosity(*c.st.scene)) / (n0 - nt), 0.0, 1.0);
     }
     case gen_adhesion_reduction:
-        return 0.6 + 0.2 * std::clamp((c.st.scene->time - v.t2_start) / v.t2_duration, 0.0, 1.0);
+        return 0.9 + 0.05 * std::clamp((c.st.scene->time - v.t2_start) / v.t2_duration, 0.0, 1.0);
     case gen_consolidation: {
         // Step 3 ends when every axis is within stress_tolerance of p0 and the unbalanced force
         // ratio is below its threshold: each measured on a log scale from 1 (far off) to its
@@ -254,8 +255,8 @@ double generation_progress(const JobContext& c) {
         double stress_off = 0;
         for (int a = 0; a < 3; ++a)
             stress_off = std::max(stress_off, std::abs(s.stress()(a, a) - v.p_target) / v.p_target);
-        return 0.8 + 0.2 * equilibrium_progress(stress_off, unbalanced_force_ratio(s),
-                                                c.generation().equilibrium);
+        return 0.95 + 0.05 * equilibrium_progress(stress_off, unbalanced_force_ratio(s),
+                                                  c.generation().equilibrium);
     }
     default:
         return 1;

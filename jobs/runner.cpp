@@ -5,6 +5,7 @@
 #include "jobs/generation.hpp"
 #include "jobs/job_context.hpp"
 #include "jobs/pacer.hpp"
+#include "jobs/progress_share.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -231,18 +232,29 @@ class Runner {
 
     double fraction() const {
         const JobState& st = c_.st;
-        const bool embedded =
-            !c_.is_generation() && (c_.test().sample.source == SampleSource::generate ||
-                                    c_.test().sample.source == SampleSource::packing);
-        const double gen_weight = c_.is_generation() ? 1.0 : (embedded ? 0.3 : 0.0);
         const double g = generation_progress(c_);
         if (c_.is_generation()) return st.phase == gen_done ? 1.0 : g;
-        if (st.phase < test_acquire) return gen_weight * g;
-        // nothing done yet: an embedded sample's generation comes next and starts at 0 (the
-        // reported progress never goes back, so a 0.3 here would stand all through it)
-        if (st.phase == test_acquire) return 0.0;
         if (st.phase == test_done) return 1.0;
-        return gen_weight + (1 - gen_weight) * std::clamp(st.vars.test.progress, 0.0, 1.0);
+        const TestSpec& t = c_.test();
+        const double progress = std::clamp(st.vars.test.progress, 0.0, 1.0);
+        if (t.sample.source != SampleSource::generate && t.sample.source != SampleSource::packing)
+            return progress; // a stored sample: the loading alone
+        // A sample made here: the generation's share of the steps, expected before the test
+        // runs (an imported packing's consolidation: a fixed share), then measured.
+        constexpr double fallback_share = 0.3;
+        const auto ratio =
+            t.sample.source == SampleSource::generate
+                ? test_steps_per_generation_step(t, st.vars.generation.n_start > 0
+                                                        ? st.vars.generation.n_start
+                                                        : t.sample.generate.cloud_porosity)
+                : std::nullopt;
+        if (st.phase < test_acquire) return g * (ratio ? 1 / (1 + *ratio) : fallback_share);
+        // nothing done yet: an embedded sample's generation comes next and starts at 0 (the
+        // reported progress never goes back, so a share here would stand all through it)
+        if (st.phase == test_acquire) return 0.0;
+        const double made = double(st.vars.test.step0);
+        const double own = st.scene ? double(st.scene->step_count) - made : 0.0;
+        return embedded_test_fraction(made, own, progress, ratio, fallback_share);
     }
 
     std::string stage() const {

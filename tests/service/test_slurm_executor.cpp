@@ -275,7 +275,10 @@ TEST_CASE("queued Slurm jobs go to Slurm as one array, and local workers never c
     CHECK(rig.job(a).state == JobState::queued);
     CHECK(rig.job(a).stage == "slurm: PENDING (Priority)");
     CHECK_FALSE(rig.job(local).external_id);
-    CHECK(*read_file_if_exists(rig.folder(a).spec()) == rig.job(a).spec_json);
+    // the stored spec, with the snapshots a local worker takes when it does not say
+    json task_spec = json::parse(rig.job(a).spec_json);
+    task_spec["snapshots"] = vsl::jobs::default_snapshots;
+    CHECK(json::parse(*read_file_if_exists(rig.folder(a).spec())) == task_spec);
     // the batch script maps task i to line i + 1 of its list: the folders in order
     const std::string list_file = sb.back().substr(0, sb.back().size() - 3) + ".list";
     CHECK(*read_file_if_exists(list_file) ==
