@@ -9,6 +9,7 @@ Stages, each a set of sweep campaigns written under docs/static_liquefaction/ an
   rate     the map's two reference variants, undrained at I = 1e-4, 1e-3 and 3e-3
   headline the protocol chosen by the rule of docs/static_liquefaction.md, 10 000 spheres, six
            draws, undrained at 200 and 279 kPa (R-fig11-collapse)
+  fig12_headline  Fig. 12 on the chosen variant at 10 000 spheres, six draws (R-fig12-collapse)
   rate_slow   the rate stage's two variants at I = 3e-5 (below the text's central 1e-4)
   rate_check  R-rate's own check of the headline: the same six draws at I = 1e-4
 
@@ -125,6 +126,12 @@ def campaigns(stage, chosen=None):
         out.append(("headline_%s_generate300" % slug(chosen),
                     sweep("Fig. 11 headline: %s, 10 000 spheres, made at 300 kPa" % chosen, gen,
                           range(1, 7), "seed")))
+    elif stage == "fig12_headline":
+        for q in (119, 54):
+            out.append(("fig12_headline_%s_q%d" % (slug(chosen), q),
+                        sweep("Fig. 12 headline: %s, 10 000 spheres, q-constant at q = %d kPa "
+                              "from 300 kPa" % (chosen, q), q_constant_base(10000, chosen, q),
+                              range(1, 7), "sample.generate.seed")))
     elif stage == "rate_slow":
         for v in RATE_VARIANTS:
             out.append(("rate_%s_I3e-05" % slug(v),
@@ -278,7 +285,8 @@ def measure(vsl, db, stem, cid):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--stage", choices=["map", "rate", "fig12", "headline", "rate_slow", "rate_check"])
+    ap.add_argument("--stage", choices=["map", "rate", "fig12", "headline", "fig12_headline",
+                                        "rate_slow", "rate_check"])
     ap.add_argument("--chosen", help="the headline's variant (the rule's choice, see the page)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--write-only", action="store_true")
