@@ -850,7 +850,10 @@ def main():
                      time.strftime("%Y-%m-%d"), os.uname().machine), "",
           "The paper used 10 000 spheres and six draws; runs with fewer spheres scatter more and "
           "are cheaper. Wall and CPU times are per job (one thread), %d jobs at a time; with "
-          "several draws, the mean over them." % args.jobs, ""]
+          "several draws, the mean over them." % args.jobs, "",
+          "**The headline table against the paper under the readings of "
+          "[readings.md](readings.md) is [headline.md](headline.md)** (`docs/headline.py`); this "
+          "page's tests run at the cheap rate and on the readings before them.", ""]
     liquefaction_rows, liquefaction_section = liquefaction_curve(args)
     md += against_paper(found, results + slower_rate_results(
         os.path.join(figdir, "rate")))[:-1] + liquefaction_rows + [""]
