@@ -6,6 +6,7 @@ import { el } from './dom.js';
 import {
     GENERATION_FIELDS, NUMERICS_FIELDS, PRESETS, SNAPSHOTS_FIELD, TABLE1_CONTACT, TEST_FIELDS, TEST_KINDS,
 } from './spec_fields.js';
+import { CUSTOM_STAGES, EXAMPLE_STAGES, PROGRAM_PRESETS, STAGES_FIELD } from './program_fields.js';
 
 // Pre-filled numerics. The test's rate is quasi-static as the field's help defines it (I below
 // 1e-3), and its records are enough for the first 1 % of a 20 % test to be a curve (50 rows per
@@ -14,6 +15,13 @@ import {
 // 3.0 against 4.4 converged).
 const GENERATION_NUMERICS_PREFILL = { inertial_number: 3e-4, density_scale: 100 };
 const TEST_NUMERICS_PREFILL = { inertial_number: 5e-4, records: 1000 };
+
+// The kinds the form offers: the fixed ones, then a loading program (program_fields.js).
+const KINDS = ['generate', ...TEST_KINDS, 'program'];
+// The value-holding controls of the form (a preset's choices are selects, stages a textarea).
+const CONTROLS = 'input[type=text], select[data-keep], textarea';
+// The control of a field row, the one its problem describes.
+const FIELD_CONTROL = 'input, select, textarea';
 
 // What a 401 means to a person at the form (auth.js shows the sign-in box).
 export const SIGN_IN_FIRST = 'not sent: this service runs nothing until you sign in (the box at the top)';
@@ -36,11 +44,14 @@ export function fieldRow(path, f, value, keep = path, prefix = 'f-') {
                 type: 'button', class: 'help-btn', 'aria-label': 'what is ' + f.label, 'aria-expanded': 'false', 'aria-controls': id + '-help',
                 onclick: (e) => { help.hidden = !help.hidden; e.currentTarget.setAttribute('aria-expanded', String(!help.hidden)); },
             }, '?') : ''),
-        el('input', {
-            id, name: path, type: 'text', inputmode: f.list ? 'text' : 'decimal',
-            value: value ?? '', placeholder: f.required ? 'required' : f.value ?? '', autocomplete: 'off', 'aria-required': f.required ? 'true' : null,
-            title: f.help, dataset: { list: f.list ? '1' : '', keep, percent: f.percent ? '1' : '' },
-        }),
+        f.choices
+            ? el('select', { id, name: path, title: f.help, dataset: { keep } },
+                f.choices.map((c) => el('option', { value: c, selected: c === (value || f.value) }, c)))
+            : el('input', {
+                id, name: path, type: 'text', inputmode: f.list ? 'text' : 'decimal',
+                value: value ?? '', placeholder: f.required ? 'required' : f.value ?? '', autocomplete: 'off', 'aria-required': f.required ? 'true' : null,
+                title: f.help, dataset: { list: f.list ? '1' : '', keep, percent: f.percent ? '1' : '' },
+            }),
         el('span', { class: 'unit' }, f.unit === '-' ? '' : f.unit),
         help,
         el('div', { class: 'problem', id: id + '-problem', 'aria-live': 'polite' }));
@@ -85,10 +96,10 @@ export class JobForm {
     }
 
     render(kind) {
-        for (const input of this.root.querySelectorAll('input[type=text]')) this.values.set(input.dataset.keep, input.value);
+        for (const input of this.root.querySelectorAll(CONTROLS)) this.values.set(input.dataset.keep, input.value);
         const keep = (name, def) => (this.values.has(name) ? this.values.get(name) : def);
         const kindSelect = el('select', { id: 'f-kind', name: 'kind', onchange: (e) => this.render(e.target.value) },
-            ['generate', ...TEST_KINDS].map((k) => el('option', { value: k, selected: k === kind }, k)));
+            KINDS.map((k) => el('option', { value: k, selected: k === kind }, k)));
         const presetSelect = el('select', {
             id: 'f-preset', 'aria-describedby': 'f-preset-note', onchange: (e) => e.target.value && this.applyPreset(e.target.value),
         }, el('option', { value: '' }, '—'), Object.keys(PRESETS).map((p) => el('option', { value: p, selected: p === this.preset }, p)));
@@ -133,8 +144,12 @@ export class JobForm {
         if (kind !== 'generate') {
             parts.push(
                 fieldset(kind.replace('_', ' ') + ' test', [
-                    ...TEST_FIELDS[kind].map((f) => fieldRow(f.key, f, keep(f.key, f.required ? '' : f.value))),
-                    fieldRow('p0_kPa', { label: "p0 (empty: the sample's)", unit: 'kPa' }, keep('p0_kPa', '')),
+                    ...(kind === 'program' ? this.programRows(keep)
+                        : TEST_FIELDS[kind].map((f) => fieldRow(f.key, f, keep(f.key, f.required ? '' : f.value)))),
+                    // a cyclic simple shear's CSR is of sigma_v0' = p0, which the spec must state
+                    this.programPreset(keep) === 'cyclic_simple_shear' && kind === 'program'
+                        ? fieldRow('p0_kPa', { label: "p0 = σ'v0 of the CSR", unit: 'kPa', required: true }, keep('p0_kPa', ''))
+                        : fieldRow('p0_kPa', { label: "p0 (empty: the sample's)", unit: 'kPa' }, keep('p0_kPa', '')),
                     fieldRow('snapshots', SNAPSHOTS_FIELD, keep('snapshots', '')),
                 ]),
                 fieldset('test numerics', NUMERICS_FIELDS.map((f) => fieldRow('numerics.' + f.key, f,
@@ -150,11 +165,39 @@ export class JobForm {
         const form = el('form', {
             id: 'job-form', novalidate: true,
             onsubmit: (e) => { e.preventDefault(); this.submit(); },
-            onchange: (e) => { if (e.target.type === 'text') this.check({ focus: false }); },
+            onchange: (e) => { if (e.target.type === 'text' || e.target.type === 'textarea') this.check({ focus: false }); },
         }, parts);
         this.root.replaceChildren(form);
         this.kind = kind;
         if (kind !== 'generate') this.showSampleSource(sampleSource);
+    }
+
+    /// The program preset chosen (kept across renders), CUSTOM_STAGES for stages typed as JSON.
+    programPreset(keep) {
+        return keep('program_preset', 'simple_shear');
+    }
+
+    /// The program's rows: the choice of preset, then its fields, or the stages' JSON.
+    programRows(keep) {
+        const chosen = this.programPreset(keep);
+        const select = el('select', {
+            id: 'f-program-preset', dataset: { keep: 'program_preset' },
+            // its own fields replace the last preset's (their values are kept for a return)
+            onchange: () => this.render('program'),
+        }, [...Object.entries(PROGRAM_PRESETS).map(([name, p]) => [name, `${name}: ${p.label}`]), [CUSTOM_STAGES, 'custom stages (JSON)']]
+            .map(([value, label]) => el('option', { value, selected: value === chosen }, label)));
+        const head = el('div', { class: 'field wide', dataset: { path: 'preset.name' } },
+            el('label', { for: 'f-program-preset' }, 'loading program'), select,
+            el('div', { class: 'problem', id: 'f-preset-name-problem', 'aria-live': 'polite' }));
+        if (chosen !== CUSTOM_STAGES)
+            return [head, ...PROGRAM_PRESETS[chosen].fields.map((f) =>
+                fieldRow('preset.' + f.key, f, keep('preset.' + f.key, f.required ? '' : f.value)))];
+        const id = 'f-stages';
+        return [head, el('div', { class: 'field wide stages', dataset: { path: 'stages' } },
+            el('label', { for: id }, STAGES_FIELD.label),
+            el('textarea', { id, name: 'stages', rows: 14, spellcheck: 'false', title: STAGES_FIELD.help, dataset: { keep: 'stages' } }, keep('stages', EXAMPLE_STAGES)),
+            el('div', { class: 'help note', id: id + '-help' }, STAGES_FIELD.help),
+            el('div', { class: 'problem', id: id + '-problem', 'aria-live': 'polite' }))];
     }
 
     /// A stored sample needs no generation fields; they stay filled for when the choice flips.
@@ -181,19 +224,33 @@ export class JobForm {
     spec() {
         const spec = { kind: this.kind };
         const fromId = this.kind !== 'generate' && this.values.get('sample_source') === 'id';
-        for (const input of this.root.querySelectorAll('input[type=text]')) {
-            if (input.closest('[hidden]') || input.value.trim() === '') continue;
+        this.jsonProblem = null;
+        for (const input of this.root.querySelectorAll(CONTROLS)) {
+            if (!input.name || input.closest('[hidden]') || input.value.trim() === '') continue;
             if (fromId && input.name.startsWith('sample.generate.')) continue;
-            setPath(spec, input.name, fieldValue(input));
+            setPath(spec, input.name, input.type === 'textarea' ? this.stagesValue(input) : fieldValue(input));
         }
+        const program = this.root.querySelector('#f-program-preset')?.value;
+        if (this.kind === 'program' && program !== CUSTOM_STAGES) setPath(spec, 'preset.name', program);
         if (this.kind !== 'generate' && !spec.sample) spec.sample = fromId ? { id: '' } : { generate: {} };
         return spec;
+    }
+
+    /// The stages typed, parsed; text that is no JSON is sent as it is (the service names the
+    /// field) and its syntax error is kept as the field's problem.
+    stagesValue(textarea) {
+        try {
+            return JSON.parse(textarea.value);
+        } catch (e) {
+            this.jsonProblem = { field: textarea.name, message: `not JSON: ${e.message}` };
+            return textarea.value;
+        }
     }
 
     clearProblems() {
         for (const f of this.root.querySelectorAll('.field.invalid')) {
             f.classList.remove('invalid');
-            const input = f.querySelector('input');
+            const input = f.querySelector(FIELD_CONTROL);
             input?.removeAttribute('aria-invalid');
             input?.removeAttribute('aria-describedby');
         }
@@ -219,11 +276,11 @@ export class JobForm {
             const text = row && row.dataset.path === p.field ? p.message : `${p.field || 'spec'}: ${p.message}`;
             const target = row ? row.querySelector('.problem') : general;
             // a strain field's message speaks of the fraction the service received
-            const percent = row?.querySelector('input')?.dataset.percent;
+            const percent = row?.querySelector(FIELD_CONTROL)?.dataset.percent;
             target.append(el('div', {}, text + (percent ? ' (as a fraction; the field is in %)' : '')));
             if (row) {
                 row.classList.add('invalid');
-                const input = row.querySelector('input');
+                const input = row.querySelector(FIELD_CONTROL);
                 input.setAttribute('aria-invalid', 'true');
                 input.setAttribute('aria-describedby', target.id);
             }
@@ -231,14 +288,14 @@ export class JobForm {
     }
 
     focusFirstProblem() {
-        const first = this.root.querySelector('.field.invalid input');
+        const first = this.root.querySelector(`.field.invalid :is(${FIELD_CONTROL})`);
         if (first) first.focus();
     }
 
     /// The required fields left empty, as problems of their fields.
     missingRequired() {
         return [...this.root.querySelectorAll('.field[data-required="1"]')]
-            .filter((row) => !row.closest('[hidden]') && row.querySelector('input').value.trim() === '')
+            .filter((row) => !row.closest('[hidden]') && row.querySelector(FIELD_CONTROL).value.trim() === '')
             .map((row) => ({ field: row.dataset.path, message: 'required: type a value', label: row.querySelector('label').firstChild.textContent }));
     }
 
@@ -260,6 +317,11 @@ export class JobForm {
             ({ problems, message } = e);
         }
         if (asked !== this.checks) return;
+        if (this.jsonProblem) {
+            // the service's word on the text is that it is no list: the syntax error says more
+            problems = [this.jsonProblem, ...problems.filter((p) => p.field !== this.jsonProblem.field)];
+            message ||= 'the stages are not JSON';
+        }
         this.clearProblems();
         if (!problems.length && !missing.length) { status.textContent = 'the spec is valid'; return; }
         const n = problems.length + missing.length;
@@ -274,12 +336,13 @@ export class JobForm {
         const status = this.root.querySelector('#submit-status');
         // an empty required field: refused here, nothing queued (the dry run adds the service's problems)
         if (session.readOnly) { status.textContent = SIGN_IN_FIRST; return; }
-        if (this.missingRequired().length) return this.check({ focus: true, submitting: true });
+        const spec = this.spec();
+        if (this.missingRequired().length || this.jsonProblem) return this.check({ focus: true, submitting: true });
         ++this.checks;
         this.clearProblems();
         status.textContent = 'submitting…';
         try {
-            const res = await api.submitJob(this.spec());
+            const res = await api.submitJob(spec);
             status.textContent = `job ${res.id} queued`;
             this.onQueued(res.id);
         } catch (e) {
