@@ -24,12 +24,27 @@ export function axisLabel(col) {
 const PREFERRED_X = ['eps1', 'cycle', 'step', 'time'];
 const PREFERRED_Y = ['q_kPa', 'du_max_kPa', 'n', 'p_kPa'];
 
+/// The columns a program's main series is first shown in, from its stages (the stored spec
+/// holds a preset's stages): a shear component that moves gives tau against gamma of that
+/// component; stages that strain 11 alone, 22 and 33 held (a K0 compression), give the
+/// horizontal stress against the vertical; else null (the columns of every test).
+export function programColumns(spec) {
+    const stages = spec?.kind === 'program' && Array.isArray(spec.stages) ? spec.stages : [];
+    const held = (c) => c && c.rate === 0;
+    for (const shear of ['12', '13', '23'])
+        if (stages.some((st) => st.control?.[shear] && !held(st.control[shear]))) return { x: `gamma${shear}`, y: `s${shear}_kPa` };
+    const oedometric = (st) => st.control?.['11']?.rate && held(st.control['22']) && held(st.control['33']);
+    if (stages.length && stages.every(oedometric)) return { x: 's1_kPa', y: 's2_kPa' };
+    return null;
+}
+
 export class ColumnPlotter {
     /// `root` gets the three pickers, the chart and a note; ids start with `prefix`.
     constructor(root, prefix) {
         this.root = root;
         this.prefix = prefix;
         this.job = null;
+        this.preferred = { x: PREFERRED_X, y: PREFERRED_Y };
         this.ticket = 0;
         const pick = (name, label) => el('label', { for: `${prefix}-${name}` }, label + ' ',
             el('select', { id: `${prefix}-${name}`, onchange: () => (name === 'series' ? this.pickColumns() : this.draw()) }));
@@ -50,6 +65,8 @@ export class ColumnPlotter {
     show(job) {
         const same = this.job?.id === job.id;
         this.job = job;
+        const program = programColumns(job.spec);
+        this.preferred = { x: program ? [program.x, ...PREFERRED_X] : PREFERRED_X, y: program ? [program.y, ...PREFERRED_Y] : PREFERRED_Y };
         const series = job.series || [];
         // a test's own series first ("main"), not its sample's generation
         const chosen = same ? this.select('series').value : (series.find((s) => s.name === 'main') || series[0])?.name;
@@ -62,7 +79,7 @@ export class ColumnPlotter {
     pickColumns(keep = false) {
         const info = this.seriesInfo();
         const cols = info?.columns || [];
-        for (const [axis, preferred, fallback] of [['x', PREFERRED_X, 0], ['y', PREFERRED_Y, 1]]) {
+        for (const [axis, preferred, fallback] of [['x', this.preferred.x, 0], ['y', this.preferred.y, 1]]) {
             const s = this.select(axis), before = keep ? s.value : '';
             const value = cols.includes(before) ? before : preferred.find((c) => cols.includes(c)) || cols[Math.min(fallback, cols.length - 1)];
             s.replaceChildren(...cols.map((c) => el('option', { value: c, selected: c === value }, axisLabel(c))));

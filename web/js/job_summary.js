@@ -1,6 +1,6 @@
 // A job's numbers as a person reads them: the summary the worker wrote (jobs/element_test.cpp,
-// jobs/generation.cpp, jobs/paths/cyclic.cpp), the job row and the spec, turned into rows of
-// {key, name, value, text, unit}. Only numbers that exist make a row: a generation job has no
+// jobs/generation.cpp, jobs/paths/cyclic.cpp, jobs/paths/program.cpp), the job row and the
+// spec, turned into rows of {key, name, value, text, unit}. Only numbers that exist make a row: a generation job has no
 // peak, a test on a stored sample may lack the sample's coordination, a failed job has neither.
 import { duration, fmt } from './dom.js';
 
@@ -89,6 +89,49 @@ function cyclicRows(s) {
     return rows;
 }
 
+// How a program's stage ended (its `ended_by`: a stop condition's key, cycles or steps).
+function endedText(key) {
+    if (key === 'cycles') return 'its cycles were all run';
+    if (key === 'steps') return "its budget of steps was spent";
+    const m = /^(.*)_(abs_above|above|below)$/.exec(key || '');
+    if (!m) return key || '';
+    return `${m[1]} ${{ abs_above: 'reached in size', above: 'rose to its stop', below: 'fell to its stop' }[m[2]]} (${key})`;
+}
+
+/// A program's stage by stage (jobs/paths/program.cpp's summary): how it ended, where it ended,
+/// and what its kind of test reads: K0 beside Jaky's, tau / sigma_v', CSR and N_liq. Keys are
+/// "stages.NAME.KEY".
+function stageGroups(s, spec) {
+    const stages = Object.entries(s.stages || {}).sort(([, a], [, b]) => a.index - b.index);
+    return stages.map(([name, st]) => {
+        const key = (k) => `stages.${name}.${k}`;
+        // a stage without shear (gamma12 held at 0 from the start) has no tau worth reading
+        const sheared = isNum(st.gamma12) && st.gamma12 !== 0;
+        // r_u is a pore pressure ratio: of a constant-volume (undrained) stage only
+        const undrained = spec?.stages?.[st.index]?.drainage === 'constant_volume';
+        const rows = [
+            st.ended_by ? { key: key('ended_by'), name: 'ended by', text: endedText(st.ended_by), unit: '' } : null,
+            num(key('K0'), "K0 = σ'h / σ'v at its end", st.K0, '-'),
+            num(key('K0_jaky'), "Jaky's K0 = 1 − sin φ'", st.K0_jaky, '-'),
+            num(key('K0_over_jaky'), "K0 over Jaky's", st.K0_over_jaky, '-'),
+            num(key('phi_jaky_deg'), "φ' for which Jaky's K0 is the measured", st.phi_jaky_deg, '°', { digits: 3 }),
+            num(key('CSR'), "cyclic stress ratio CSR = τ_cyc / σ'v0", st.CSR, '-'),
+            st.cycles === undefined ? null : count(key('cycles'), 'cycles run', st.cycles, 'cycles'),
+            // a cycling stage that did not liquefy has N_liq null: said in words
+            'N_liq' in st ? (isNum(st.N_liq) ? num(key('N_liq'), 'cycles to liquefaction N_liq', st.N_liq, 'cycles')
+                : { key: key('N_liq'), name: 'cycles to liquefaction N_liq', text: 'not liquefied', unit: '' }) : null,
+            sheared ? num(key('tau12_over_s11'), "τ / σ'v = s12 / s11 at its end", st.tau12_over_s11, '-') : null,
+            num(key('s11_kPa'), "σ'v = s11 at its end", st.s11_kPa, 'kPa'),
+            sheared ? num(key('s12_kPa'), 'τ = s12 at its end', st.s12_kPa, 'kPa') : null,
+            sheared ? num(key('gamma12'), 'γ12 at its end', st.gamma12, '%', { scale: 100 }) : null,
+            num(key('eps11'), 'ε11 at its end', st.eps11, '%', { scale: 100 }),
+            undrained ? num(key('ru_11'), "r_u = 1 − σ'v / σ'v(start)", st.ru_11, '-', { digits: 3 }) : null,
+            count(key('steps'), 'time steps', st.steps, 'steps'),
+        ];
+        return { title: `stage: ${name}`, rows };
+    });
+}
+
 /// How the job ran: steps, time, the energy balance, the loading rate and the rotational inertia.
 function runRows(job, s) {
     const spec = job.spec || {};
@@ -96,6 +139,7 @@ function runRows(job, s) {
     const wall = isNum(job.started_ms) && isNum(job.finished_ms) ? (job.finished_ms - job.started_ms) / 1000 : null;
     const rows = [
         job.kind === 'generate' ? null : count('steps', 'time steps of the test', s.steps, 'steps'),
+        num('max_stress_error', 'largest error of a held stress, of p0', s.max_stress_error, '%', { scale: 100, digits: 3 }),
         num('energy_error', 'energy balance error of the test', s.energy?.relative_error, '%', { scale: 100, digits: 3 }),
         num('generation_energy_error', 'energy balance error of the generation', s.generation_energy?.relative_error, '%', { scale: 100, digits: 3 }),
         num('consolidation_energy_error', 'energy balance error of the consolidation', s.consolidation_energy?.relative_error, '%', { scale: 100, digits: 3 }),
@@ -116,9 +160,12 @@ function runRows(job, s) {
 /// The job's rows in groups [{title, rows}], empty groups left out.
 export function summaryGroups(job) {
     const s = job.summary || {};
+    const program = job.kind === 'program';
     const groups = [
         { title: 'sample', rows: sampleRows(s, job.kind) },
-        { title: 'result', rows: job.kind === 'cyclic_undrained' ? cyclicRows(s) : job.kind === 'generate' ? [] : testRows(s) },
+        // a program's q peak says little of a simple shear: its stages say what it measured
+        { title: 'result', rows: job.kind === 'cyclic_undrained' ? cyclicRows(s) : job.kind === 'generate' || program ? [] : testRows(s) },
+        ...(program ? stageGroups(s, job.spec) : []),
         { title: 'run', rows: runRows(job, s) },
     ];
     for (const g of groups) g.rows = g.rows.filter(Boolean);

@@ -2,9 +2,10 @@
 // and references are converted to them on upload), papers plot ε1 and εv in %. Every strain a
 // person reads or types on this page is in %; the API sees fractions.
 
-/// Columns that hold a strain (as the service names them).
+/// Columns that hold a strain (as the service names them): the normal strains and the
+/// engineering shear strains gamma_ij of a program.
 export function isStrain(col) {
-    return /^eps/.test(col);
+    return /^(eps|gamma)/.test(col);
 }
 
 /// The factor from the stored value to the one shown: 100 for strains, else 1.
@@ -16,6 +17,9 @@ export function displayFactor(col) {
 const NAMES = {
     eps1: ['ε1', '%'], eps_v: ['εv', '%'], q_kPa: ['q', 'kPa'], p_kPa: ["p'", 'kPa'], e: ['e', '-'],
     du_kPa: ['Δu', 'kPa'], du_max_kPa: ['Δu max', 'kPa'], p_min_kPa: ["p' min", 'kPa'], cycle: ['cycle', ''],
+    // a simple shear's: x1 is vertical (docs/programs.md), so s1 is sigma_v' and s12 is tau
+    gamma12: ['γ12', '%'], gamma13: ['γ13', '%'], gamma23: ['γ23', '%'],
+    s12_kPa: ['τ12', 'kPa'], s13_kPa: ['τ13', 'kPa'], s23_kPa: ['τ23', 'kPa'],
 };
 
 /// "p_kPa" -> "p' (kPa)"; a column it does not know stays as the service names it.
