@@ -186,16 +186,16 @@ export class JobForm {
             onchange: () => this.render('program'),
         }, [...Object.entries(PROGRAM_PRESETS).map(([name, p]) => [name, `${name}: ${p.label}`]), [CUSTOM_STAGES, 'custom stages (JSON)']]
             .map(([value, label]) => el('option', { value, selected: value === chosen }, label)));
-        const head = el('div', { class: 'field wide', dataset: { path: 'preset.name' } },
+        const head = el('div', { class: 'field program-choice', dataset: { path: 'preset.name' } },
             el('label', { for: 'f-program-preset' }, 'loading program'), select,
             el('div', { class: 'problem', id: 'f-preset-name-problem', 'aria-live': 'polite' }));
         if (chosen !== CUSTOM_STAGES)
             return [head, ...PROGRAM_PRESETS[chosen].fields.map((f) =>
                 fieldRow('preset.' + f.key, f, keep('preset.' + f.key, f.required ? '' : f.value)))];
         const id = 'f-stages';
-        return [head, el('div', { class: 'field wide stages', dataset: { path: 'stages' } },
+        return [head, el('div', { class: 'field stages', dataset: { path: 'stages' } },
             el('label', { for: id }, STAGES_FIELD.label),
-            el('textarea', { id, name: 'stages', rows: 14, spellcheck: 'false', title: STAGES_FIELD.help, dataset: { keep: 'stages' } }, keep('stages', EXAMPLE_STAGES)),
+            el('textarea', { id, name: 'stages', rows: 8, spellcheck: 'false', title: STAGES_FIELD.help, dataset: { keep: 'stages' } }, keep('stages', EXAMPLE_STAGES)),
             el('div', { class: 'help note', id: id + '-help' }, STAGES_FIELD.help),
             el('div', { class: 'problem', id: id + '-problem', 'aria-live': 'polite' }))];
     }

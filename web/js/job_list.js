@@ -10,8 +10,19 @@ import { hasSnapshot } from './sample_view.js';
 const ACTIVE_POLL_MS = 1000; // workers write progress at most once a second
 const IDLE_POLL_MS = 5000;
 const PAGE = 50;
-const KINDS = ['generate', 'drained', 'undrained', 'q_constant', 'cyclic_undrained', 'proportional', 'circular'];
+const KINDS = ['generate', 'drained', 'undrained', 'q_constant', 'cyclic_undrained', 'proportional', 'circular', 'program'];
 const STATES = ['queued', 'running', 'done', 'failed', 'cancelled'];
+
+/// A program's, from its last stage (job_summary.js shows them all): N_liq of a cycling stage,
+/// K0 of an oedometric one, tau / sigma_v' of a shear.
+function programResult(s) {
+    const last = Object.values(s.stages || {}).sort((a, b) => a.index - b.index).at(-1);
+    if (!last) return '';
+    if ('N_liq' in last) return last.N_liq === null ? `no liquefaction in ${fmt(last.cycles)} cycles` : `N_liq ${fmt(last.N_liq)}`;
+    if (last.K0 !== undefined) return `K0 ${fmt(last.K0, 3)}`;
+    if (last.gamma12) return `τ/σ'v ${fmt(last.tau12_over_s11, 3)}`;
+    return '';
+}
 
 /// The one number a researcher looks for first in a job's summary.
 export function keyResult(kind, s) {
@@ -21,6 +32,7 @@ export function keyResult(kind, s) {
         if (s.liquefied === false) return `no liquefaction in ${fmt(s.cycles_run)} cycles`;
         return '';
     }
+    if (kind === 'program') return programResult(s);
     if (kind === 'generate') return s.n0 !== undefined ? `n0 ${fmt(s.n0, 3)}, z ${fmt(s.z0, 3)}` : '';
     return s.q_peak_kPa !== undefined ? `q_peak ${fmt(s.q_peak_kPa)} kPa` : '';
 }

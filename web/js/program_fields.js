@@ -37,7 +37,8 @@ export const CUSTOM_STAGES = 'custom';
 
 /// Two stages of docs/programs.md's worked example, a K0 compression then a drained simple
 /// shear; the K0 stop is above the dense preset's p0 (350 kPa), so that the stage has a path.
-export const EXAMPLE_STAGES = JSON.stringify([
+/// One stage a line, as docs/programs.md writes them.
+const EXAMPLE = [
     {
         name: 'K0 compression',
         control: { 11: { rate: 1 }, 22: { rate: 0 }, 33: { rate: 0 } },
@@ -48,7 +49,8 @@ export const EXAMPLE_STAGES = JSON.stringify([
         control: { 11: { hold: true }, 22: { rate: 0 }, 33: { rate: 0 }, 12: { rate: 1 } },
         stop: { gamma12_above: 0.002 },
     },
-], null, 1);
+];
+export const EXAMPLE_STAGES = `[\n${EXAMPLE.map((st) => ' ' + JSON.stringify(st)).join(',\n')}\n]`;
 
 export const STAGES_FIELD = {
     key: 'stages', label: 'stages (JSON)', unit: '',
