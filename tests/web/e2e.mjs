@@ -11,7 +11,8 @@
 // views against the API, and checks every tab at phone and desktop width
 // (no overflow, axe-core). Fails on any page error, console error, error banner or empty chart.
 // The checks of issue 23 are in e2e_checks.mjs, those of the adaptive campaigns in
-// e2e_adaptive.mjs, the job panel's (a done and a failed job) in e2e_panel.mjs.
+// e2e_adaptive.mjs, the job panel's (a done and a failed job) in e2e_panel.mjs, the program
+// kind's (a simple shear from the form's preset) in e2e_program.mjs.
 //
 //   node tests/web/e2e.mjs [--vsl build/vsl] [--web web] [--out build]
 import fs from 'node:fs';
@@ -26,6 +27,7 @@ import { checkCalibration, checkSampleTarget, startCalibration, startSampleTarge
 import { checkCyclicAxes, checkDrainedAxes } from './e2e_plots.mjs';
 import { checkEmptyForm, checkJobList, checkSignIn, checkSweepRows, checkUnknownIds } from './e2e_pages.mjs';
 import { checkCyclicPanel, checkFailedPanel, checkJobPanel, submitFailingJob } from './e2e_panel.mjs';
+import { checkSimpleShearPanel, submitSimpleShear } from './e2e_program.mjs';
 
 const CHROMIUM = '/usr/bin/chromium';
 // Without these the closed network's refusals stall chromium's own background connections;
@@ -241,6 +243,8 @@ async function run() {
     check(spec.axial_strain_max === 0.02, `the form's 2 % reached the service as ${spec.axial_strain_max}`);
     log(`job ${id} queued through the form (2 % sent as ${spec.axial_strain_max})`);
     const failingId = await submitFailingJob(page); // fails beside the test; its panel is read below
+    // on the drained test's sample fields, to 2 % of shear strain; its panel is read below
+    const shearId = await submitSimpleShear(page, base, (on) => expect(400, on), 2);
     await waitForJob(page, base, id, JOB_DONE_S);
     await checkClean('job list');
     const cell = (n) => page.locator(`tr[data-job="${id}"] td:nth-child(${n})`);
@@ -258,6 +262,8 @@ async function run() {
     await checkFailedPanel(page, base, failingId);
     await checkJobPanel(page, base, id, FORM_VALUES);
     await checkClean('job panel');
+    await checkSimpleShearPanel(page, base, shearId);
+    await checkClean('simple shear panel');
 
     await checkSweepRows(page, base, (on) => expect(400, on));
     await checkClean('sweep form');

@@ -25,7 +25,7 @@ export async function submitFailingJob(page) {
 }
 
 /// Opens job `id` from the job list's "details" and waits for its panel in `state`.
-async function openPanel(page, id, state, bound_s) {
+export async function openPanel(page, id, state, bound_s) {
     await page.click('nav [data-tab="run"]');
     await page.locator(`tr[data-job="${id}"] [data-action="open"]`).click({ timeout: 15000 });
     await page.waitForSelector(`#job-panel[data-job="${id}"][data-state="${state}"]`, { timeout: bound_s * 1000 });
@@ -47,7 +47,7 @@ export async function checkFailedPanel(page, base, id) {
 }
 
 /// A summary row as shown: its name, value and unit.
-async function row(page, key) {
+export async function row(page, key) {
     const tr = page.locator(`#jp-summary tr[data-key="${key}"]`);
     check(await tr.count() === 1, `the panel has no row ${key}`);
     return { name: (await tr.locator('th').textContent()).trim(), text: (await tr.locator('td.num').textContent()).trim(), unit: (await tr.locator('td.unit').textContent()).trim() };
