@@ -12,7 +12,9 @@ const input = (name) => `#job-form [name="${name}"]`;
 
 /// A preset field typed out of range: refused as it loses focus and on submission, beside it.
 async function checkRefused(page, base, name, value, allowed) {
-    const before = (await getJson(base, '/api/jobs')).total;
+    // the program jobs only: the campaigns started before queue their own jobs meanwhile
+    const programs = async () => (await getJson(base, '/api/jobs?kind=program')).total;
+    const before = await programs();
     const problem = page.locator(`#job-form .field[data-path="${name}"] .problem`);
     await page.fill(input(name), value);
     await page.press(input(name), 'Tab');
@@ -22,8 +24,8 @@ async function checkRefused(page, base, name, value, allowed) {
     check(describedBy && allowed.test(await page.textContent('#' + describedBy)), `${name} = ${value} is not described by its problem`);
     await page.click('#submit-job');
     await page.locator('#submit-status', { hasText: /problem/ }).waitFor({ timeout: 10000 });
-    const after = (await getJson(base, '/api/jobs')).total;
-    check(after === before, `${name} = ${value} queued ${after - before} job(s)`);
+    const after = await programs();
+    check(after === before, `${name} = ${value} queued ${after - before} program job(s)`);
     const said = (await problem.textContent()).trim();
     log(`program preset, ${name} = ${value}: "${said}" beside it, aria-invalid, nothing queued`);
 }
