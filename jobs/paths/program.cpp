@@ -116,6 +116,10 @@ class Program final : public LoadingPath {
         const Stage& st = stage(t);
         const Quantities x = quantities(sp, v.start);
         move_targets(t, sp);
+        if (sp.sigma[0] != 0 && std::abs(sp.tau[2] / sp.sigma[0]) > std::abs(v.tau12_ratio_peak)) {
+            v.tau12_ratio_peak = sp.tau[2] / sp.sigma[0];
+            v.gamma12_at_peak = sp.gamma[2];
+        }
         const std::int64_t steps = t.scene().step_count - v.stage_step0;
         double f = 0;
         for (const StopCondition& c : st.stop) f = std::max(f, fraction(c, x, v.start));
@@ -199,6 +203,8 @@ class Program final : public LoadingPath {
         v.direction = 1;
         v.next_record_time = 0;
         v.record_dt = 0;
+        v.tau12_ratio_peak = 0;
+        v.gamma12_at_peak = 0;
         const double rate = t.vars().rate;
         auto& ctl = s.controller;
         const bool moves = std::any_of(st.control.begin(), st.control.end(), [](const auto& c) {
@@ -363,6 +369,12 @@ class Program final : public LoadingPath {
             j["K_22"] = sp.sigma[1] / sp.sigma[0];
             j["K_33"] = sp.sigma[2] / sp.sigma[0];
             j["tau12_over_s11"] = sp.tau[2] / sp.sigma[0];
+        }
+        // A shear stage's peak ratio; its end value above is the critical state's reading
+        // once the shear has run far enough (the simple_shear preset's 10 %).
+        if (st.control[5].mode != ControlMode::rate || st.control[5].rate != 0) {
+            j["tau12_over_s11_peak"] = t.vars().program.tau12_ratio_peak;
+            j["gamma12_at_peak"] = t.vars().program.gamma12_at_peak;
         }
         if (oedometric(st) && sp.sigma[0] > 0) {
             // K0 = sigma_h' / sigma_v' and the friction angle Jaky's K0 = 1 - sin phi' gives

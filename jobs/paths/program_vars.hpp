@@ -18,6 +18,10 @@ struct ProgramVars {
     std::int64_t half_cycles = 0; ///< cycles (triangle): the reversals so far
     double record_dt = 0;         ///< s between the time-driven rows of a cycling stage
     double next_record_time = 0;  ///< s after the stage's start of the next such row
+    /// The stage's largest |tau12 / s11| so far (signed) and gamma12 there: a simple shear's
+    /// peak mobilised shear ratio (tau / sigma_v', x1 vertical).
+    double tau12_ratio_peak = 0;
+    double gamma12_at_peak = 0;
 
     bool operator==(const ProgramVars&) const = default;
 };
@@ -42,6 +46,8 @@ void for_each_program_var(Vars& v, F&& f) {
     f("program_half_cycles", v.half_cycles);
     f("program_record_dt", v.record_dt);
     f("program_next_record_time", v.next_record_time);
+    f("program_tau12_ratio_peak", v.tau12_ratio_peak);
+    f("program_gamma12_at_peak", v.gamma12_at_peak);
 }
 
 } // namespace vsl::jobs

@@ -106,6 +106,10 @@ TEST_CASE("a drained simple shear, then constant-volume shear cycles", "[jobs][p
     // The shear stress took the shear strain's sign, s11 stayed at its target, and the
     // other shear components stayed out.
     CHECK(shear["s12_kPa"].get<double>() > 10);
+    // the peak mobilised ratio, at a shear strain within the stage, at least its end value
+    CHECK(shear["tau12_over_s11_peak"].get<double>() >= shear["tau12_over_s11"].get<double>());
+    CHECK(shear["gamma12_at_peak"].get<double>() > 0);
+    CHECK(shear["gamma12_at_peak"].get<double>() <= shear["gamma12"].get<double>());
     CHECK(shear["s11_kPa"].get<double>() == Approx(300).epsilon(0.02));
     CHECK(std::abs(shear["gamma13"].get<double>()) < 1e-12);
     CHECK(std::abs(shear["gamma23"].get<double>()) < 1e-12);

@@ -91,6 +91,9 @@ export async function checkSimpleShearPanel(page, base, id) {
     const key = (k) => `stages.simple shear.${k}`;
     const ratio = await row(page, key('tau12_over_s11'));
     check(ratio.unit === '-' && Number(ratio.text) === Number(stage.tau12_over_s11.toPrecision(4)), `the panel's τ/σ'v ${ratio.text}, the API's ${stage.tau12_over_s11}`);
+    const peak = await row(page, key('tau12_over_s11_peak'));
+    check(Number(peak.text) === Number(stage.tau12_over_s11_peak.toPrecision(4)) && Math.abs(stage.tau12_over_s11_peak) >= Math.abs(stage.tau12_over_s11),
+        `the panel's peak τ/σ'v ${peak.text}, the API's ${stage.tau12_over_s11_peak} (end ${stage.tau12_over_s11})`);
     const tauEnd = await row(page, key('s12_kPa'));
     check(tauEnd.unit === 'kPa' && Number(tauEnd.text) === Number(stage.s12_kPa.toPrecision(4)), `the panel's τ ${tauEnd.text} ${tauEnd.unit}, the API's ${stage.s12_kPa}`);
     const gammaEnd = await row(page, key('gamma12'));

@@ -120,7 +120,9 @@ function stageGroups(s, spec) {
             // a cycling stage that did not liquefy has N_liq null: said in words
             'N_liq' in st ? (isNum(st.N_liq) ? num(key('N_liq'), 'cycles to liquefaction N_liq', st.N_liq, 'cycles')
                 : { key: key('N_liq'), name: 'cycles to liquefaction N_liq', text: 'not liquefied', unit: '' }) : null,
-            sheared ? num(key('tau12_over_s11'), "τ / σ'v = s12 / s11 at its end", st.tau12_over_s11, '-') : null,
+            num(key('tau12_over_s11_peak'), "peak τ / σ'v", st.tau12_over_s11_peak, '-'),
+            num(key('gamma12_at_peak'), 'γ12 at the peak', st.gamma12_at_peak, '%', { scale: 100 }),
+            sheared ? num(key('tau12_over_s11'), "τ / σ'v = s12 / s11 at its end (critical, sheared far enough)", st.tau12_over_s11, '-') : null,
             num(key('s11_kPa'), "σ'v = s11 at its end", st.s11_kPa, 'kPa'),
             sheared ? num(key('s12_kPa'), 'τ = s12 at its end', st.s12_kPa, 'kPa') : null,
             sheared ? num(key('gamma12'), 'γ12 at its end', st.gamma12, '%', { scale: 100 }) : null,
