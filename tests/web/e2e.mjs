@@ -245,7 +245,10 @@ async function run() {
     const failingId = await submitFailingJob(page); // fails beside the test; its panel is read below
     // on the drained test's sample fields, to 2 % of shear strain; its panel is read below
     const shearId = await submitSimpleShear(page, base, (on) => expect(400, on), 2);
-    await waitForJob(page, base, id, JOB_DONE_S);
+    // a test that makes its own sample: the bar never goes back (waitForJob); that it rises
+    // with the steps is tests/jobs/test_progress_share.cpp's (this job runs in a few seconds)
+    const bar = await waitForJob(page, base, id, JOB_DONE_S);
+    log(`job ${id}: the bar showed ${[...new Set(bar)].join(', ') || 'nothing'} % while running`);
     await checkClean('job list');
     const cell = (n) => page.locator(`tr[data-job="${id}"] td:nth-child(${n})`);
     check((await cell(3).textContent()) === FORM_VALUES.name, `the job list names the job "${await cell(3).textContent()}"`);

@@ -32,16 +32,23 @@ export async function getJson(base, p) {
     return res.json();
 }
 
-/// Waits until job `id` is done in the page's job list (the bound is a guard, not a check).
+/// Waits until job `id` is done in the page's job list (the bound is a guard, not a check);
+/// the bar it shows must never go back. Answers the percentages seen while it ran.
 export async function waitForJob(page, base, id, bound_s) {
     const deadline = Date.now() + bound_s * 1000;
     let lastProgress = '';
+    const seen = [];
     while (Date.now() < deadline) {
         const row = page.locator(`tr[data-job="${id}"]`);
         const state = await row.getAttribute('data-state');
         const progress = await row.locator('.pct').textContent();
         if (progress !== lastProgress) { log(`job ${id}: ${state} ${progress}`); lastProgress = progress; }
-        if (state === 'done') return;
+        const pct = parseFloat(progress);
+        if (state === 'running' && Number.isFinite(pct)) {
+            check(!seen.length || pct >= seen[seen.length - 1], `job ${id}: the bar went back from ${seen[seen.length - 1]} to ${pct} %`);
+            seen.push(pct);
+        }
+        if (state === 'done') return seen;
         if (state === 'failed' || state === 'cancelled') {
             const job = await getJson(base, `/api/jobs/${id}`);
             throw new Error(`job ${id} ended ${state}: ${job.error}`);
