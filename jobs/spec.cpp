@@ -261,9 +261,11 @@ TestSpec read_test(SpecReader& r, TestKind kind) {
         if (r.has("q_cyc_kPa") == r.has("cyclic_stress_ratio"))
             r.problem("q_cyc_kPa", "give exactly one of q_cyc_kPa (kPa) and cyclic_stress_ratio "
                                    "(q_cyc / (2 p0), in (0, 5])");
+        // Both read when both are given: the one problem above, not a second "unknown field"
+        // on the one left unread.
         if (r.has("cyclic_stress_ratio"))
             t.q_cyc_ratio = r.number("cyclic_stress_ratio", 0, 0, 5, true);
-        else
+        if (r.has("q_cyc_kPa") || !r.has("cyclic_stress_ratio"))
             t.q_cyc = r.number("q_cyc_kPa", 0, 0, 1e6, true) * kPa;
         t.max_cycles = r.integer("max_cycles", t.max_cycles, 1, 1000000);
         t.liquefaction_p_ratio =

@@ -84,6 +84,7 @@ TEST_CASE("sphere count above the limit, bad kinds and test fields", "[jobs][spe
     d.erase("softening_ratio");
     d["q_cyc_kPa"] = 60;
     CHECK(names(problems_of(d), "q_cyc_kPa", "exactly one"));
+    CHECK(problems_of(d).size() == 1); // not a second, false "unknown field" on q_cyc_kPa
     auto by_job = test_spec("drained", 1);
     by_job["sample"] = {{"job", 0}};
     CHECK(names(problems_of(by_job), "sample.job", "[1,"));

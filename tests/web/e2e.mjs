@@ -112,7 +112,7 @@ async function checkInvalidField(page, base, allow400) {
 
 /// The Fig. 13 preset picks the cyclic kind and fills the reading of docs/protocol.md, and the
 /// service accepts the spec; the form goes back to the drained test the rest of the run uses.
-async function checkFig13Preset(page) {
+async function checkFig13Preset(page, allow400) {
     await page.selectOption('#f-preset', { label: 'Fig. 13 (cyclic, loose)' });
     await page.waitForSelector('#job-form input[name="cyclic_stress_ratio"]');
     await page.fill('#job-form input[name="sample.generate.spheres"]', '300'); // required: no preset sets it
@@ -127,6 +127,17 @@ async function checkFig13Preset(page) {
     await page.click('#check-job');
     await page.locator('#submit-status', { hasText: 'the spec is valid' }).waitFor({ timeout: 10000 });
     log(`the Fig. 13 preset: ${JSON.stringify(filled)}, accepted by the service's check`);
+    // both amplitudes given: one problem, beside q_cyc, that says why; no false "unknown field"
+    allow400(true);
+    await page.fill('#job-form input[name="q_cyc_kPa"]', '46');
+    await page.click('#check-job');
+    const both = page.locator('#job-form .field[data-path="q_cyc_kPa"] .problem');
+    await both.filter({ hasText: /\S/ }).waitFor({ timeout: 10000 });
+    const problems = await page.locator('#job-form .field .problem').allTextContents();
+    check(/exactly one/.test(await both.textContent()) && !problems.some((t) => /unknown field/.test(t)),
+        `q_cyc and CSR both given: ${JSON.stringify(problems.filter((t) => t.trim()))}`);
+    await page.fill('#job-form input[name="q_cyc_kPa"]', '');
+    allow400(false);
     await page.selectOption('#f-kind', 'drained');
     await page.fill('#job-form input[name="p0_kPa"]', '');
     await page.selectOption('#f-preset', { label: 'Hostun RF dense' });
@@ -220,7 +231,7 @@ async function run() {
 
     await checkEmptyForm(page, base);
     await checkClean('the empty form');
-    await checkFig13Preset(page);
+    await checkFig13Preset(page, (on) => expect(400, on));
     await checkInvalidField(page, base, () => expect(400, true));
 
     const campaignId = await startCampaign(page);
