@@ -63,6 +63,17 @@ def collapse_rows(sl):
                          "complete liquefaction at a low strain",
                          "%d of %d (lowest p'/p0 by 5 %%: %s)" % (n, len(jobs), lowest),
                          "R-fig11-collapse, R-rate", "met" if n >= 5 else "missed"))
+    checks = [sl.get("rate_check_kept__3000_kpa_undrained%d_I1e-4" % p0) for p0 in (200, 279)]
+    if sl and all(checks):
+        counts = [sum(1 for j in c["jobs"] if j["collapsed"]) for c in checks]
+        by10 = sum(1 for c in checks for j in c["jobs"] if j["lowest_p_over_p0_10pc"] < 0.1)
+        same = all(n == sum(1 for j in sl["headline_kept__3000_kpa_undrained%d" % p0]["jobs"]
+                            if j["collapsed"]) for n, p0 in zip(counts, (200, 279)))
+        rows.append(("R-rate's check: Fig. 11 collapsed at I = 1e-4 (200 / 279 kPa)",
+                     "(the text: about 1e-4)",
+                     "%d / %d of 6 by eps1 5 %%; %d of 12 below 0.1 p0 by 10 %%"
+                     % (counts[0], counts[1], by10), "R-rate",
+                     "Fig. 11 part passes (counts unchanged); its Fig. 12 and N_liq parts not run" if same else "fails (counts changed)"))
     for q, name in ((119, "CSD1"), (54, "CSD2")):
         stem = "fig12_headline_kept__3000_kpa_q%d" % q
         small = "fig12_kept__3000_kpa_q%d" % q
