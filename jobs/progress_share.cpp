@@ -1,5 +1,7 @@
 #include "jobs/progress_share.hpp"
 
+#include "jobs/paths/loading_path.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -12,9 +14,9 @@ namespace {
 // 10 000 spheres: 96 % of the steps in step 1), the same split generation_progress uses.
 constexpr double step1_share = 0.9;
 
-// A cyclic quarter cycle takes the time the sample strains 0.2 % at the reference rate
-// (jobs/paths/cyclic.cpp): a cycle is 0.8 % of strain at that rate.
-constexpr double strain_per_cycle = 4 * 0.002;
+// A cyclic quarter cycle takes the time the sample strains ramp_reference_strain at the
+// reference rate (jobs/paths/cyclic.cpp): a cycle is four of them.
+constexpr double strain_per_cycle = 4 * ramp_reference_strain;
 
 // A drained test with its spin inertia derived (set_test_integrator) takes about 2.5 times
 // fewer steps than with the spheres' own (docs/time_step.md).

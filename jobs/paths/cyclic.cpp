@@ -26,7 +26,7 @@ class Cyclic final : public LoadingPath {
         cv.q_cyc = q_cyc;
         sm["q_cyc_kPa"] = q_cyc / kPa;
         sm["cyclic_stress_ratio"] = q_cyc / (2 * p0);
-        const double q_rate = spec.q_rate > 0 ? spec.q_rate : q_cyc * rate / 0.002;
+        const double q_rate = spec.q_rate > 0 ? spec.q_rate : q_cyc * rate / ramp_reference_strain;
         cv.q_rate = q_rate;
         cv.direction = 1;
         cv.half_cycles = 0;

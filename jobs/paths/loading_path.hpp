@@ -12,6 +12,10 @@ namespace vsl::jobs {
 
 class ElementTest;
 
+/// A stress-controlled ramp's derived rate: the amplitude in the time the sample strains this
+/// much at the reference rate (a cyclic quarter cycle, a program's ramp or cycles).
+inline constexpr double ramp_reference_strain = 0.002;
+
 class LoadingPath {
   public:
     virtual ~LoadingPath() = default;

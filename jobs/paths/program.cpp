@@ -181,7 +181,7 @@ class Program final : public LoadingPath {
         if (c.stress_rate > 0) return c.stress_rate;
         const double scale =
             c.mode == ControlMode::cycles ? 0.5 * (c.high - c.low) : t.vars().test.p0;
-        return scale * t.vars().rate / 0.002;
+        return scale * t.vars().rate / ramp_reference_strain;
     }
 
     /// A sine's period: the triangle's at the same stress rate (4 amplitudes a cycle).
@@ -193,18 +193,14 @@ class Program final : public LoadingPath {
         ProgramVars& v = t.vars().program;
         Scene& s = t.scene();
         const Stage& st = stage(t);
+        v = ProgramVars{.stage = v.stage}; // every other variable is the stage's own
         v.stage_step0 = s.step_count;
         v.stage_t0 = s.time;
         Quantities none{};
         v.start = quantities(sp, none);
         v.start[std::size_t(StopQuantity::ru)] = 0;
         v.start[std::size_t(StopQuantity::ru_11)] = 0;
-        v.half_cycles = 0;
         v.direction = 1;
-        v.next_record_time = 0;
-        v.record_dt = 0;
-        v.tau12_ratio_peak = 0;
-        v.gamma12_at_peak = 0;
         const double rate = t.vars().rate;
         auto& ctl = s.controller;
         const bool moves = std::any_of(st.control.begin(), st.control.end(), [](const auto& c) {
